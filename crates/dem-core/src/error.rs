@@ -1,0 +1,89 @@
+//! The library's error type.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in `dem-core`. Messages name the field or particle, the value
+/// and what was allowed.
+#[derive(Debug, Error)]
+pub enum DemError {
+    /// An input value is outside its allowed range.
+    #[error("invalid {field} = {value}: allowed {allowed}")]
+    InvalidParameter {
+        /// Name of the offending field or argument.
+        field: &'static str,
+        /// The value that was given.
+        value: f64,
+        /// Human-readable allowed range.
+        allowed: &'static str,
+    },
+    /// The requested time step exceeds the stability limit of the stiffest pair present.
+    #[error(
+        "time step dt = {dt:.3e} s exceeds the stability limit {limit:.3e} s of the stiffest pair \
+         ({pair}: contact duration {contact_duration:.3e} s); choose dt <= {limit:.3e} s \
+         (about {suggested:.3e} s resolves a contact with 50 steps) or override the guard explicitly"
+    )]
+    TimeStepTooLarge {
+        /// Requested dt, s.
+        dt: f64,
+        /// Stability limit, s.
+        limit: f64,
+        /// Binary contact duration of the limiting pair, s.
+        contact_duration: f64,
+        /// dt that resolves the shortest contact with 50 steps, s.
+        suggested: f64,
+        /// Which pair sets the limit.
+        pair: String,
+    },
+    /// A position, velocity or force became NaN or infinite.
+    #[error(
+        "non-finite state at step {step} (t = {time:.6e} s) for particle id(s) {ids:?}: \
+         the run was stopped (time step too large or bad input?)"
+    )]
+    NonFinite {
+        /// Step at which it was detected.
+        step: u64,
+        /// Simulated time, s.
+        time: f64,
+        /// Stable ids of the affected particles (at most 16).
+        ids: Vec<u32>,
+    },
+    /// An overlap exceeded the configured fraction of the smaller radius.
+    #[error(
+        "overlap {overlap:.3e} m = {ratio:.3} of the smaller radius between {a} and {b} at step \
+         {step} (t = {time:.6e} s) exceeds the limit {limit}: the soft-core model is no longer \
+         valid (dt too large, stiffness too low or impact too fast)"
+    )]
+    ExcessiveOverlap {
+        /// Step at which it was detected.
+        step: u64,
+        /// Simulated time, s.
+        time: f64,
+        /// First body ("particle 12").
+        a: String,
+        /// Second body ("particle 40" or "wall 0").
+        b: String,
+        /// Overlap, m.
+        overlap: f64,
+        /// Overlap / smaller radius.
+        ratio: f64,
+        /// Configured limit on that ratio.
+        limit: f64,
+    },
+    /// A snapshot file could not be read or written.
+    #[error("snapshot {path}: {reason}")]
+    Snapshot {
+        /// File path.
+        path: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// An I/O error with the path it concerned.
+    #[error("{path}: {source}")]
+    Io {
+        /// File path.
+        path: String,
+        /// Underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}

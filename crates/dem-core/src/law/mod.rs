@@ -1,0 +1,118 @@
+//! Contact laws: the force between two touching bodies as a function of overlap and
+//! relative surface velocity.
+//!
+//! The engine computes the geometry (overlap, normal, lever arms, surface velocity) and calls
+//! [`ContactLaw::force`] for every touching particle–particle and particle–wall pair. The law
+//! is a generic parameter of [`World`](crate::world::World), so every call is monomorphised and
+//! inlined: there is no per-contact dynamic dispatch. A user defines a new law by implementing
+//! this trait in their own crate (see `tests/custom_law.rs`).
+
+mod pc04;
+
+pub use pc04::{NormalDamping, Pc04Law};
+
+use serde::{Deserialize, Serialize};
+
+/// What a law sees of one contact. Sign conventions of `physics-spec.md` §1.2: the normal n̂
+/// points from j to i, t̂ = ẑ × n̂, and the force is the one *on i*.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactKinematics {
+    /// Overlap δ = Rᵢ + Rⱼ − d > 0, m.
+    pub overlap: f64,
+    /// Normal relative velocity v_n = (vᵢ − vⱼ)·n̂, m/s; negative while approaching.
+    pub normal_velocity: f64,
+    /// Tangential relative surface velocity (slip) v_t at the contact point along t̂, m/s.
+    pub tangential_velocity: f64,
+    /// Reduced mass mᵢmⱼ/(mᵢ+mⱼ), kg (mᵢ for a wall).
+    pub reduced_mass: f64,
+    /// Species tag of i.
+    pub species_i: u16,
+    /// Species tag of j (`u16::MAX` for a wall).
+    pub species_j: u16,
+}
+
+/// The force a law returns: components along n̂ and t̂ of the force on i (j gets the opposite).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactForce {
+    /// Normal component F_n (N); positive is repulsive.
+    pub normal: f64,
+    /// Elastic part of the normal component (N), reported to observers (e.g. kδ).
+    pub normal_elastic: f64,
+    /// Tangential component F_t along t̂ (N).
+    pub tangential: f64,
+}
+
+/// Mass properties of a pair, used to derive time scales. A wall has infinite mass, radius and
+/// inertia.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairInertia {
+    /// Mass of i, kg.
+    pub mass_i: f64,
+    /// Mass of j, kg (`f64::INFINITY` for a wall).
+    pub mass_j: f64,
+    /// Radius of i, m.
+    pub radius_i: f64,
+    /// Radius of j, m (`f64::INFINITY` for a wall).
+    pub radius_j: f64,
+    /// Moment of inertia of i, kg m².
+    pub inertia_i: f64,
+    /// Moment of inertia of j, kg m² (`f64::INFINITY` for a wall).
+    pub inertia_j: f64,
+}
+
+impl PairInertia {
+    /// Reduced mass, kg (mᵢ for a wall).
+    pub fn reduced_mass(&self) -> f64 {
+        if self.mass_j.is_infinite() {
+            self.mass_i
+        } else {
+            self.mass_i * self.mass_j / (self.mass_i + self.mass_j)
+        }
+    }
+
+    /// Factor m_r (1/mᵢ + 1/mⱼ + Rᵢ²/Iᵢ + Rⱼ²/Iⱼ) by which rotation speeds up slip relaxation
+    /// (3 for two solid disks or a solid disk on a wall).
+    pub fn slip_mobility_factor(&self) -> f64 {
+        let term = |m: f64, r: f64, i: f64| {
+            if m.is_infinite() {
+                0.0
+            } else {
+                1.0 / m + r * r / i
+            }
+        };
+        self.reduced_mass()
+            * (term(self.mass_i, self.radius_i, self.inertia_i)
+                + term(self.mass_j, self.radius_j, self.inertia_j))
+    }
+}
+
+/// Time scales of a binary head-on collision under a law.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PairScales {
+    /// Duration of a head-on binary contact, s.
+    pub contact_duration_s: f64,
+    /// Largest stable time step of the explicit integrator for this pair, s.
+    pub critical_time_step_s: f64,
+    /// Normal coefficient of restitution of a head-on collision, if the law defines one.
+    pub restitution: Option<f64>,
+    /// Maximum overlap per unit impact speed, s (δ_max / v).
+    pub max_overlap_per_speed_s: Option<f64>,
+}
+
+/// A contact force law, shared by particle–particle and particle–wall contacts.
+///
+/// Implementations must be cheap to call (they sit in the innermost loop) and must return
+/// finite forces for finite input.
+pub trait ContactLaw: Clone + Send + Sync + 'static {
+    /// Force on i for one touching contact.
+    fn force(&self, contact: &ContactKinematics) -> ContactForce;
+
+    /// Binary-collision time scales for a pair with the given mass properties, used by the
+    /// time-step guard.
+    fn pair_scales(&self, pair: &PairInertia) -> PairScales;
+
+    /// Short human-readable name used in reports.
+    fn name(&self) -> String {
+        std::any::type_name::<Self>().to_string()
+    }
+}

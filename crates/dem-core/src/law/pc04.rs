@@ -1,0 +1,266 @@
+//! The contact law of Pica Ciamarra et al., PRL 92, 194301 (2004), Eqs. (1)–(2), with the
+//! sign conventions of `physics-spec.md` §1:
+//!
+//! ```text
+//! F_n = k δ + m_r γ_n u θ(u),            u = −v_n (approach speed), θ(u) = [u > 0]
+//! F_t = −sgn(v_t) min(m_r γ_s |v_t|, μ |F_n|)
+//! ```
+//!
+//! The normal dashpot acts only while the disks approach (loading); that is the reading of
+//! PC04's Heaviside function that dissipates energy (spec §1.3). [`NormalDamping::TwoSided`]
+//! gives the ordinary linear dashpot of LAMMPS `gran/hooke` (no clipping of the tensile end of
+//! the contact) for comparison.
+
+use serde::{Deserialize, Serialize};
+
+use super::{ContactForce, ContactKinematics, ContactLaw, PairInertia, PairScales};
+use crate::error::DemError;
+
+/// When the normal dashpot acts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum NormalDamping {
+    /// PC04: damping only while approaching (u > 0). Default.
+    #[default]
+    Loading,
+    /// Linear dashpot on approach and separation (LAMMPS `gran/hooke`).
+    TwoSided,
+}
+
+/// PC04's linear spring with one-sided normal dashpot and capped viscous tangential force.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Pc04Law {
+    /// Normal stiffness k, N/m (force per unit overlap in 2D). PC04: 3.2e3.
+    pub stiffness: f64,
+    /// Normal damping rate γ_n, 1/s (multiplied by m_r). PC04: 1.0e4.
+    pub normal_damping_rate: f64,
+    /// Tangential damping rate γ_s, 1/s (multiplied by m_r). PC04: 8.0e3.
+    pub tangential_damping_rate: f64,
+    /// Coulomb cap coefficient μ. PC04: 0.28.
+    pub friction: f64,
+    /// When the normal dashpot acts.
+    pub normal_damping: NormalDamping,
+}
+
+impl Default for Pc04Law {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl Pc04Law {
+    /// The paper's parameters: k = 3.2e3 N/m, γ_n = 1e4 1/s, γ_s = 8e3 1/s, μ = 0.28, loading damping.
+    pub fn paper() -> Self {
+        Self {
+            stiffness: 3.2e3,
+            normal_damping_rate: 1.0e4,
+            tangential_damping_rate: 8.0e3,
+            friction: 0.28,
+            normal_damping: NormalDamping::Loading,
+        }
+    }
+
+    /// The same law with another normal-damping variant.
+    pub fn with_normal_damping(mut self, normal_damping: NormalDamping) -> Self {
+        self.normal_damping = normal_damping;
+        self
+    }
+
+    /// Checks every parameter; errors name the field and the allowed range.
+    pub fn validate(&self) -> Result<(), DemError> {
+        let fields = [
+            ("law.stiffness", self.stiffness, true),
+            ("law.normal_damping_rate", self.normal_damping_rate, false),
+            ("law.tangential_damping_rate", self.tangential_damping_rate, false),
+            ("law.friction", self.friction, false),
+        ];
+        for (field, value, strictly_positive) in fields {
+            let bad = !value.is_finite() || value < 0.0 || (strictly_positive && value == 0.0);
+            if bad {
+                return Err(DemError::InvalidParameter {
+                    field,
+                    value,
+                    allowed: if strictly_positive {
+                        "finite and > 0"
+                    } else {
+                        "finite and >= 0"
+                    },
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl ContactLaw for Pc04Law {
+    #[inline(always)]
+    fn force(&self, c: &ContactKinematics) -> ContactForce {
+        let approach_speed = -c.normal_velocity;
+        let damped = match self.normal_damping {
+            NormalDamping::Loading => approach_speed > 0.0,
+            NormalDamping::TwoSided => true,
+        };
+        let elastic = self.stiffness * c.overlap;
+        let damping = if damped {
+            c.reduced_mass * self.normal_damping_rate * approach_speed
+        } else {
+            0.0
+        };
+        let normal = elastic + damping;
+        let cap = self.friction * normal.abs();
+        let viscous = c.reduced_mass * self.tangential_damping_rate * c.tangential_velocity;
+        // −sgn(v_t) min(|viscous|, cap), written without a panic path for NaN.
+        let tangential = (-viscous).max(-cap).min(cap);
+        ContactForce {
+            normal,
+            normal_elastic: elastic,
+            tangential,
+        }
+    }
+
+    fn pair_scales(&self, pair: &PairInertia) -> PairScales {
+        let m_r = pair.reduced_mass();
+        let omega0 = (self.stiffness / m_r).sqrt();
+        let zeta = self.normal_damping_rate / (2.0 * omega0);
+        let normal_limit = 2.0 / omega0 * ((1.0 + zeta * zeta).sqrt() - zeta);
+        let slip_rate = self.tangential_damping_rate * pair.slip_mobility_factor();
+        let tangential_limit = if slip_rate > 0.0 {
+            2.0 / slip_rate
+        } else {
+            f64::INFINITY
+        };
+        let (restitution, contact_duration_s, overlap_per_speed) = match self.normal_damping {
+            NormalDamping::Loading => loading_damped_collision(omega0, zeta),
+            NormalDamping::TwoSided => two_sided_collision(omega0, zeta),
+        };
+        PairScales {
+            contact_duration_s,
+            critical_time_step_s: normal_limit.min(tangential_limit),
+            restitution: Some(restitution),
+            max_overlap_per_speed_s: Some(overlap_per_speed),
+        }
+    }
+
+    fn name(&self) -> String {
+        match self.normal_damping {
+            NormalDamping::Loading => "PC04 (normal damping on loading)".into(),
+            NormalDamping::TwoSided => "PC04 with two-sided normal damping (gran/hooke)".into(),
+        }
+    }
+}
+
+/// (e, t_c, δ_max/v) of a head-on collision with the dashpot active only during loading
+/// (spec §2): loading is a damped oscillator until δ̇ = 0, unloading is undamped.
+fn loading_damped_collision(omega0: f64, zeta: f64) -> (f64, f64, f64) {
+    let unloading = std::f64::consts::FRAC_PI_2 / omega0;
+    let (loading, overlap_per_speed) = if zeta < 1.0 {
+        let root = (1.0 - zeta * zeta).sqrt();
+        let omega_d = omega0 * root;
+        let t_l = zeta.acos() / omega_d;
+        let e = (-zeta * zeta.acos() / root).exp();
+        (t_l, e / omega0)
+    } else if zeta == 1.0 {
+        let t_l = 1.0 / omega0;
+        (t_l, t_l * (-1.0f64).exp())
+    } else {
+        // Overdamped: δ = v (e^{s1 t} − e^{s2 t})/(s1 − s2), δ̇ = 0 at t = ln(s2/s1)/(s1 − s2).
+        let root = (zeta * zeta - 1.0).sqrt();
+        let s1 = omega0 * (-zeta + root);
+        let s2 = omega0 * (-zeta - root);
+        let t_l = (s2 / s1).ln() / (s1 - s2);
+        let per_speed = ((s1 * t_l).exp() - (s2 * t_l).exp()) / (s1 - s2);
+        (t_l, per_speed)
+    };
+    // Unloading conserves ½ m_r δ̇² + ½ k δ²: exit speed ω₀ δ_max.
+    let e = omega0 * overlap_per_speed;
+    (e, loading + unloading, overlap_per_speed)
+}
+
+/// (e, t_c, δ_max/v) of a head-on collision with an ordinary linear dashpot (contact ends at δ = 0).
+fn two_sided_collision(omega0: f64, zeta: f64) -> (f64, f64, f64) {
+    if zeta < 1.0 {
+        let root = (1.0 - zeta * zeta).sqrt();
+        let omega_d = omega0 * root;
+        let e = (-std::f64::consts::PI * zeta / root).exp();
+        let t_l = zeta.acos() / omega_d;
+        let per_speed = (-zeta * omega0 * t_l).exp() * (omega_d * t_l).sin() / omega_d;
+        (e, std::f64::consts::PI / omega_d, per_speed)
+    } else {
+        let (_, t_l, per_speed) = loading_damped_collision(omega0, zeta);
+        let _ = t_l;
+        (0.0, f64::INFINITY, per_speed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pair(m1: f64, r1: f64, m2: f64, r2: f64) -> PairInertia {
+        PairInertia {
+            mass_i: m1,
+            mass_j: m2,
+            radius_i: r1,
+            radius_j: r2,
+            inertia_i: 0.5 * m1 * r1 * r1,
+            inertia_j: 0.5 * m2 * r2 * r2,
+        }
+    }
+
+    #[test]
+    fn spec_table_small_small() {
+        let s = Pc04Law::paper().pair_scales(&pair(4.9e-5, 2.28e-3, 4.9e-5, 2.28e-3));
+        assert!((s.restitution.unwrap() - 0.58046).abs() < 2e-5);
+        assert!((s.contact_duration_s - 246.2e-6).abs() < 0.1e-6);
+        // tangential limit 2/(3 γ_s) = 83.3 µs is below the normal one (114 µs)
+        assert!((s.critical_time_step_s - 2.0 / (3.0 * 8.0e3)).abs() < 1e-9);
+        let two = Pc04Law::paper()
+            .with_normal_damping(NormalDamping::TwoSided)
+            .pair_scales(&pair(4.9e-5, 2.28e-3, 4.9e-5, 2.28e-3));
+        assert!((two.restitution.unwrap() - 0.2169).abs() < 1e-4);
+    }
+
+    #[test]
+    fn spec_table_large_projectile_and_wall() {
+        let law = Pc04Law::paper();
+        let lp = law.pair_scales(&pair(9.7e-5, 3.175e-3, 3.22e-2, 22.3e-3));
+        assert!((lp.restitution.unwrap() - 0.4028).abs() < 1e-4);
+        assert!((lp.contact_duration_s - 454.9e-6).abs() < 0.2e-6);
+        let wall = PairInertia {
+            mass_j: f64::INFINITY,
+            radius_j: f64::INFINITY,
+            inertia_j: f64::INFINITY,
+            ..pair(4.9e-5, 2.28e-3, 1.0, 1.0)
+        };
+        let sw = law.pair_scales(&wall);
+        assert!((sw.restitution.unwrap() - 0.4908).abs() < 1e-4);
+        // projectile–wall is overdamped (ζ = 15.9): e = 0.031
+        let pw = PairInertia {
+            mass_j: f64::INFINITY,
+            radius_j: f64::INFINITY,
+            inertia_j: f64::INFINITY,
+            ..pair(3.22e-2, 22.3e-3, 1.0, 1.0)
+        };
+        assert!((law.pair_scales(&pw).restitution.unwrap() - 0.031).abs() < 1e-3);
+    }
+
+    #[test]
+    fn force_signs() {
+        let law = Pc04Law::paper();
+        let c = ContactKinematics {
+            overlap: 1e-5,
+            normal_velocity: -0.1,
+            tangential_velocity: 0.01,
+            reduced_mass: 2.45e-5,
+            species_i: 0,
+            species_j: 0,
+        };
+        let f = law.force(&c);
+        assert!(f.normal > f.normal_elastic && f.tangential < 0.0);
+        let sep = law.force(&ContactKinematics {
+            normal_velocity: 0.1,
+            ..c
+        });
+        assert_eq!(sep.normal, sep.normal_elastic);
+        assert!(sep.tangential.abs() <= law.friction * sep.normal);
+    }
+}

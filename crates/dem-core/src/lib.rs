@@ -1,0 +1,43 @@
+//! # dem-core
+//!
+//! A 2D soft-core discrete-element engine for disks, built for the projectile-impact
+//! experiment of Pica Ciamarra et al., PRL 92, 194301 (2004).
+//!
+//! A scene is built ([`Particles`](particles::Particles), [`Wall`](walls::Wall)s, a
+//! [`ContactLaw`](law::ContactLaw) and [`SimParams`](world::SimParams)), stepped
+//! ([`World::step`](world::World::step)) and observed
+//! ([`ContactObserver`](observe::ContactObserver)). Units are SI throughout.
+//!
+//! Data flows one way through a step: neighbour list → contact forces → integration → guard.
+
+pub mod contact_kernel;
+pub mod error;
+pub mod guard;
+pub mod integrate;
+pub mod law;
+pub mod neighbors;
+pub mod observe;
+pub mod particles;
+pub mod snapshot;
+pub mod walls;
+pub mod world;
+
+pub use nalgebra;
+
+/// The items most programs need.
+pub mod prelude {
+    pub use crate::error::DemError;
+    pub use crate::guard::{TimeStepGuard, TimeStepReport};
+    pub use crate::integrate::Integrator;
+    pub use crate::law::{
+        ContactForce, ContactKinematics, ContactLaw, NormalDamping, PairInertia, PairScales,
+        Pc04Law,
+    };
+    pub use crate::neighbors::{BroadPhase, BruteForce, CellList, ParryBvh, VerletList};
+    pub use crate::observe::{Body, ContactObserver, ContactRecord, NoObserver};
+    pub use crate::particles::{solid_disk_inertia, ParticleSpec, Particles};
+    pub use crate::snapshot::Snapshot;
+    pub use crate::walls::{open_box, Wall};
+    pub use crate::world::{SimParams, StepStats, World};
+    pub use nalgebra::Vector2;
+}

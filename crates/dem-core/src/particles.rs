@@ -1,0 +1,229 @@
+//! Struct-of-arrays particle store (SI units, `f64`).
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use crate::error::DemError;
+
+/// Description of one disk, used to add it to a [`Particles`] store.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParticleSpec {
+    /// Centre position, m.
+    pub position: Vector2<f64>,
+    /// Centre velocity, m/s.
+    pub velocity: Vector2<f64>,
+    /// Angular velocity about +z, rad/s.
+    pub angular_velocity: f64,
+    /// Disk radius, m.
+    pub radius: f64,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Species / kind tag (e.g. 0 small grain, 1 large grain, 2 projectile).
+    pub species: u16,
+    /// A fixed particle is never moved by the integrator (its velocity is kept).
+    pub fixed: bool,
+}
+
+impl ParticleSpec {
+    /// A disk at rest at `position` with the given radius (m), mass (kg) and species.
+    pub fn at_rest(position: Vector2<f64>, radius: f64, mass: f64, species: u16) -> Self {
+        Self {
+            position,
+            velocity: Vector2::zeros(),
+            angular_velocity: 0.0,
+            radius,
+            mass,
+            species,
+            fixed: false,
+        }
+    }
+}
+
+/// Moment of inertia of a solid disk about its axis, ½ m R² (kg m²).
+pub fn solid_disk_inertia(mass: f64, radius: f64) -> f64 {
+    0.5 * mass * radius * radius
+}
+
+/// All particles of a scene as parallel arrays (struct of arrays).
+///
+/// Index `i` addresses the same particle in every array. `id[i]` is a stable identifier that
+/// survives re-ordering (e.g. spatial sorting); error messages and outputs use it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Particles {
+    /// Stable particle identifiers.
+    pub id: Vec<u32>,
+    /// x of the centre, m.
+    pub x: Vec<f64>,
+    /// y of the centre, m.
+    pub y: Vec<f64>,
+    /// x velocity, m/s.
+    pub vx: Vec<f64>,
+    /// y velocity, m/s.
+    pub vy: Vec<f64>,
+    /// Angular velocity about +z, rad/s.
+    pub omega: Vec<f64>,
+    /// Total x force of the last evaluation (contacts + gravity), N.
+    pub fx: Vec<f64>,
+    /// Total y force of the last evaluation (contacts + gravity), N.
+    pub fy: Vec<f64>,
+    /// Torque about +z of the last evaluation, N m.
+    pub torque: Vec<f64>,
+    /// Radius, m.
+    pub radius: Vec<f64>,
+    /// Mass, kg.
+    pub mass: Vec<f64>,
+    /// 1 / mass, 1/kg.
+    pub inv_mass: Vec<f64>,
+    /// Moment of inertia, kg m² (solid disk: ½ m R²).
+    pub inertia: Vec<f64>,
+    /// 1 / inertia, 1/(kg m²).
+    pub inv_inertia: Vec<f64>,
+    /// Species / kind tag.
+    pub species: Vec<u16>,
+    /// Fixed particles are not integrated.
+    pub fixed: Vec<bool>,
+}
+
+impl Particles {
+    /// An empty store.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when the store holds no particle.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Adds a solid disk; returns its index. Rejects non-finite values and non-positive radius
+    /// or mass with an error naming the field.
+    pub fn push(&mut self, spec: ParticleSpec) -> Result<usize, DemError> {
+        let check = |field: &'static str, value: f64, positive: bool| {
+            if !value.is_finite() || (positive && value <= 0.0) {
+                Err(DemError::InvalidParameter {
+                    field,
+                    value,
+                    allowed: if positive { "finite and > 0" } else { "finite" },
+                })
+            } else {
+                Ok(())
+            }
+        };
+        check("particle.radius", spec.radius, true)?;
+        check("particle.mass", spec.mass, true)?;
+        check("particle.position.x", spec.position.x, false)?;
+        check("particle.position.y", spec.position.y, false)?;
+        check("particle.velocity.x", spec.velocity.x, false)?;
+        check("particle.velocity.y", spec.velocity.y, false)?;
+        check("particle.angular_velocity", spec.angular_velocity, false)?;
+        let i = self.len();
+        let inertia = solid_disk_inertia(spec.mass, spec.radius);
+        self.id.push(i as u32);
+        self.x.push(spec.position.x);
+        self.y.push(spec.position.y);
+        self.vx.push(spec.velocity.x);
+        self.vy.push(spec.velocity.y);
+        self.omega.push(spec.angular_velocity);
+        self.fx.push(0.0);
+        self.fy.push(0.0);
+        self.torque.push(0.0);
+        self.radius.push(spec.radius);
+        self.mass.push(spec.mass);
+        self.inv_mass.push(1.0 / spec.mass);
+        self.inertia.push(inertia);
+        self.inv_inertia.push(1.0 / inertia);
+        self.species.push(spec.species);
+        self.fixed.push(spec.fixed);
+        Ok(i)
+    }
+
+    /// Position of particle `i`, m.
+    pub fn position(&self, i: usize) -> Vector2<f64> {
+        Vector2::new(self.x[i], self.y[i])
+    }
+
+    /// Velocity of particle `i`, m/s.
+    pub fn velocity(&self, i: usize) -> Vector2<f64> {
+        Vector2::new(self.vx[i], self.vy[i])
+    }
+
+    /// Index of the particle with stable id `id`, if present (linear search).
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.id.iter().position(|&k| k == id)
+    }
+
+    /// Largest radius in the store, m (0 when empty).
+    pub fn max_radius(&self) -> f64 {
+        self.radius.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Total kinetic energy (translation + rotation), J.
+    pub fn kinetic_energy(&self) -> f64 {
+        (0..self.len())
+            .map(|i| {
+                0.5 * self.mass[i] * (self.vx[i] * self.vx[i] + self.vy[i] * self.vy[i])
+                    + 0.5 * self.inertia[i] * self.omega[i] * self.omega[i]
+            })
+            .sum()
+    }
+
+    /// Total linear momentum, kg m/s.
+    pub fn momentum(&self) -> Vector2<f64> {
+        let mut p = Vector2::zeros();
+        for i in 0..self.len() {
+            p += Vector2::new(self.vx[i], self.vy[i]) * self.mass[i];
+        }
+        p
+    }
+
+    /// Total angular momentum about the origin (orbital + spin), kg m²/s.
+    pub fn angular_momentum(&self) -> f64 {
+        (0..self.len())
+            .map(|i| {
+                self.mass[i] * (self.x[i] * self.vy[i] - self.y[i] * self.vx[i])
+                    + self.inertia[i] * self.omega[i]
+            })
+            .sum()
+    }
+
+    /// Re-orders every array by `order` (`order[k]` is the old index of the new particle `k`).
+    /// Used to keep particles in spatial order for cache locality. Panics never: an `order`
+    /// that is not a permutation of `0..len` is rejected.
+    pub fn permute(&mut self, order: &[usize]) -> Result<(), DemError> {
+        let n = self.len();
+        let mut seen = vec![false; n];
+        if order.len() != n || order.iter().any(|&k| k >= n || std::mem::replace(&mut seen[k], true)) {
+            return Err(DemError::InvalidParameter {
+                field: "permutation",
+                value: order.len() as f64,
+                allowed: "a permutation of 0..len",
+            });
+        }
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[usize]) {
+            let new: Vec<T> = order.iter().map(|&k| v[k]).collect();
+            *v = new;
+        }
+        apply(&mut self.id, order);
+        apply(&mut self.x, order);
+        apply(&mut self.y, order);
+        apply(&mut self.vx, order);
+        apply(&mut self.vy, order);
+        apply(&mut self.omega, order);
+        apply(&mut self.fx, order);
+        apply(&mut self.fy, order);
+        apply(&mut self.torque, order);
+        apply(&mut self.radius, order);
+        apply(&mut self.mass, order);
+        apply(&mut self.inv_mass, order);
+        apply(&mut self.inertia, order);
+        apply(&mut self.inv_inertia, order);
+        apply(&mut self.species, order);
+        apply(&mut self.fixed, order);
+        Ok(())
+    }
+}

@@ -1,0 +1,188 @@
+//! Versioned, checksummed snapshots of the full state.
+//!
+//! File layout (little endian): magic `b"DEMSNAP\0"` (8 bytes), format version (u32), payload
+//! length (u64), CRC-32 of the payload (u32), payload. The payload is a bincode encoding of
+//! [`Snapshot`] (with the law's type name); bincode is used only inside this module so the
+//! codec can be swapped without touching callers. Writes go to a temporary file that is
+//! renamed over the target, so a crash never leaves a half-written snapshot.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::error::DemError;
+use crate::law::ContactLaw;
+use crate::particles::Particles;
+use crate::walls::Wall;
+use crate::world::SimParams;
+
+/// Magic bytes at the start of every snapshot file.
+pub const MAGIC: &[u8; 8] = b"DEMSNAP\0";
+/// Current format version.
+pub const FORMAT_VERSION: u32 = 1;
+/// Largest payload accepted when loading, bytes (1 GiB).
+pub const MAX_PAYLOAD: u64 = 1 << 30;
+const HEADER_LEN: usize = 8 + 4 + 8 + 4;
+
+/// The full state of a world: everything needed to continue a run bit-identically.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot<L> {
+    /// Particles (including the last forces, needed by the integrator).
+    pub particles: Particles,
+    /// Walls.
+    pub walls: Vec<Wall>,
+    /// Contact law and its parameters.
+    pub law: L,
+    /// Simulation parameters.
+    pub params: SimParams,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Whether the stored forces belong to the stored state.
+    pub forces_valid: bool,
+    /// Largest overlap ratio seen so far.
+    pub max_overlap_ratio_seen: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Payload<L> {
+    law_type: String,
+    snapshot: Snapshot<L>,
+}
+
+fn err(path: &Path, reason: impl Into<String>) -> DemError {
+    DemError::Snapshot {
+        path: path.display().to_string(),
+        reason: reason.into(),
+    }
+}
+
+impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
+    /// Encodes the snapshot into the file format above.
+    pub fn to_bytes(&self) -> Result<Vec<u8>, DemError> {
+        let payload = Payload {
+            law_type: std::any::type_name::<L>().to_string(),
+            snapshot: self.clone(),
+        };
+        let body = bincode::serde::encode_to_vec(&payload, bincode::config::standard())
+            .map_err(|e| err(Path::new("<memory>"), format!("encoding failed: {e}")))?;
+        let mut out = Vec::with_capacity(HEADER_LEN + body.len());
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        out.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
+        out.extend_from_slice(&body);
+        Ok(out)
+    }
+
+    /// Decodes bytes written by [`Snapshot::to_bytes`]; `path` is only used in messages.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, DemError> {
+        if bytes.len() < HEADER_LEN || &bytes[..8] != MAGIC {
+            return Err(err(path, "not a dem snapshot (bad magic bytes)"));
+        }
+        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        if version != FORMAT_VERSION {
+            return Err(err(
+                path,
+                format!("format version {version} is not supported (this build reads {FORMAT_VERSION})"),
+            ));
+        }
+        let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+        let crc = u32::from_le_bytes(bytes[20..24].try_into().expect("4 bytes"));
+        let body = &bytes[HEADER_LEN..];
+        if len > MAX_PAYLOAD || len != body.len() as u64 {
+            return Err(err(
+                path,
+                format!(
+                    "truncated or corrupted: header says {len} payload bytes, file has {}",
+                    body.len()
+                ),
+            ));
+        }
+        if crc32fast::hash(body) != crc {
+            return Err(err(path, "checksum mismatch: the file is corrupted"));
+        }
+        let config = bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>();
+        let (payload, used): (Payload<L>, usize) =
+            bincode::serde::decode_from_slice(body, config)
+                .map_err(|e| err(path, format!("cannot decode payload: {e}")))?;
+        if used != body.len() {
+            return Err(err(path, "trailing bytes after the payload"));
+        }
+        if payload.law_type != std::any::type_name::<L>() {
+            return Err(err(
+                path,
+                format!(
+                    "written with contact law {}, but {} was expected",
+                    payload.law_type,
+                    std::any::type_name::<L>()
+                ),
+            ));
+        }
+        let s = payload.snapshot;
+        let n = s.particles.len();
+        let p = &s.particles;
+        let lengths = [
+            p.id.len(),
+            p.y.len(),
+            p.vx.len(),
+            p.vy.len(),
+            p.omega.len(),
+            p.fx.len(),
+            p.fy.len(),
+            p.torque.len(),
+            p.radius.len(),
+            p.mass.len(),
+            p.inv_mass.len(),
+            p.inertia.len(),
+            p.inv_inertia.len(),
+            p.species.len(),
+            p.fixed.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(err(path, "inconsistent particle arrays"));
+        }
+        Ok(s)
+    }
+
+    /// Writes atomically: a temporary file beside `path`, fsync, then rename.
+    pub fn save(&self, path: &Path) -> Result<(), DemError> {
+        let bytes = self.to_bytes()?;
+        let io = |source| DemError::Io {
+            path: path.display().to_string(),
+            source,
+        };
+        let file_name = path
+            .file_name()
+            .ok_or_else(|| err(path, "path has no file name"))?;
+        let mut tmp_name = std::ffi::OsString::from(".");
+        tmp_name.push(file_name);
+        tmp_name.push(".tmp");
+        let tmp = path.with_file_name(tmp_name);
+        {
+            let mut f = std::fs::File::create(&tmp).map_err(io)?;
+            f.write_all(&bytes).map_err(io)?;
+            f.sync_all().map_err(io)?;
+        }
+        std::fs::rename(&tmp, path).map_err(io)
+    }
+
+    /// Reads and validates a snapshot file.
+    pub fn load(path: &Path) -> Result<Self, DemError> {
+        let meta = std::fs::metadata(path).map_err(|source| DemError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        if meta.len() > MAX_PAYLOAD + HEADER_LEN as u64 {
+            return Err(err(path, format!("file of {} bytes is too large", meta.len())));
+        }
+        let bytes = std::fs::read(path).map_err(|source| DemError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_bytes(&bytes, path)
+    }
+}

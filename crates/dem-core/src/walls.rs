@@ -1,0 +1,72 @@
+//! Rigid flat walls as half-planes of infinite mass.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use crate::error::DemError;
+
+/// A rigid, infinite, immobile half-plane wall `{ r : (r − point)·normal ≥ 0 }` is the allowed side.
+///
+/// A disk of radius R whose centre lies at signed distance `s = (r − point)·normal` from the
+/// wall overlaps it by δ = R − s when δ > 0. The contact normal is `normal` (pointing into the
+/// allowed region), the lever arm R − δ/2, the reduced mass the particle's mass.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Wall {
+    /// A point on the wall surface, m.
+    pub point: Vector2<f64>,
+    /// Unit normal pointing into the region where particles live.
+    pub normal: Vector2<f64>,
+}
+
+impl Wall {
+    /// A wall through `point` (m) with inward normal `normal` (normalised here).
+    pub fn new(point: Vector2<f64>, normal: Vector2<f64>) -> Result<Self, DemError> {
+        let len = normal.norm();
+        if !(len.is_finite() && len > 0.0) || !point.x.is_finite() || !point.y.is_finite() {
+            return Err(DemError::InvalidParameter {
+                field: "wall.normal",
+                value: len,
+                allowed: "a finite non-zero normal and a finite point",
+            });
+        }
+        Ok(Self {
+            point,
+            normal: normal / len,
+        })
+    }
+
+    /// Floor at height `y` (m), particles above.
+    pub fn floor(y: f64) -> Self {
+        Self {
+            point: Vector2::new(0.0, y),
+            normal: Vector2::new(0.0, 1.0),
+        }
+    }
+
+    /// Left wall at `x` (m), particles to its right.
+    pub fn left(x: f64) -> Self {
+        Self {
+            point: Vector2::new(x, 0.0),
+            normal: Vector2::new(1.0, 0.0),
+        }
+    }
+
+    /// Right wall at `x` (m), particles to its left.
+    pub fn right(x: f64) -> Self {
+        Self {
+            point: Vector2::new(x, 0.0),
+            normal: Vector2::new(-1.0, 0.0),
+        }
+    }
+
+    /// Signed distance (m) of a point from the wall surface, positive on the allowed side.
+    #[inline]
+    pub fn signed_distance(&self, x: f64, y: f64) -> f64 {
+        (x - self.point.x) * self.normal.x + (y - self.point.y) * self.normal.y
+    }
+}
+
+/// A box open at the top: floor at y = 0 and side walls at x = 0 and x = `width` (m).
+pub fn open_box(width: f64) -> Vec<Wall> {
+    vec![Wall::floor(0.0), Wall::left(0.0), Wall::right(width)]
+}
