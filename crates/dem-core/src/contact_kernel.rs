@@ -93,8 +93,7 @@ pub fn pair_forces<L: ContactLaw, O: ContactObserver>(
         let dvx = inp.vx[i] - inp.vx[j];
         let dvy = inp.vy[i] - inp.vy[j];
         let normal_velocity = dvx * nx + dvy * ny;
-        let tangential_velocity =
-            -dvx * ny + dvy * nx - (li * inp.omega[i] + lj * inp.omega[j]);
+        let tangential_velocity = -dvx * ny + dvy * nx - (li * inp.omega[i] + lj * inp.omega[j]);
         let reduced_mass = 1.0 / (inp.inv_mass[i] + inp.inv_mass[j]);
         let kin = ContactKinematics {
             overlap,

@@ -10,6 +10,7 @@
 //!
 //! Data flows one way through a step: neighbour list → contact forces → integration → guard.
 
+pub mod collision;
 pub mod contact_kernel;
 pub mod error;
 pub mod guard;
@@ -26,6 +27,7 @@ pub use nalgebra;
 
 /// The items most programs need.
 pub mod prelude {
+    pub use crate::collision::{CollisionOutcome, Disk, HeadOnCollision};
     pub use crate::error::DemError;
     pub use crate::guard::{TimeStepGuard, TimeStepReport};
     pub use crate::integrate::Integrator;

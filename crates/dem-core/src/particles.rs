@@ -197,7 +197,11 @@ impl Particles {
     pub fn permute(&mut self, order: &[usize]) -> Result<(), DemError> {
         let n = self.len();
         let mut seen = vec![false; n];
-        if order.len() != n || order.iter().any(|&k| k >= n || std::mem::replace(&mut seen[k], true)) {
+        if order.len() != n
+            || order
+                .iter()
+                .any(|&k| k >= n || std::mem::replace(&mut seen[k], true))
+        {
             return Err(DemError::InvalidParameter {
                 field: "permutation",
                 value: order.len() as f64,

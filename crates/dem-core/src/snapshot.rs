@@ -87,7 +87,9 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
         if version != FORMAT_VERSION {
             return Err(err(
                 path,
-                format!("format version {version} is not supported (this build reads {FORMAT_VERSION})"),
+                format!(
+                    "format version {version} is not supported (this build reads {FORMAT_VERSION})"
+                ),
             ));
         }
         let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
@@ -106,9 +108,8 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
             return Err(err(path, "checksum mismatch: the file is corrupted"));
         }
         let config = bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>();
-        let (payload, used): (Payload<L>, usize) =
-            bincode::serde::decode_from_slice(body, config)
-                .map_err(|e| err(path, format!("cannot decode payload: {e}")))?;
+        let (payload, used): (Payload<L>, usize) = bincode::serde::decode_from_slice(body, config)
+            .map_err(|e| err(path, format!("cannot decode payload: {e}")))?;
         if used != body.len() {
             return Err(err(path, "trailing bytes after the payload"));
         }
@@ -177,7 +178,10 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
             source,
         })?;
         if meta.len() > MAX_PAYLOAD + HEADER_LEN as u64 {
-            return Err(err(path, format!("file of {} bytes is too large", meta.len())));
+            return Err(err(
+                path,
+                format!("file of {} bytes is too large", meta.len()),
+            ));
         }
         let bytes = std::fs::read(path).map_err(|source| DemError::Io {
             path: path.display().to_string(),

@@ -50,7 +50,13 @@ impl Default for SimParams {
 impl SimParams {
     /// Checks every field; errors name the field and the allowed range.
     pub fn validate(&self) -> Result<(), DemError> {
-        let bad = |field, value, allowed| Err(DemError::InvalidParameter { field, value, allowed });
+        let bad = |field, value, allowed| {
+            Err(DemError::InvalidParameter {
+                field,
+                value,
+                allowed,
+            })
+        };
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return bad("dt", self.dt, "finite and > 0 (seconds)");
         }
@@ -356,15 +362,27 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         Ok(stats)
     }
 
-    /// Recomputes forces at the current state (gravity + contacts) and reports every touching
-    /// contact to `observer`, without advancing time. Useful for diagnostics at t = 0.
+    /// Evaluates the contacts of the current state (positions and velocities as they are) and
+    /// reports each to `observer`, without advancing time and without changing the forces the
+    /// integrator will use: the trajectory is the same whether or not this is called.
     pub fn observe_contacts<O: ContactObserver>(&mut self, observer: &mut O) -> StepStats {
+        let saved = (
+            self.particles.fx.clone(),
+            self.particles.fy.clone(),
+            self.particles.torque.clone(),
+        );
+        let was_valid = self.forces_valid;
         let stats = self.evaluate_forces(observer, false);
-        self.last_stats = stats;
+        (self.particles.fx, self.particles.fy, self.particles.torque) = saved;
+        self.forces_valid = was_valid;
         stats
     }
 
-    fn evaluate_forces<O: ContactObserver>(&mut self, observer: &mut O, predicted: bool) -> StepStats {
+    fn evaluate_forces<O: ContactObserver>(
+        &mut self,
+        observer: &mut O,
+        predicted: bool,
+    ) -> StepStats {
         let rebuilt = self.neighbors.update(&self.particles, &self.walls);
         let g = self.params.gravity;
         let p = &mut self.particles;
@@ -425,9 +443,11 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         if !sum.is_finite() {
             let ids: Vec<u32> = (0..p.len())
                 .filter(|&i| {
-                    ![p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i], p.fx[i], p.fy[i]]
-                        .iter()
-                        .all(|v| v.is_finite())
+                    ![
+                        p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i], p.fx[i], p.fy[i],
+                    ]
+                    .iter()
+                    .all(|v| v.is_finite())
                 })
                 .take(16)
                 .map(|i| p.id[i])

@@ -70,7 +70,11 @@ impl Pc04Law {
         let fields = [
             ("law.stiffness", self.stiffness, true),
             ("law.normal_damping_rate", self.normal_damping_rate, false),
-            ("law.tangential_damping_rate", self.tangential_damping_rate, false),
+            (
+                "law.tangential_damping_rate",
+                self.tangential_damping_rate,
+                false,
+            ),
             ("law.friction", self.friction, false),
         ];
         for (field, value, strictly_positive) in fields {

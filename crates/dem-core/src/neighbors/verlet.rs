@@ -85,11 +85,10 @@ impl<B: BroadPhase> VerletList<B> {
         }
         let limit = 0.25 * self.skin * self.skin;
         let mut worst: f64 = 0.0;
-        for ((&x, &y), (&rx, &ry)) in p
-            .x
-            .iter()
-            .zip(&p.y)
-            .zip(self.reference_x.iter().zip(&self.reference_y))
+        for ((&x, &y), (&rx, &ry)) in
+            p.x.iter()
+                .zip(&p.y)
+                .zip(self.reference_x.iter().zip(&self.reference_y))
         {
             let dx = x - rx;
             let dy = y - ry;

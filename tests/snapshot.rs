@@ -1,0 +1,102 @@
+//! Snapshot round trip (bit-identical continuation) and rejection of damaged or foreign files.
+
+mod common;
+use common::*;
+use dem_core::prelude::*;
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dem-snapshot-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn world(integrator: Integrator) -> World<Pc04Law> {
+    let p = random_cluster(100, 4, 1.0, Vector2::new(0.01, 0.01));
+    World::new(
+        p,
+        open_box(0.1),
+        Pc04Law::paper(),
+        SimParams {
+            integrator,
+            ..SimParams::default()
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn load_then_continue_is_bit_identical() {
+    for integrator in [Integrator::HalfStepVelocity, Integrator::PredictedVelocity] {
+        let mut straight = world(integrator);
+        straight.run(6000).unwrap();
+
+        let mut first = world(integrator);
+        first.run(2500).unwrap();
+        let path = tmp("roundtrip.snap");
+        first.snapshot().save(&path).unwrap();
+        let loaded = Snapshot::<Pc04Law>::load(&path).unwrap();
+        assert_eq!(loaded, first.snapshot());
+        let mut resumed = World::from_snapshot(loaded, CellList::new()).unwrap();
+        resumed.run(3500).unwrap();
+        assert_eq!(resumed.step_count(), 6000);
+        assert_eq!(resumed.particles(), straight.particles(), "{integrator:?}");
+        assert_eq!(resumed.time().to_bits(), straight.time().to_bits());
+    }
+}
+
+#[test]
+fn damaged_and_foreign_files_are_errors() {
+    let w = world(Integrator::HalfStepVelocity);
+    let bytes = w.snapshot().to_bytes().unwrap();
+    let p = std::path::Path::new("x.snap");
+    // truncated
+    for cut in [0, 10, 23, 24, bytes.len() / 2, bytes.len() - 1] {
+        let e = Snapshot::<Pc04Law>::from_bytes(&bytes[..cut], p)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("x.snap"), "{e}");
+    }
+    // one flipped bit in the payload
+    let mut bad = bytes.clone();
+    let k = bad.len() - 100;
+    bad[k] ^= 0x10;
+    let e = Snapshot::<Pc04Law>::from_bytes(&bad, p)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("checksum"), "{e}");
+    // a header claiming an enormous payload: refused before any allocation
+    let mut huge = bytes.clone();
+    huge[12..20].copy_from_slice(&(u64::MAX / 2).to_le_bytes());
+    assert!(Snapshot::<Pc04Law>::from_bytes(&huge, p).is_err());
+    // foreign file
+    let e =
+        Snapshot::<Pc04Law>::from_bytes(b"id,type,diameter_m\n1,1,0.004\n....................", p)
+            .unwrap_err()
+            .to_string();
+    assert!(e.contains("magic"), "{e}");
+    // future version
+    let mut v2 = bytes.clone();
+    v2[8..12].copy_from_slice(&2u32.to_le_bytes());
+    assert!(Snapshot::<Pc04Law>::from_bytes(&v2, p)
+        .unwrap_err()
+        .to_string()
+        .contains("version"));
+    // missing file
+    assert!(Snapshot::<Pc04Law>::load(&tmp("does-not-exist.snap")).is_err());
+}
+
+#[test]
+fn save_is_atomic_and_leaves_no_temporary() {
+    let w = world(Integrator::HalfStepVelocity);
+    let path = tmp("atomic.snap");
+    w.snapshot().save(&path).unwrap();
+    w.snapshot().save(&path).unwrap();
+    let dir = path.parent().unwrap();
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+}
