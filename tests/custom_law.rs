@@ -47,6 +47,7 @@ fn user_defined_law_runs_in_the_engine() {
         dt: 1e-7,
         integrator: Integrator::HalfStepVelocity,
         onset_phase: 0.3,
+        time_step_guard: TimeStepGuard::Enforce,
     }
     .run(&law)
     .unwrap();

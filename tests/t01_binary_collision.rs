@@ -156,6 +156,7 @@ fn time_step_guard_refuses_unstable_dt() {
         dt: 2e-4,
         integrator: Integrator::HalfStepVelocity,
         onset_phase: 0.0,
+        time_step_guard: TimeStepGuard::Enforce,
     };
     let err = c.run(&law).unwrap_err().to_string();
     assert!(err.contains("stability limit"), "{err}");

@@ -39,6 +39,7 @@ pub fn restitution_errors(
                 dt,
                 integrator,
                 onset_phase: k as f64 / phases as f64,
+                time_step_guard: TimeStepGuard::Enforce,
             }
             .run(law)
             .expect("collision runs")

@@ -36,6 +36,8 @@ pub struct HeadOnCollision {
     pub integrator: Integrator,
     /// Where within a step contact begins, in [0, 1): the initial gap is (2 + phase)·speed·dt.
     pub onset_phase: f64,
+    /// Whether a dt above the pair's stability limit is refused.
+    pub time_step_guard: TimeStepGuard,
 }
 
 /// What the collision gave.
@@ -119,7 +121,7 @@ impl HeadOnCollision {
             inertia_i: solid_disk_inertia(self.a.mass, self.a.radius),
             inertia_j: solid_disk_inertia(b.mass, b.radius),
         });
-        if self.dt > scales.critical_time_step_s {
+        if self.dt > scales.critical_time_step_s && self.time_step_guard == TimeStepGuard::Enforce {
             return Err(DemError::TimeStepTooLarge {
                 dt: self.dt,
                 limit: scales.critical_time_step_s,

@@ -113,10 +113,11 @@ pub fn pair_forces<L: ContactLaw, O: ContactObserver>(
         out.torque[i] -= li * f.tangential;
         out.torque[j] -= lj * f.tangential;
         stats.pair_contacts += 1;
-        let ratio = overlap / ri.min(rj);
-        if ratio > stats.max_overlap.ratio {
+        let smaller = ri.min(rj);
+        // compare by multiplication; divide only for a new maximum (rare)
+        if overlap > stats.max_overlap.ratio * smaller {
             stats.max_overlap = OverlapExtreme {
-                ratio,
+                ratio: overlap / smaller,
                 overlap,
                 i: a,
                 j: Some(Body::Particle(b)),
@@ -174,10 +175,9 @@ pub fn wall_forces<L: ContactLaw, O: ContactObserver>(
         out.fy[i] += f.normal * ny + f.tangential * nx;
         out.torque[i] -= li * f.tangential;
         stats.wall_contacts += 1;
-        let ratio = overlap / ri;
-        if ratio > stats.max_overlap.ratio {
+        if overlap > stats.max_overlap.ratio * ri {
             stats.max_overlap = OverlapExtreme {
-                ratio,
+                ratio: overlap / ri,
                 overlap,
                 i: c.particle,
                 j: Some(Body::Wall(c.wall)),

@@ -99,16 +99,14 @@ impl ContactLaw for Pc04Law {
     #[inline(always)]
     fn force(&self, c: &ContactKinematics) -> ContactForce {
         let approach_speed = -c.normal_velocity;
-        let damped = match self.normal_damping {
-            NormalDamping::Loading => approach_speed > 0.0,
-            NormalDamping::TwoSided => true,
+        // θ(u)·u as max(u, 0): branch-free, since approach and separation alternate at random
+        // in a dense bed and a branch here is mispredicted about half the time.
+        let damped_speed = match self.normal_damping {
+            NormalDamping::Loading => approach_speed.max(0.0),
+            NormalDamping::TwoSided => approach_speed,
         };
         let elastic = self.stiffness * c.overlap;
-        let damping = if damped {
-            c.reduced_mass * self.normal_damping_rate * approach_speed
-        } else {
-            0.0
-        };
+        let damping = c.reduced_mass * self.normal_damping_rate * damped_speed;
         let normal = elastic + damping;
         let cap = self.friction * normal.abs();
         let viscous = c.reduced_mass * self.tangential_damping_rate * c.tangential_velocity;

@@ -1,0 +1,90 @@
+//! Argument parsers shared by the commands: they name the allowed range in their errors.
+
+/// A finite number > 0.
+pub fn positive(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} is out of range: must be a finite number > 0"))
+    }
+}
+
+/// A finite number ≥ 0.
+pub fn non_negative(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} is out of range: must be a finite number >= 0"))
+    }
+}
+
+/// Normal-damping variant as a CLI value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DampingArg {
+    /// PC04: dashpot only while the disks approach.
+    Loading,
+    /// Linear dashpot both ways (LAMMPS gran/hooke).
+    TwoSided,
+}
+
+impl From<DampingArg> for dem_core::law::NormalDamping {
+    fn from(d: DampingArg) -> Self {
+        match d {
+            DampingArg::Loading => Self::Loading,
+            DampingArg::TwoSided => Self::TwoSided,
+        }
+    }
+}
+
+/// Integrator as a CLI value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum IntegratorArg {
+    /// Velocity Verlet, forces from half-step velocities (LAMMPS nve/sphere).
+    HalfStep,
+    /// Velocity Verlet with predicted velocities (second order for damped contacts).
+    Predicted,
+}
+
+impl From<IntegratorArg> for dem_core::integrate::Integrator {
+    fn from(i: IntegratorArg) -> Self {
+        match i {
+            IntegratorArg::HalfStep => Self::HalfStepVelocity,
+            IntegratorArg::Predicted => Self::PredictedVelocity,
+        }
+    }
+}
+
+/// Law parameters shared by every command (PC04 defaults, SI).
+#[derive(Clone, Debug, clap::Args)]
+pub struct LawArgs {
+    /// Normal stiffness k, N/m.
+    #[arg(long, default_value_t = 3.2e3, value_parser = positive)]
+    pub stiffness: f64,
+    /// Normal damping rate γ_n, 1/s.
+    #[arg(long, default_value_t = 1.0e4, value_parser = non_negative)]
+    pub normal_damping_rate: f64,
+    /// Tangential damping rate γ_s, 1/s.
+    #[arg(long, default_value_t = 8.0e3, value_parser = non_negative)]
+    pub tangential_damping_rate: f64,
+    /// Coulomb cap coefficient μ.
+    #[arg(long, default_value_t = 0.28, value_parser = non_negative)]
+    pub friction: f64,
+    /// When the normal dashpot acts.
+    #[arg(long, value_enum, default_value_t = DampingArg::Loading)]
+    pub normal_damping: DampingArg,
+}
+
+impl LawArgs {
+    /// The law these arguments describe.
+    pub fn law(&self) -> dem_core::law::Pc04Law {
+        dem_core::law::Pc04Law {
+            stiffness: self.stiffness,
+            normal_damping_rate: self.normal_damping_rate,
+            tangential_damping_rate: self.tangential_damping_rate,
+            friction: self.friction,
+            normal_damping: self.normal_damping.into(),
+        }
+    }
+}

@@ -1,0 +1,62 @@
+//! The scenario crate's error type.
+
+use thiserror::Error;
+
+/// Errors of bed preparation, import, drops and analysis.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// Engine error (time step, blow-up, snapshot...).
+    #[error(transparent)]
+    Core(#[from] dem_core::error::DemError),
+    /// A value outside its allowed range.
+    #[error("invalid {field} = {value}: allowed {allowed}")]
+    InvalidParameter {
+        /// Field or argument name.
+        field: String,
+        /// Given value.
+        value: f64,
+        /// Allowed range.
+        allowed: String,
+    },
+    /// A malformed input file.
+    #[error("{path}:{line}: {reason}")]
+    Parse {
+        /// File.
+        path: String,
+        /// 1-based line number (0: the whole file).
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An I/O error with its path.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: String,
+        /// Underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Analysis could not be done on the given data.
+    #[error("analysis: {0}")]
+    Analysis(String),
+}
+
+impl ScenarioError {
+    /// An [`ScenarioError::InvalidParameter`].
+    pub fn invalid(field: impl Into<String>, value: f64, allowed: impl Into<String>) -> Self {
+        Self::InvalidParameter {
+            field: field.into(),
+            value,
+            allowed: allowed.into(),
+        }
+    }
+
+    /// An I/O error for `path`.
+    pub fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+}
