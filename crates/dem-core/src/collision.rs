@@ -108,6 +108,7 @@ impl HeadOnCollision {
             max_overlap_ratio: 1.0,
             // checked above against this pair's own limit
             time_step_guard: TimeStepGuard::Override,
+            drag_rate: 0.0,
         };
         let b = self.b.unwrap_or(Disk {
             mass: f64::INFINITY,

@@ -191,6 +191,23 @@ impl Particles {
             .sum()
     }
 
+    /// Re-orders the particles into rows of height `row_height` (m), by x within a row, so
+    /// that neighbours in space are neighbours in memory (the contact kernel runs ~1.5× faster
+    /// than on a shuffled order). Ids are kept; indices change.
+    pub fn sort_spatially(&mut self, row_height: f64) -> Result<(), DemError> {
+        if !(row_height.is_finite() && row_height > 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "row_height",
+                value: row_height,
+                allowed: "finite and > 0 (metres)",
+            });
+        }
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        let row = |i: usize| (self.y[i] / row_height).floor() as i64;
+        order.sort_by(|&a, &b| row(a).cmp(&row(b)).then(self.x[a].total_cmp(&self.x[b])));
+        self.permute(&order)
+    }
+
     /// Re-orders every array by `order` (`order[k]` is the old index of the new particle `k`).
     /// Used to keep particles in spatial order for cache locality. Panics never: an `order`
     /// that is not a permutation of `0..len` is rejected.

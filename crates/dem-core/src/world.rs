@@ -32,6 +32,9 @@ pub struct SimParams {
     pub max_overlap_ratio: f64,
     /// Whether a dt above the stability limit is refused.
     pub time_step_guard: TimeStepGuard,
+    /// Global viscous drag rate, 1/s: every particle feels −rate·m·v (0 = off, the paper's
+    /// physics). Used only to speed up bed preparation.
+    pub drag_rate: f64,
 }
 
 impl Default for SimParams {
@@ -43,6 +46,7 @@ impl Default for SimParams {
             skin: 5e-4,
             max_overlap_ratio: 0.8,
             time_step_guard: TimeStepGuard::Enforce,
+            drag_rate: 0.0,
         }
     }
 }
@@ -65,6 +69,9 @@ impl SimParams {
         }
         if !(self.skin.is_finite() && self.skin >= 0.0) {
             return bad("skin", self.skin, "finite and >= 0 (metres)");
+        }
+        if !(self.drag_rate.is_finite() && self.drag_rate >= 0.0) {
+            return bad("drag_rate", self.drag_rate, "finite and >= 0 (1/s)");
         }
         if !(self.max_overlap_ratio > 0.0 && self.max_overlap_ratio <= 1.0) {
             return bad("max_overlap_ratio", self.max_overlap_ratio, "(0, 1]");
@@ -385,18 +392,26 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     ) -> StepStats {
         let rebuilt = self.neighbors.update(&self.particles, &self.walls);
         let g = self.params.gravity;
+        let drag = self.params.drag_rate;
         let p = &mut self.particles;
-        for i in 0..p.x.len() {
-            p.fx[i] = p.mass[i] * g.x;
-            p.fy[i] = p.mass[i] * g.y;
-            p.torque[i] = 0.0;
-        }
         let (vx, vy, omega) = if predicted {
             let [a, b, c] = &self.predicted;
             (&a[..], &b[..], &c[..])
         } else {
             (&p.vx[..], &p.vy[..], &p.omega[..])
         };
+        for i in 0..p.x.len() {
+            p.fx[i] = p.mass[i] * g.x;
+            p.fy[i] = p.mass[i] * g.y;
+            p.torque[i] = 0.0;
+        }
+        if drag > 0.0 {
+            for i in 0..p.x.len() {
+                p.fx[i] -= drag * p.mass[i] * vx[i];
+                p.fy[i] -= drag * p.mass[i] * vy[i];
+                p.torque[i] -= drag * p.inertia[i] * omega[i];
+            }
+        }
         let input = KernelInput {
             x: &p.x,
             y: &p.y,

@@ -7,3 +7,4 @@ pub mod error;
 pub mod import;
 
 pub use error::ScenarioError;
+pub mod analysis;

@@ -1,0 +1,121 @@
+//! I4 of physics-spec §6: the analysis code on synthetic data with a known answer.
+
+use dem_scenarios::analysis::force_pdf::{crossover, force_histogram, ks_two_sample};
+use dem_scenarios::analysis::psd::{fit_power_law, welch};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+
+/// Random-jump force: Poisson jumps (2 kHz, Gaussian sizes) relaxing as an OU process with a
+/// 5 Hz corner, sampled at 100 kHz for 0.13 s. Its spectrum is ∝ 1/(f² + f_c²): exponent 2.
+fn random_jump_signal(seed: u64) -> Vec<f64> {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let (fs, rate, corner) = (100e3, 2e3, 5.0);
+    let decay = (-2.0 * std::f64::consts::PI * corner / fs).exp();
+    let mut x = 0.0;
+    (0..13_000)
+        .map(|_| {
+            x *= decay;
+            if rng.random::<f64>() < rate / fs {
+                // Box–Muller normal jump
+                let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
+                x += (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+            }
+            x
+        })
+        .collect()
+}
+
+#[test]
+fn i4_psd_exponent_of_random_jumps_is_two() {
+    let exps: Vec<f64> = (0..20)
+        .map(|seed| {
+            let s = welch(&random_jump_signal(seed), 100e3, 4096).unwrap();
+            fit_power_law(&s, 50.0, 2000.0, 15).unwrap().exponent
+        })
+        .collect();
+    let mean = exps.iter().sum::<f64>() / 20.0;
+    let sd = (exps.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / 19.0).sqrt();
+    assert!(
+        (mean - 2.0).abs() < 0.06,
+        "mean exponent {mean:.3} ({exps:?})"
+    );
+    assert!(sd < 0.2, "spread {sd:.3}");
+    assert!(exps.iter().all(|e| (e - 2.0).abs() < 0.5), "{exps:?}");
+}
+
+#[test]
+fn welch_preserves_variance_of_white_noise() {
+    let mut rng = Pcg64::seed_from_u64(1);
+    let x: Vec<f64> = (0..65_536).map(|_| rng.random::<f64>() - 0.5).collect();
+    let s = welch(&x, 1000.0, 1024).unwrap();
+    let df = s.frequency_hz[1];
+    let var: f64 = s.power.iter().sum::<f64>() * df;
+    assert!((var / (1.0 / 12.0) - 1.0).abs() < 0.03, "∫P df = {var}");
+    let fit = fit_power_law(&s, 5.0, 400.0, 15).unwrap();
+    assert!(
+        fit.exponent.abs() < 0.1,
+        "white noise exponent {}",
+        fit.exponent
+    );
+}
+
+/// Samples (in newtons) from ln p = −(F−μ)²/2σ² below F_c and an exponential tail above,
+/// continuous in value with a slope jump at F_c (μ = 0.4 F_c, σ = 0.3 F_c, tail 2/F_c).
+fn gaussian_core_exponential_tail(f_c_mn: f64, n: usize, seed: u64) -> Vec<f64> {
+    let (mu, sigma, lambda) = (0.4 * f_c_mn, 0.3 * f_c_mn, 2.0 / f_c_mn);
+    let ln_p = |f: f64| {
+        if f < f_c_mn {
+            -(f - mu).powi(2) / (2.0 * sigma * sigma)
+        } else {
+            -(f_c_mn - mu).powi(2) / (2.0 * sigma * sigma) - lambda * (f - f_c_mn)
+        }
+    };
+    let df = 1e-3;
+    let grid: Vec<f64> = (0..((f_c_mn + 30.0 / lambda) / df) as usize)
+        .map(|k| k as f64 * df)
+        .collect();
+    let mut cdf = Vec::with_capacity(grid.len());
+    let mut acc = 0.0;
+    for &f in &grid {
+        acc += ln_p(f).exp();
+        cdf.push(acc);
+    }
+    let mut rng = Pcg64::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let u = rng.random::<f64>() * acc;
+            let k = cdf.partition_point(|&c| c < u);
+            grid[k.min(grid.len() - 1)] * 1e-3
+        })
+        .collect()
+}
+
+#[test]
+fn i4_crossover_estimators_on_synthetic_pdf() {
+    for (f_c, seed) in [(6.0, 1), (10.0, 2), (16.0, 3)] {
+        let bins = force_histogram(&gaussian_core_exponential_tail(f_c, 25_000, seed));
+        let total: f64 = bins.iter().map(|b| b.density_per_mn * 0.5).sum();
+        assert!((total - 1.0).abs() < 1e-9, "histogram normalised");
+        let est = crossover(&bins);
+        let primary = est.breakpoint_mn.expect("primary estimate");
+        assert!(
+            (primary / f_c - 1.0).abs() < 0.1,
+            "F_c {f_c}: breakpoint {primary:.2}"
+        );
+        let secondary = est.inflection_mn.expect("secondary estimate");
+        println!("F_c {f_c}: breakpoint {primary:.2} mN, inflection {secondary:.2} mN");
+        assert!(
+            (secondary / primary - 1.0).abs() < 0.25,
+            "F_c {f_c}: inflection {secondary:.2} vs {primary:.2}"
+        );
+    }
+}
+
+#[test]
+fn ks_distinguishes_and_accepts() {
+    let a = gaussian_core_exponential_tail(10.0, 3000, 7);
+    let b = gaussian_core_exponential_tail(10.0, 3000, 8);
+    let c = gaussian_core_exponential_tail(13.0, 3000, 9);
+    assert!(ks_two_sample(&a, &b).unwrap().1 > 0.05);
+    assert!(ks_two_sample(&a, &c).unwrap().1 < 1e-3);
+}
