@@ -1,8 +1,7 @@
 //! `dem`: command-line front end of the PC04 DEM engine. Thin over `dem-core` and
 //! `dem-scenarios`; all quantities are SI.
 
-mod args;
-mod commands;
+use dem_cli::commands;
 
 use clap::{Parser, Subcommand};
 
@@ -19,12 +18,21 @@ struct Cli {
 enum Command {
     /// Simulate one head-on binary collision and report restitution, contact time, overlap.
     Contact(commands::contact::ContactArgs),
+    /// Prepare (fill + settle) a bed and save it as a snapshot.
+    Bed(commands::bed::BedArgs),
+    /// Drop the projectile into a bed and record depth, velocity, forces.
+    Drop(commands::drop::DropArgs),
+    /// Run a scene described in a TOML file.
+    Run(commands::run::RunArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Contact(a) => commands::contact::run(a),
+        Command::Bed(a) => commands::bed::run(a),
+        Command::Drop(a) => commands::drop::run(a),
+        Command::Run(a) => commands::run::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -37,6 +37,14 @@ pub enum ScenarioError {
         #[source]
         source: std::io::Error,
     },
+    /// The run was stopped by its progress sink (e.g. Ctrl-C).
+    #[error("interrupted during {phase} at t = {time_s:.4} s")]
+    Interrupted {
+        /// Phase that was running.
+        phase: String,
+        /// Simulated time in that phase, s.
+        time_s: f64,
+    },
     /// Analysis could not be done on the given data.
     #[error("analysis: {0}")]
     Analysis(String),

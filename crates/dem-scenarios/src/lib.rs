@@ -3,8 +3,16 @@
 //! The PC04 projectile-impact experiment on top of `dem-core`: bed fill and settle, CSV
 //! import, projectile launch and recording, and the paper's observables.
 
+pub mod bed;
+pub mod bed_file;
+pub mod bed_metrics;
+pub mod drop;
+pub mod drop_summary;
 pub mod error;
+pub mod grains;
 pub mod import;
+pub mod progress;
+pub mod scene_file;
 
 pub use error::ScenarioError;
 pub mod analysis;

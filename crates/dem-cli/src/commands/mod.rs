@@ -1,2 +1,5 @@
 //! One module per subcommand.
+pub mod bed;
 pub mod contact;
+pub mod drop;
+pub mod run;

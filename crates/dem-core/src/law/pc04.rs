@@ -27,7 +27,9 @@ pub enum NormalDamping {
 }
 
 /// PC04's linear spring with one-sided normal dashpot and capped viscous tangential force.
+/// Missing fields in a serialized form take the paper's values.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Pc04Law {
     /// Normal stiffness k, N/m (force per unit overlap in 2D). PC04: 3.2e3.
     pub stiffness: f64,

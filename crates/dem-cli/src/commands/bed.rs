@@ -1,0 +1,136 @@
+//! `dem bed`: prepare (fill + settle) a bed and save it as a snapshot.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use dem_core::observe::NoObserver;
+use dem_scenarios::bed::BedConfig;
+use dem_scenarios::bed_file::save_bed;
+use dem_scenarios::bed_metrics::{bed_metrics, BedMetrics};
+use serde::Serialize;
+
+use crate::args::positive;
+use crate::progress::Bar;
+
+/// Prepare a PC04 bed (12 600 + 2 400 disks, 225 d₁ wide) or a scaled one, and save it.
+#[derive(Debug, clap::Args)]
+pub struct BedArgs {
+    /// Seed of the fill; different seeds give independent beds.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output snapshot file.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Scaled bed: width in small-grain diameters (with --height-d1); default is PC04's bed.
+    #[arg(long, value_parser = positive, requires = "height_d1", value_name = "D1")]
+    width_d1: Option<f64>,
+    /// Scaled bed: target height in small-grain diameters.
+    #[arg(long, value_parser = positive, requires = "width_d1", value_name = "D1")]
+    height_d1: Option<f64>,
+    /// Time step of the collapse and drag phases, s.
+    #[arg(long, value_parser = positive, default_value_t = 5e-6, value_name = "S")]
+    settle_dt: f64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct BedReport {
+    file: String,
+    seed: u64,
+    metrics: BedMetrics,
+    pc04_stated: Pc04Stated,
+    note: &'static str,
+    wall_time_s: f64,
+    config: BedConfig,
+}
+
+#[derive(Serialize)]
+struct Pc04Stated {
+    height_over_d1: f64,
+    area_fraction: f64,
+    width_over_d1: f64,
+    particles: usize,
+}
+
+const NOTE: &str = "PC04 gives N = 15 000, H = 65 d1, phi = 0.81, W = 225 d1; these imply phi = 0.93 \
+or H = 74 d1 and cannot all hold (physics-spec section 4). We keep N and W and report the settled H and phi.";
+
+/// Runs the command.
+pub fn run(a: BedArgs) -> Result<()> {
+    let config = match (a.width_d1, a.height_d1) {
+        (Some(w), Some(h)) => BedConfig {
+            settle_dt_s: a.settle_dt,
+            ..BedConfig::scaled(a.seed, w, h)
+        },
+        _ => BedConfig {
+            settle_dt_s: a.settle_dt,
+            ..BedConfig::pc04(a.seed)
+        },
+    };
+    config.validate()?;
+    if let Some(parent) = a.out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
+    }
+    let start = Instant::now();
+    let mut bar = Bar::new(a.json);
+    let mut world = config.prepare(&mut bar)?;
+    bar.finish();
+    let stats = world.observe_contacts(&mut NoObserver);
+    let metrics = bed_metrics(
+        world.particles(),
+        config.width_m,
+        stats.kernel.max_overlap.ratio,
+    );
+    save_bed(&world, &a.out)?;
+    let report = BedReport {
+        file: a.out.display().to_string(),
+        seed: a.seed,
+        metrics,
+        pc04_stated: Pc04Stated {
+            height_over_d1: 65.0,
+            area_fraction: 0.81,
+            width_over_d1: 225.0,
+            particles: 15_000,
+        },
+        note: NOTE,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        config,
+    };
+    let json = serde_json::to_string_pretty(&report)?;
+    let json_path = a.out.with_extension("json");
+    std::fs::write(&json_path, &json)
+        .with_context(|| format!("writing {}", json_path.display()))?;
+    if a.json {
+        println!("{json}");
+    } else {
+        let m = &report.metrics;
+        println!(
+            "bed saved to {} ({} small + {} large grains, seed {})",
+            report.file, m.n_small, m.n_large, a.seed
+        );
+        println!(
+            "height    {:.2} d1 (half-bulk profile) / {:.2} d1 (column tops)   PC04: 65 d1",
+            m.height_over_d1_half_bulk, m.height_over_d1_column_top
+        );
+        println!(
+            "phi       {:.3} (bulk) / {:.3} (overall)                         PC04: 0.81 +- 0.02",
+            m.area_fraction_bulk, m.area_fraction_overall
+        );
+        println!(
+            "KE/N      {:.2e} m1 g d1 (rest criterion < 1e-4)",
+            m.kinetic_energy_per_grain_over_m1gd1
+        );
+        println!("max overlap/R {:.4}", m.max_overlap_ratio);
+        println!("note: {NOTE}");
+        println!(
+            "wall time {:.1} s; summary in {}",
+            report.wall_time_s,
+            json_path.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,149 @@
+//! `dem drop`: the PC04 projectile drop on a saved or imported bed.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use dem_scenarios::bed_file::{load_bed, BedSource};
+use dem_scenarios::drop::{DropConfig, DropRun};
+use dem_scenarios::drop_summary::summarize;
+use dem_scenarios::ScenarioError;
+
+use crate::args::{non_negative, positive, DampingArg, IntegratorArg};
+use crate::output::{write_data, write_plots};
+use crate::progress::Bar;
+
+/// Drop the PC04 projectile (D = 44.6 mm, M = 32.2 g) into a bed and record it.
+#[derive(Debug, clap::Args)]
+pub struct DropArgs {
+    /// Bed: a snapshot from `dem bed`, or a CSV (id,type,diameter_m,mass_kg,x_m,y_m; .gz ok).
+    #[arg(long, value_name = "FILE")]
+    bed: PathBuf,
+    /// Speed at first contact, m/s.
+    #[arg(long, value_parser = positive, value_name = "M_PER_S")]
+    v0: f64,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Normal damping of the drop (default: the bed's, i.e. PC04's loading-only).
+    #[arg(long, value_enum)]
+    normal_damping: Option<DampingArg>,
+    /// Simulated time after first contact, s.
+    #[arg(long, value_parser = positive, default_value_t = 0.25, value_name = "S")]
+    duration: f64,
+    /// Time step, s.
+    #[arg(long, value_parser = positive, default_value_t = 1e-6, value_name = "S")]
+    dt: f64,
+    /// Integration scheme.
+    #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
+    integrator: IntegratorArg,
+    /// Impact abscissa, m (default: middle of the box).
+    #[arg(long, value_name = "M")]
+    impact_x: Option<f64>,
+    /// Relaxation at the drop's law before launch, s (default 0.02 for a CSV bed, 0 for a snapshot).
+    #[arg(long, value_parser = non_negative, value_name = "S")]
+    relax: Option<f64>,
+    /// Box width of a CSV bed, m (default PC04's 1.026 m).
+    #[arg(long, value_parser = positive, value_name = "M")]
+    width: Option<f64>,
+    /// Skip the VTK frames.
+    #[arg(long)]
+    no_vtk: bool,
+    /// Print the JSON summary instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the command.
+pub fn run(a: DropArgs) -> Result<()> {
+    let (world, source) =
+        load_bed(&a.bed, a.width).with_context(|| format!("loading bed {}", a.bed.display()))?;
+    let config = DropConfig {
+        v0_m_per_s: a.v0,
+        duration_s: a.duration,
+        dt_s: a.dt,
+        integrator: a.integrator.into(),
+        impact_x_m: a.impact_x,
+        normal_damping: a.normal_damping.map(Into::into),
+        relax_s: a
+            .relax
+            .unwrap_or(if source == BedSource::Csv { 0.02 } else { 0.0 }),
+        ..DropConfig::default()
+    };
+    let mut drop = DropRun::new(world, config)?;
+    let mut bar = Bar::new(a.json);
+    let result = drop.run(&mut bar);
+    bar.finish();
+    let status = match &result {
+        Ok(()) => "completed".to_string(),
+        Err(ScenarioError::Interrupted { .. }) => {
+            format!("interrupted: {}", result.as_ref().unwrap_err())
+        }
+        Err(e) => format!("failed: {e}"),
+    };
+    let summary = summarize(&drop, &status);
+    // data first: a failure in plotting must not lose it
+    write_data(&a.out, &drop, &summary)?;
+    let plots = write_plots(&a.out, &drop, &summary, !a.no_vtk);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_summary(&summary);
+        println!("outputs in {}", a.out.display());
+    }
+    plots.context("writing plots")?;
+    result.map_err(Into::into)
+}
+
+/// Text summary beside PC04's numbers.
+pub fn print_summary(s: &dem_scenarios::drop_summary::DropSummary) {
+    let cm = 100.0;
+    println!("status              {}", s.status);
+    println!(
+        "v0 requested/impact {:.4} / {:.4} m/s (launch error {:+.2e})",
+        s.v0_m_per_s, s.v_impact_m_per_s, s.launch_relative_error
+    );
+    println!(
+        "A/g parabola fit    {:.3}    PC04 law a = alpha v0 g: {:.3}",
+        s.accel_over_g_parabola, s.pc04_accel_over_g
+    );
+    println!("A/g linear v fit    {:.3}", s.accel_over_g_linear);
+    println!("mean v0/(t_stop g)  {:.3}", s.mean_accel_over_g);
+    match s.t_stop_s {
+        Some(t) => println!(
+            "t_stop              {t:.4} s    PC04: 1/(alpha g) = 0.159 s (\"about 0.15 s\")"
+        ),
+        None => println!("t_stop              not reached (v > 0.05 v0 at the end)"),
+    }
+    println!(
+        "depth at 0.1 s      {}",
+        s.depth_at_0p1s_m
+            .map_or("-".into(), |d| format!("{:.2} cm", d * cm))
+    );
+    println!(
+        "final / max depth   {:.2} / {:.2} cm",
+        s.depth_final_m * cm,
+        s.depth_max_m * cm
+    );
+    if let Some(f) = s.psd_fits.first() {
+        println!(
+            "PSD exponent        {:.2} ({:.0}-{:.0} Hz)    PC04: 2.1 +- 0.2",
+            f.exponent, f.f_min_hz, f.f_max_hz
+        );
+    }
+    if let Some(f) = s.mean_force_fig4_window_n {
+        println!("<F_y> 0.100-0.108 s {f:.3} N    PC04 (one run): 0.57 N");
+    }
+    println!(
+        "max overlap/R       {:.3}{}",
+        s.max_overlap_ratio,
+        if s.max_overlap_ratio > 0.5 {
+            "  (WARNING: > 0.5, soft-core marginal)"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "cost                {:.1} s wall, {:.3e} particle-steps/s ({} particles)",
+        s.wall_time_s, s.particle_steps_per_s, s.particles
+    );
+}

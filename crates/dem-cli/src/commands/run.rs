@@ -1,0 +1,145 @@
+//! `dem run SCENE.toml`: run a scene file and write its outputs.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use dem_scenarios::progress::{Control, ProgressInfo, ProgressSink};
+use dem_scenarios::scene_file::SceneFile;
+
+use crate::progress::Bar;
+use crate::vtk::{write_series, Frame};
+
+/// Run the scene described in a TOML file (see the `scene_file` docs and examples/scenes/).
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Scene file.
+    scene: PathBuf,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+struct FrameData {
+    t: f64,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    radius: Vec<f64>,
+    species: Vec<f64>,
+    vx: Vec<f64>,
+    vy: Vec<f64>,
+    omega: Vec<f64>,
+}
+
+/// Runs the command.
+pub fn run(a: RunArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&a.scene)
+        .with_context(|| format!("reading {}", a.scene.display()))?;
+    let scene = SceneFile::from_toml(&text, &a.scene.display().to_string())?;
+    let mut world = scene.build()?;
+    for w in world.take_warnings() {
+        eprintln!("warning: {w}");
+    }
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let dt = scene.dt_s;
+    let per_frame = ((scene.output.every_s / dt).round() as u64).max(1);
+    let total = (scene.duration_s / dt).round() as u64;
+    let mut energy =
+        String::from("t_s,kinetic_energy_j,pair_contacts,wall_contacts,max_overlap_ratio\n");
+    let mut frames: Vec<FrameData> = Vec::new();
+    let mut bar = Bar::new(a.quiet);
+    let start = Instant::now();
+    let record = |w: &dem_core::world::World<dem_core::law::Pc04Law>,
+                  frames: &mut Vec<FrameData>,
+                  energy: &mut String| {
+        let p = w.particles();
+        let s = w.last_stats();
+        let _ = writeln!(
+            energy,
+            "{:.6e},{:.9e},{},{},{:.4e}",
+            w.time(),
+            p.kinetic_energy(),
+            s.kernel.pair_contacts,
+            s.kernel.wall_contacts,
+            s.kernel.max_overlap.ratio
+        );
+        if scene.output.vtk {
+            frames.push(FrameData {
+                t: w.time(),
+                x: p.x.clone(),
+                y: p.y.clone(),
+                radius: p.radius.clone(),
+                species: p.species.iter().map(|&s| s as f64).collect(),
+                vx: p.vx.clone(),
+                vy: p.vy.clone(),
+                omega: p.omega.clone(),
+            });
+        }
+    };
+    record(&world, &mut frames, &mut energy);
+    let mut status = Ok(());
+    for s in 1..=total {
+        if let Err(e) = world.step() {
+            status = Err(anyhow::Error::from(e));
+            break;
+        }
+        if s % per_frame == 0 {
+            record(&world, &mut frames, &mut energy);
+            let n = world.particles().len().max(1) as f64;
+            let info = ProgressInfo {
+                phase: "run",
+                done_s: world.time(),
+                total_s: scene.duration_s,
+                kinetic_energy_per_particle_j: world.particles().kinetic_energy() / n,
+            };
+            if bar.report(&info) == Control::Stop {
+                status = Err(anyhow::anyhow!("interrupted at t = {:.6} s", world.time()));
+                break;
+            }
+        }
+    }
+    bar.finish();
+    for w in world.take_warnings() {
+        eprintln!("warning: {w}");
+    }
+    let energy_path = a.out.join("energy.csv");
+    std::fs::write(&energy_path, energy)
+        .with_context(|| format!("writing {}", energy_path.display()))?;
+    if scene.output.vtk {
+        let vf: Vec<Frame<'_>> = frames
+            .iter()
+            .map(|f| Frame {
+                time_s: f.t,
+                x: &f.x,
+                y: &f.y,
+                scalars: vec![
+                    ("radius_m", &f.radius),
+                    ("species", &f.species),
+                    ("vx_m_per_s", &f.vx),
+                    ("vy_m_per_s", &f.vy),
+                    ("omega_rad_per_s", &f.omega),
+                ],
+            })
+            .collect();
+        let vdir = a.out.join("vtk");
+        std::fs::create_dir_all(&vdir)?;
+        write_series(&vdir, "scene", &vf)?;
+    }
+    if scene.output.snapshot && status.is_ok() {
+        world.snapshot().save(&a.out.join("final.snap"))?;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    eprintln!(
+        "{} steps, {:.3} s simulated, {:.1} s wall, {:.3e} particle-steps/s; outputs in {}",
+        world.step_count(),
+        world.time(),
+        wall,
+        world.step_count() as f64 * world.particles().len() as f64 / wall.max(1e-9),
+        a.out.display()
+    );
+    status
+}

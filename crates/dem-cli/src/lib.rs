@@ -1,0 +1,9 @@
+//! Library side of the `dem` command: argument types, output writers (CSV, JSON, PNG, VTK)
+//! and the progress bar, shared by the binary and by the examples.
+
+pub mod args;
+pub mod commands;
+pub mod output;
+pub mod plots;
+pub mod progress;
+pub mod vtk;

@@ -1,0 +1,212 @@
+//! PNG plots (plotters, bitmap backend, embedded DejaVu Sans so no system fonts are needed).
+
+use std::path::Path;
+use std::sync::Once;
+
+use anyhow::{anyhow, Result};
+use plotters::prelude::*;
+
+static FONT: Once = Once::new();
+
+fn ensure_font() {
+    FONT.call_once(|| {
+        // The font is compiled in; registering it cannot fail for a valid TTF.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("../../../assets/DejaVuSans.ttf"),
+        );
+    });
+}
+
+/// One named curve of (x, y) points.
+pub struct Series<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// Points.
+    pub points: Vec<(f64, f64)>,
+    /// Draw as dots instead of a line.
+    pub dots: bool,
+}
+
+/// Axis scaling.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    /// Linear axes.
+    Linear,
+    /// log–log axes.
+    LogLog,
+}
+
+fn bounds(series: &[Series<'_>], scale: Scale) -> Option<(f64, f64, f64, f64)> {
+    let ok = |v: f64| v.is_finite() && (scale == Scale::Linear || v > 0.0);
+    let pts = series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|(x, y)| ok(*x) && ok(*y));
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in pts {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if x0 > x1 {
+        return None;
+    }
+    if x1 == x0 {
+        x1 = x0 + 1.0;
+    }
+    if y1 == y0 {
+        y1 = y0 + 1.0;
+    }
+    if scale == Scale::Linear {
+        let pad = 0.05 * (y1 - y0);
+        y0 -= pad;
+        y1 += pad;
+    }
+    Some((x0, x1, y0, y1))
+}
+
+/// Writes an x–y plot with one or more series to a PNG.
+pub fn xy_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series<'_>],
+    scale: Scale,
+) -> Result<()> {
+    ensure_font();
+    let Some((x0, x1, y0, y1)) = bounds(series, scale) else {
+        return Err(anyhow!("{}: nothing to plot", path.display()));
+    };
+    let root = BitMapBackend::new(path, (960, 600)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let colors = [
+        BLUE,
+        RED,
+        RGBColor(0, 140, 0),
+        MAGENTA,
+        RGBColor(230, 130, 0),
+        CYAN,
+        BLACK,
+    ];
+    macro_rules! draw {
+        ($chart:expr) => {{
+            let mut chart = $chart;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .label_style(("sans-serif", 16))
+                .draw()?;
+            for (k, s) in series.iter().enumerate() {
+                let c = colors[k % colors.len()];
+                let pts = s
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|(x, y)| x.is_finite() && y.is_finite());
+                if s.dots {
+                    chart
+                        .draw_series(pts.map(|p| Circle::new(p, 2, c.filled())))?
+                        .label(s.label)
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(pts, c.stroke_width(2)))?
+                        .label(s.label)
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                        });
+                }
+            }
+            if series.len() > 1 || !series[0].label.is_empty() {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 15))
+                    .draw()?;
+            }
+        }};
+    }
+    let caption = (title, ("sans-serif", 22));
+    match scale {
+        Scale::Linear => draw!(ChartBuilder::on(&root)
+            .caption(caption.0, caption.1)
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)?),
+        Scale::LogLog => draw!(ChartBuilder::on(&root)
+            .caption(caption.0, caption.1)
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?),
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// PC04 Fig. 1 style: every grain drawn as a disk shaded by its summed normal-force magnitude
+/// (white = 0, black ≥ the 99th percentile); the projectile in red.
+pub fn force_chain_picture(
+    path: &Path,
+    title: &str,
+    x: &[f64],
+    y: &[f64],
+    radius: &[f64],
+    force: &[f64],
+    highlight: Option<usize>,
+) -> Result<()> {
+    ensure_font();
+    let (mut x0, mut x1, mut y1) = (f64::MAX, f64::MIN, 0.0f64);
+    for i in 0..x.len() {
+        x0 = x0.min(x[i] - radius[i]);
+        x1 = x1.max(x[i] + radius[i]);
+        y1 = y1.max(y[i] + radius[i]);
+    }
+    let (width_px, margin) = (1800u32, 40u32);
+    let scale = (width_px - 2 * margin) as f64 / (x1 - x0);
+    let height_px = ((y1 * scale) as u32 + 2 * margin + 30).min(4000);
+    let mut sorted: Vec<f64> = force.iter().copied().filter(|f| f.is_finite()).collect();
+    sorted.sort_by(f64::total_cmp);
+    let top = sorted
+        .get((sorted.len() as f64 * 0.99) as usize)
+        .copied()
+        .unwrap_or(1.0)
+        .max(1e-12);
+    let root = BitMapBackend::new(path, (width_px, height_px)).into_drawing_area();
+    root.fill(&WHITE)?;
+    root.draw_text(
+        title,
+        &("sans-serif", 22).into_font().color(&BLACK),
+        (margin as i32, 8),
+    )?;
+    let to_px = |xx: f64, yy: f64| {
+        (
+            margin as i32 + ((xx - x0) * scale) as i32,
+            (height_px - margin) as i32 - (yy * scale) as i32,
+        )
+    };
+    for i in 0..x.len() {
+        let r = ((radius[i] * scale) as i32).max(1);
+        let c = if Some(i) == highlight {
+            RED.filled()
+        } else {
+            let shade = (255.0 * (1.0 - (force[i] / top).clamp(0.0, 1.0))) as u8;
+            RGBColor(shade, shade, shade).filled()
+        };
+        root.draw(&Circle::new(to_px(x[i], y[i]), r, c))?;
+        root.draw(&Circle::new(
+            to_px(x[i], y[i]),
+            r,
+            RGBColor(150, 150, 150).stroke_width(1),
+        ))?;
+    }
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,300 @@
+//! Bed preparation: a seeded loose lattice fill that settles under gravity (spec §7 recipe).
+//!
+//! Protocol (each phase configurable):
+//! 1. **fill**: N₁ small + N₂ large grains in random (seeded) order on a square lattice of
+//!    pitch `pitch_factor` × d₂ filling the box width row by row, with small random velocities;
+//! 2. **collapse**: paper law at `settle_dt`, until KE/N < `collapse_ke_over_m1gd1` m₁gd₁
+//!    (at least `collapse_min_s`, at most `collapse_max_s`);
+//! 3. **drag**: the same plus a global drag of `drag_rate` for `drag_s` (preparation only);
+//! 4. **relax**: paper law, no drag, at `relax_dt` for `relax_s`, the state a drop starts from.
+
+use dem_core::law::Pc04Law;
+use dem_core::nalgebra::Vector2;
+use dem_core::particles::{ParticleSpec, Particles};
+use dem_core::walls::open_box;
+use dem_core::world::{SimParams, World};
+use rand::seq::SliceRandom;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+use crate::error::ScenarioError;
+use crate::grains::{
+    DiskKind, LARGE_GRAIN, M1_G_D1, PC04_WIDTH, SMALL_GRAIN, SPECIES_LARGE, SPECIES_SMALL,
+};
+use crate::progress::{Control, ProgressInfo, ProgressSink};
+
+/// Everything that defines a prepared bed. Same config (seed included) ⇒ same bed, bit for bit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BedConfig {
+    /// RNG seed of the fill (species order, jitter, initial velocities).
+    pub seed: u64,
+    /// Number of small grains (PC04: 12 600).
+    pub n_small: usize,
+    /// Number of large grains (PC04: 2 400).
+    pub n_large: usize,
+    /// Small grain kind.
+    pub small: DiskKind,
+    /// Large grain kind.
+    pub large: DiskKind,
+    /// Box width, m (PC04: 225 d₁ = 1.026 m).
+    pub width_m: f64,
+    /// Lattice pitch in units of the large diameter.
+    pub pitch_factor: f64,
+    /// Random initial speed scale, m/s.
+    pub initial_speed_m_per_s: f64,
+    /// Contact law used throughout.
+    pub law: Pc04Law,
+    /// Time step of collapse and drag phases, s.
+    pub settle_dt_s: f64,
+    /// Collapse ends once KE/N falls below this multiple of m₁gd₁.
+    pub collapse_ke_over_m1gd1: f64,
+    /// Minimum collapse time, s.
+    pub collapse_min_s: f64,
+    /// Maximum collapse time, s.
+    pub collapse_max_s: f64,
+    /// Global drag rate of the drag phase, 1/s.
+    pub drag_rate: f64,
+    /// Duration of the drag phase, s.
+    pub drag_s: f64,
+    /// Time step of the final relaxation (the drop's dt), s.
+    pub relax_dt_s: f64,
+    /// Duration of the final relaxation, s.
+    pub relax_s: f64,
+}
+
+impl Default for BedConfig {
+    fn default() -> Self {
+        Self::pc04(1)
+    }
+}
+
+impl BedConfig {
+    /// PC04's bed: 12 600 + 2 400 grains, W = 225 d₁, with `seed`.
+    pub fn pc04(seed: u64) -> Self {
+        Self {
+            seed,
+            n_small: 12_600,
+            n_large: 2_400,
+            small: SMALL_GRAIN,
+            large: LARGE_GRAIN,
+            width_m: PC04_WIDTH,
+            pitch_factor: 1.1,
+            initial_speed_m_per_s: 0.05,
+            law: Pc04Law::paper(),
+            settle_dt_s: 5e-6,
+            collapse_ke_over_m1gd1: 1e-2,
+            collapse_min_s: 0.3,
+            collapse_max_s: 1.5,
+            drag_rate: 20.0,
+            drag_s: 0.2,
+            relax_dt_s: 1e-6,
+            relax_s: 0.02,
+        }
+    }
+
+    /// A smaller bed with the same composition (84 % small by number) and grain sizes:
+    /// `width_d1` small diameters wide, about `height_d1` small diameters high at φ ≈ 0.84.
+    pub fn scaled(seed: u64, width_d1: f64, height_d1: f64) -> Self {
+        let base = Self::pc04(seed);
+        let d1 = base.small.diameter;
+        let mean_area = 0.84 * std::f64::consts::PI / 4.0 * d1 * d1
+            + 0.16 * std::f64::consts::PI / 4.0 * base.large.diameter * base.large.diameter;
+        let n = (0.84 * width_d1 * height_d1 * d1 * d1 / mean_area).round() as usize;
+        let n_large = (0.16 * n as f64).round() as usize;
+        Self {
+            n_small: n - n_large,
+            n_large,
+            width_m: width_d1 * d1,
+            ..base
+        }
+    }
+
+    /// Checks every field; errors name the field and the allowed range.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ScenarioError::invalid(
+                    format!("bed.{name}"),
+                    v,
+                    "finite and > 0",
+                ))
+            }
+        };
+        let nonneg = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(ScenarioError::invalid(
+                    format!("bed.{name}"),
+                    v,
+                    "finite and >= 0",
+                ))
+            }
+        };
+        if self.n_small + self.n_large == 0 {
+            return Err(ScenarioError::invalid(
+                "bed.n_small + bed.n_large",
+                0.0,
+                ">= 1",
+            ));
+        }
+        pos("small.diameter", self.small.diameter)?;
+        pos("small.mass", self.small.mass)?;
+        pos("large.diameter", self.large.diameter)?;
+        pos("large.mass", self.large.mass)?;
+        pos("settle_dt_s", self.settle_dt_s)?;
+        pos("relax_dt_s", self.relax_dt_s)?;
+        nonneg("collapse_min_s", self.collapse_min_s)?;
+        pos("collapse_max_s", self.collapse_max_s)?;
+        nonneg("drag_rate", self.drag_rate)?;
+        nonneg("drag_s", self.drag_s)?;
+        nonneg("relax_s", self.relax_s)?;
+        nonneg("initial_speed_m_per_s", self.initial_speed_m_per_s)?;
+        if !(self.pitch_factor >= 1.0 && self.pitch_factor.is_finite()) {
+            return Err(ScenarioError::invalid(
+                "bed.pitch_factor",
+                self.pitch_factor,
+                ">= 1 (grains must not overlap)",
+            ));
+        }
+        let pitch = self.pitch_factor * self.small.diameter.max(self.large.diameter);
+        if self.width_m < 2.0 * pitch {
+            return Err(ScenarioError::invalid(
+                "bed.width_m",
+                self.width_m,
+                format!(">= two lattice pitches ({:.4} m)", 2.0 * pitch),
+            ));
+        }
+        self.law.validate()?;
+        Ok(())
+    }
+
+    /// The loose lattice fill (phase 1).
+    pub fn fill(&self) -> Result<Particles, ScenarioError> {
+        self.validate()?;
+        let mut rng = Pcg64::seed_from_u64(self.seed);
+        let mut kinds: Vec<u16> = std::iter::repeat_n(SPECIES_SMALL, self.n_small)
+            .chain(std::iter::repeat_n(SPECIES_LARGE, self.n_large))
+            .collect();
+        kinds.shuffle(&mut rng);
+        let pitch = self.pitch_factor * self.small.diameter.max(self.large.diameter);
+        let columns = (self.width_m / pitch).floor() as usize;
+        let margin = 0.5 * (self.width_m - columns as f64 * pitch);
+        let jitter = 0.5 * (pitch - self.large.diameter).max(0.0);
+        let mut particles = Particles::new();
+        for (k, &species) in kinds.iter().enumerate() {
+            let (col, row) = (k % columns, k / columns);
+            let kind = if species == SPECIES_SMALL {
+                self.small
+            } else {
+                self.large
+            };
+            let x =
+                margin + (col as f64 + 0.5) * pitch + jitter * (2.0 * rng.random::<f64>() - 1.0);
+            let y = (row as f64 + 0.5) * pitch + jitter * (2.0 * rng.random::<f64>() - 1.0);
+            let mut spec =
+                ParticleSpec::at_rest(Vector2::new(x, y), kind.radius(), kind.mass, species);
+            spec.velocity = Vector2::new(
+                2.0 * rng.random::<f64>() - 1.0,
+                2.0 * rng.random::<f64>() - 1.0,
+            ) * self.initial_speed_m_per_s;
+            particles.push(spec)?;
+        }
+        Ok(particles)
+    }
+
+    /// Runs all four phases and returns the relaxed world (paper law, dt = `relax_dt_s`).
+    pub fn prepare(
+        &self,
+        progress: &mut dyn ProgressSink,
+    ) -> Result<World<Pc04Law>, ScenarioError> {
+        let particles = self.fill()?;
+        let params = SimParams {
+            dt: self.settle_dt_s,
+            ..SimParams::default()
+        };
+        let mut world = World::new(particles, open_box(self.width_m), self.law, params)?;
+        let n = world.particles().len() as f64;
+        let ke_per = |w: &World<Pc04Law>| w.particles().kinetic_energy() / n;
+        // collapse
+        let mut t = 0.0;
+        loop {
+            run_for(&mut world, 1e-3)?;
+            t += 1e-3;
+            let ke = ke_per(&world);
+            let info = ProgressInfo {
+                phase: "collapse",
+                done_s: t,
+                total_s: self.collapse_max_s,
+                kinetic_energy_per_particle_j: ke,
+            };
+            if progress.report(&info) == Control::Stop {
+                return Err(ScenarioError::Interrupted {
+                    phase: "collapse".into(),
+                    time_s: t,
+                });
+            }
+            let settled = t >= self.collapse_min_s && ke < self.collapse_ke_over_m1gd1 * M1_G_D1;
+            if settled || t >= self.collapse_max_s {
+                break;
+            }
+        }
+        world.edit_particles(|p| p.sort_spatially(self.large.diameter))??;
+        // drag
+        if self.drag_s > 0.0 && self.drag_rate > 0.0 {
+            world.set_params(SimParams {
+                drag_rate: self.drag_rate,
+                ..*world.params()
+            })?;
+            phase(&mut world, "drag", self.drag_s, progress, ke_per)?;
+        }
+        // relax at the paper's parameters
+        world.set_params(SimParams {
+            dt: self.relax_dt_s,
+            drag_rate: 0.0,
+            ..*world.params()
+        })?;
+        phase(&mut world, "relax", self.relax_s, progress, ke_per)?;
+        Ok(world)
+    }
+}
+
+/// Runs `world` for `duration` (s) of simulated time.
+pub fn run_for<L: dem_core::law::ContactLaw>(
+    world: &mut World<L>,
+    duration: f64,
+) -> Result<(), ScenarioError> {
+    let steps = (duration / world.params().dt).round() as u64;
+    world.run(steps)?;
+    Ok(())
+}
+
+fn phase(
+    world: &mut World<Pc04Law>,
+    name: &str,
+    duration: f64,
+    progress: &mut dyn ProgressSink,
+    ke_per: impl Fn(&World<Pc04Law>) -> f64,
+) -> Result<(), ScenarioError> {
+    let chunks = (duration / 1e-3).round() as u64;
+    for k in 0..chunks {
+        run_for(world, 1e-3)?;
+        let info = ProgressInfo {
+            phase: name,
+            done_s: (k + 1) as f64 * 1e-3,
+            total_s: duration,
+            kinetic_energy_per_particle_j: ke_per(world),
+        };
+        if progress.report(&info) == Control::Stop {
+            return Err(ScenarioError::Interrupted {
+                phase: name.into(),
+                time_s: info.done_s,
+            });
+        }
+    }
+    Ok(())
+}

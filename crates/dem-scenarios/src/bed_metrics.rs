@@ -1,0 +1,192 @@
+//! Geometry of a bed: surface height, area fraction, layering (physics-spec §4, §5.1, I1).
+
+use dem_core::particles::Particles;
+use serde::{Deserialize, Serialize};
+
+use crate::grains::{M1_G_D1, SPECIES_LARGE, SPECIES_PROJECTILE, SPECIES_SMALL};
+
+/// Area of a disk of radius `r` centred at height `yc` lying below the line y = `h`.
+pub fn disk_area_below(r: f64, yc: f64, h: f64) -> f64 {
+    let d = (h - yc).clamp(-r, r);
+    // πR² − (R² acos(d/R) − d √(R² − d²))
+    std::f64::consts::PI * r * r - (r * r * (d / r).acos() - d * (r * r - d * d).sqrt())
+}
+
+/// Area-fraction profile φ(y) in bins of `bin` (m) from y = 0, over grains whose centre lies in
+/// [x_lo, x_hi) (exact disk–slab areas; the projectile is excluded).
+pub fn area_fraction_profile(p: &Particles, x_lo: f64, x_hi: f64, bin: f64) -> Vec<f64> {
+    let top = (0..p.len())
+        .filter(|&i| p.species[i] != SPECIES_PROJECTILE)
+        .map(|i| p.y[i] + p.radius[i])
+        .fold(0.0, f64::max);
+    let nbins = (top / bin).ceil() as usize + 1;
+    let mut area = vec![0.0; nbins];
+    for i in 0..p.len() {
+        if p.species[i] == SPECIES_PROJECTILE || p.x[i] < x_lo || p.x[i] >= x_hi {
+            continue;
+        }
+        let (r, yc) = (p.radius[i], p.y[i]);
+        let b0 = (((yc - r) / bin).floor().max(0.0)) as usize;
+        let b1 = (((yc + r) / bin).floor() as usize).min(nbins - 1);
+        for (b, a) in area.iter_mut().enumerate().take(b1 + 1).skip(b0) {
+            let (lo, hi) = (b as f64 * bin, (b + 1) as f64 * bin);
+            *a += disk_area_below(r, yc, hi) - disk_area_below(r, yc, lo);
+        }
+    }
+    let slab = (x_hi - x_lo) * bin;
+    area.iter().map(|a| a / slab).collect()
+}
+
+/// Surface height by both definitions of spec §5.1, m.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceHeights {
+    /// (a) where φ(y) (bins of 0.1 d₁) drops to half its bulk value.
+    pub half_bulk_m: f64,
+    /// (b) mean over columns of width d₁ of the top (y + R) of the highest grain.
+    pub column_top_m: f64,
+    /// Bulk φ used for (a): mean of φ(y) over the middle half of the bed.
+    pub bulk_area_fraction: f64,
+}
+
+/// Surface heights over grains with centres in [x_lo, x_hi); `d1` is the small diameter (m).
+pub fn surface_heights(p: &Particles, x_lo: f64, x_hi: f64, d1: f64) -> SurfaceHeights {
+    let bin = 0.1 * d1;
+    let phi = area_fraction_profile(p, x_lo, x_hi, bin);
+    let top_bin = phi.iter().rposition(|&v| v > 0.0).unwrap_or(0);
+    let (b0, b1) = (top_bin / 4, 3 * top_bin / 4);
+    let bulk = if b1 > b0 {
+        phi[b0..b1].iter().sum::<f64>() / (b1 - b0) as f64
+    } else {
+        0.0
+    };
+    // scan down from the top for the first bin at or above half the bulk value
+    let mut half = 0.0;
+    for b in (1..=top_bin).rev() {
+        if phi[b - 1] >= 0.5 * bulk {
+            let (y0, y1) = ((b as f64 - 0.5) * bin, (b as f64 + 0.5) * bin);
+            let (f0, f1) = (phi[b - 1], phi[b]);
+            half = y0 + (y1 - y0) * (f0 - 0.5 * bulk) / (f0 - f1).max(1e-300);
+            break;
+        }
+    }
+    let ncol = (((x_hi - x_lo) / d1).floor() as usize).max(1);
+    let mut col_top = vec![f64::NAN; ncol];
+    for i in 0..p.len() {
+        if p.species[i] == SPECIES_PROJECTILE || p.x[i] < x_lo || p.x[i] >= x_hi {
+            continue;
+        }
+        let c = (((p.x[i] - x_lo) / d1) as usize).min(ncol - 1);
+        let top = p.y[i] + p.radius[i];
+        if !(col_top[c] >= top) {
+            col_top[c] = top;
+        }
+    }
+    let tops: Vec<f64> = col_top.into_iter().filter(|v| v.is_finite()).collect();
+    SurfaceHeights {
+        half_bulk_m: half,
+        column_top_m: tops.iter().sum::<f64>() / tops.len().max(1) as f64,
+        bulk_area_fraction: bulk,
+    }
+}
+
+/// Summary of a prepared bed (spec I1), SI.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BedMetrics {
+    /// Small grains.
+    pub n_small: usize,
+    /// Large grains.
+    pub n_large: usize,
+    /// Box width, m.
+    pub width_m: f64,
+    /// Surface height over the whole width, both definitions.
+    pub surface: SurfaceHeights,
+    /// Height (a) in units of d₁.
+    pub height_over_d1_half_bulk: f64,
+    /// Height (b) in units of d₁.
+    pub height_over_d1_column_top: f64,
+    /// Bulk area fraction (interior, from the profile).
+    pub area_fraction_bulk: f64,
+    /// Overall area fraction: solid area / (W × height (a)).
+    pub area_fraction_overall: f64,
+    /// Kinetic energy per grain, J.
+    pub kinetic_energy_per_grain_j: f64,
+    /// KE per grain over m₁ g d₁ (rest criterion: < 1e-4).
+    pub kinetic_energy_per_grain_over_m1gd1: f64,
+    /// Largest overlap / smaller radius among current contacts.
+    pub max_overlap_ratio: f64,
+    /// Fraction of large grains by number in 10 cm layers from the floor: (y_lo, y_hi, fraction).
+    pub large_fraction_by_layer: Vec<(f64, f64, f64)>,
+}
+
+/// Measures a bed of width `width` (m, walls at 0 and width). `max_overlap_ratio` comes from
+/// the engine's last force evaluation.
+pub fn bed_metrics(p: &Particles, width: f64, max_overlap_ratio: f64) -> BedMetrics {
+    let grains: Vec<usize> = (0..p.len())
+        .filter(|&i| p.species[i] != SPECIES_PROJECTILE)
+        .collect();
+    let d1 = grains
+        .iter()
+        .map(|&i| 2.0 * p.radius[i])
+        .fold(f64::MAX, f64::min);
+    let surface = surface_heights(p, 0.0, width, d1);
+    let solid: f64 = grains
+        .iter()
+        .map(|&i| std::f64::consts::PI * p.radius[i] * p.radius[i])
+        .sum();
+    let ke: f64 = grains
+        .iter()
+        .map(|&i| {
+            0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i])
+                + 0.5 * p.inertia[i] * p.omega[i] * p.omega[i]
+        })
+        .sum::<f64>()
+        / grains.len().max(1) as f64;
+    let mut layers = Vec::new();
+    let mut y = 0.0;
+    while y + 0.1 <= surface.half_bulk_m {
+        let in_layer: Vec<usize> = grains
+            .iter()
+            .copied()
+            .filter(|&i| p.y[i] >= y && p.y[i] < y + 0.1)
+            .collect();
+        let large = in_layer
+            .iter()
+            .filter(|&&i| p.species[i] == SPECIES_LARGE)
+            .count();
+        layers.push((y, y + 0.1, large as f64 / in_layer.len().max(1) as f64));
+        y += 0.1;
+    }
+    BedMetrics {
+        n_small: grains
+            .iter()
+            .filter(|&&i| p.species[i] == SPECIES_SMALL)
+            .count(),
+        n_large: grains
+            .iter()
+            .filter(|&&i| p.species[i] == SPECIES_LARGE)
+            .count(),
+        width_m: width,
+        surface,
+        height_over_d1_half_bulk: surface.half_bulk_m / d1,
+        height_over_d1_column_top: surface.column_top_m / d1,
+        area_fraction_bulk: surface.bulk_area_fraction,
+        area_fraction_overall: solid / (width * surface.half_bulk_m),
+        kinetic_energy_per_grain_j: ke,
+        kinetic_energy_per_grain_over_m1gd1: ke / M1_G_D1,
+        max_overlap_ratio,
+        large_fraction_by_layer: layers,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn disk_slab_areas_sum_to_disk_area() {
+        let r = 2.0;
+        assert!((disk_area_below(r, 0.0, 0.0) - std::f64::consts::PI * 2.0).abs() < 1e-12);
+        assert!((disk_area_below(r, 0.0, 5.0) - std::f64::consts::PI * 4.0).abs() < 1e-12);
+        assert!(disk_area_below(r, 0.0, -5.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,581 @@
+//! The projectile drop of PC04 (physics-spec §5): launch just above the surface with speed v₀
+//! at first contact, t = 0 at the first step with a projectile–grain overlap, and recording.
+
+use std::time::Instant;
+
+use dem_core::integrate::Integrator;
+use dem_core::law::{NormalDamping, Pc04Law};
+use dem_core::nalgebra::Vector2;
+use dem_core::observe::{Body, ContactRecord};
+use dem_core::particles::ParticleSpec;
+use dem_core::world::{SimParams, World};
+use serde::{Deserialize, Serialize};
+
+use crate::bed::run_for;
+use crate::bed_metrics::{surface_heights, SurfaceHeights};
+use crate::error::ScenarioError;
+use crate::grains::{DiskKind, PROJECTILE, SPECIES_PROJECTILE};
+use crate::progress::{Control, ProgressInfo, ProgressSink};
+
+/// How a drop is launched and what is recorded. Defaults follow spec §5.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DropConfig {
+    /// Speed at first contact v₀, m/s.
+    pub v0_m_per_s: f64,
+    /// Impact abscissa, m (`None`: the middle of the box).
+    pub impact_x_m: Option<f64>,
+    /// Gap between the projectile bottom and the highest grain under it at launch, m.
+    pub gap_m: f64,
+    /// Simulated time after first contact, s.
+    pub duration_s: f64,
+    /// Cadence of the time series (forces block-averaged over it), s.
+    pub sample_interval_s: f64,
+    /// The projectile.
+    pub projectile: DiskKind,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Integration scheme.
+    pub integrator: Integrator,
+    /// Override of the bed law's normal damping (`None`: keep the bed's).
+    pub normal_damping: Option<NormalDamping>,
+    /// Relaxation of the bed at the drop's law and dt before launch, s.
+    pub relax_s: f64,
+    /// Centre times of the P(F) samples (Fig. 5), s.
+    pub pdf_times_s: Vec<f64>,
+    /// Half width of the pooling window around each P(F) time, s.
+    pub pdf_half_window_s: f64,
+    /// Interval between pooled P(F) snapshots, s.
+    pub pdf_every_s: f64,
+    /// Window in which every projectile contact force is recorded (Fig. 4), s.
+    pub contact_window_s: [f64; 2],
+    /// Times of the force-chain pictures (Fig. 1), s.
+    pub picture_times_s: Vec<f64>,
+}
+
+impl Default for DropConfig {
+    fn default() -> Self {
+        Self {
+            v0_m_per_s: 2.38,
+            impact_x_m: None,
+            gap_m: 5e-4,
+            duration_s: 0.25,
+            sample_interval_s: 1e-5,
+            projectile: PROJECTILE,
+            dt_s: 1e-6,
+            integrator: Integrator::HalfStepVelocity,
+            normal_damping: None,
+            relax_s: 0.0,
+            pdf_times_s: vec![0.02, 0.05, 0.12, 0.20],
+            pdf_half_window_s: 1e-3,
+            pdf_every_s: 2e-4,
+            contact_window_s: [0.100, 0.108],
+            picture_times_s: vec![0.01, 0.05, 0.2],
+        }
+    }
+}
+
+impl DropConfig {
+    /// Checks the fields; errors name the field and the allowed range.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ScenarioError::invalid(
+                    format!("drop.{name}"),
+                    v,
+                    "finite and > 0",
+                ))
+            }
+        };
+        pos("v0_m_per_s", self.v0_m_per_s)?;
+        pos("gap_m", self.gap_m)?;
+        pos("duration_s", self.duration_s)?;
+        pos("sample_interval_s", self.sample_interval_s)?;
+        pos("projectile.diameter", self.projectile.diameter)?;
+        pos("projectile.mass", self.projectile.mass)?;
+        pos("dt_s", self.dt_s)?;
+        pos("pdf_every_s", self.pdf_every_s)?;
+        if !(self.relax_s.is_finite() && self.relax_s >= 0.0) {
+            return Err(ScenarioError::invalid(
+                "drop.relax_s",
+                self.relax_s,
+                "finite and >= 0",
+            ));
+        }
+        if self.sample_interval_s < self.dt_s {
+            return Err(ScenarioError::invalid(
+                "drop.sample_interval_s",
+                self.sample_interval_s,
+                format!(">= dt_s = {}", self.dt_s),
+            ));
+        }
+        if let Some(x) = self.impact_x_m {
+            if !x.is_finite() {
+                return Err(ScenarioError::invalid("drop.impact_x_m", x, "finite (m)"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One sample of the time series (t = 0 at first contact).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DropSample {
+    /// Time since first contact, s.
+    pub t_s: f64,
+    /// Depth of the projectile bottom below the surface, m (positive down).
+    pub depth_m: f64,
+    /// Downward speed, m/s.
+    pub velocity_m_per_s: f64,
+    /// y force of the grains on the projectile, averaged over the sample interval, N.
+    pub force_y_n: f64,
+    /// Projectile x, m.
+    pub x_m: f64,
+}
+
+/// One grain's contact force on the projectile (Fig. 4).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ProjectileContact {
+    /// Time, s.
+    pub t_s: f64,
+    /// Stable id of the grain.
+    pub grain_id: u32,
+    /// y component of the force on the projectile, N.
+    pub force_y_n: f64,
+    /// Projectile depth at that time, m.
+    pub depth_m: f64,
+}
+
+/// Normal forces of grain–grain contacts in the 1.5 D half-disk below the projectile (Fig. 5).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ForceSample {
+    /// The P(F) time this snapshot is pooled into, s.
+    pub target_time_s: f64,
+    /// Snapshot time, s.
+    pub t_s: f64,
+    /// F_n including damping, N.
+    pub normal_n: Vec<f64>,
+    /// Elastic part kδ, N.
+    pub elastic_n: Vec<f64>,
+}
+
+/// Per-grain summed normal-force magnitudes at one time (Fig. 1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ForcePicture {
+    /// Time, s.
+    pub t_s: f64,
+    /// x of every particle, m.
+    pub x_m: Vec<f64>,
+    /// y of every particle, m.
+    pub y_m: Vec<f64>,
+    /// Radius of every particle, m.
+    pub radius_m: Vec<f64>,
+    /// Species of every particle.
+    pub species: Vec<u16>,
+    /// Σ |F_n| over the particle's contacts, N.
+    pub force_sum_n: Vec<f64>,
+}
+
+/// Everything a drop records.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DropRecord {
+    /// Time series.
+    pub samples: Vec<DropSample>,
+    /// Projectile contacts in the Fig. 4 window.
+    pub projectile_contacts: Vec<ProjectileContact>,
+    /// Fig. 5 snapshots.
+    pub force_samples: Vec<ForceSample>,
+    /// Fig. 1 pictures.
+    pub pictures: Vec<ForcePicture>,
+    /// Speed at first contact, m/s.
+    pub impact_speed_m_per_s: Option<f64>,
+    /// Peak |F_y| on the projectile (per step), N.
+    pub peak_force_n: f64,
+}
+
+/// A drop in progress: build it on a prepared bed, run it, read the record.
+pub struct DropRun {
+    world: World<Pc04Law>,
+    config: DropConfig,
+    projectile: usize,
+    ids: Vec<u32>,
+    surface: SurfaceHeights,
+    impact_x: f64,
+    record: DropRecord,
+    contact_step: Option<u64>,
+    wall_time_s: f64,
+    steps_run: u64,
+}
+
+impl DropRun {
+    /// Adds the projectile above `bed` (a relaxed bed world) at the launch point of spec §5.1.
+    pub fn new(mut bed: World<Pc04Law>, config: DropConfig) -> Result<Self, ScenarioError> {
+        config.validate()?;
+        if bed.particles().species.contains(&SPECIES_PROJECTILE) {
+            return Err(ScenarioError::invalid(
+                "bed",
+                0.0,
+                "a bed without a projectile (species 2 found)",
+            ));
+        }
+        let mut law = *bed.law();
+        if let Some(d) = config.normal_damping {
+            law.normal_damping = d;
+        }
+        bed.set_law(law)?;
+        bed.set_params(SimParams {
+            dt: config.dt_s,
+            integrator: config.integrator,
+            drag_rate: 0.0,
+            ..*bed.params()
+        })?;
+        if config.relax_s > 0.0 {
+            run_for(&mut bed, config.relax_s)?;
+        }
+        let g = bed.params().gravity;
+        if g.x != 0.0 || g.y >= 0.0 {
+            return Err(ScenarioError::invalid(
+                "gravity.x",
+                g.x,
+                "0 with gravity pointing down (-y) for a drop",
+            ));
+        }
+        let p = bed.particles();
+        let (left, right) = wall_extent(&bed);
+        let impact_x = config.impact_x_m.unwrap_or(0.5 * (left + right));
+        let rp = config.projectile.radius();
+        if impact_x - rp <= left || impact_x + rp >= right {
+            return Err(ScenarioError::invalid(
+                "drop.impact_x_m",
+                impact_x,
+                format!(
+                    "({:.4}, {:.4}) m so that the projectile fits between the walls",
+                    left + rp,
+                    right - rp
+                ),
+            ));
+        }
+        let d1 = (0..p.len())
+            .map(|i| 2.0 * p.radius[i])
+            .fold(f64::MAX, f64::min);
+        let strip = 2.0 * config.projectile.diameter;
+        let surface = surface_heights(p, impact_x - strip, impact_x + strip, d1);
+        let touch_center = (0..p.len())
+            .filter_map(|i| {
+                let reach = rp + p.radius[i];
+                let dx = p.x[i] - impact_x;
+                (dx.abs() < reach).then(|| p.y[i] + (reach * reach - dx * dx).sqrt())
+            })
+            .fold(f64::MIN, f64::max);
+        if touch_center == f64::MIN {
+            return Err(ScenarioError::invalid(
+                "bed",
+                0.0,
+                "grains under the impact point",
+            ));
+        }
+        let g_mag = -g.y;
+        let launch_sq = config.v0_m_per_s.powi(2) - 2.0 * g_mag * config.gap_m;
+        if launch_sq <= 0.0 {
+            return Err(ScenarioError::invalid(
+                "drop.v0_m_per_s",
+                config.v0_m_per_s,
+                format!(
+                    "> sqrt(2 g gap) = {:.4} m/s",
+                    (2.0 * g_mag * config.gap_m).sqrt()
+                ),
+            ));
+        }
+        let mut spec = ParticleSpec::at_rest(
+            Vector2::new(impact_x, touch_center + config.gap_m),
+            rp,
+            config.projectile.mass,
+            SPECIES_PROJECTILE,
+        );
+        spec.velocity.y = -launch_sq.sqrt();
+        let projectile = bed.edit_particles(|p| p.push(spec))??;
+        bed.edit_particles(|p| p.id[projectile] = p.id.iter().copied().max().unwrap_or(0) + 1)?;
+        let ids = bed.particles().id.clone();
+        Ok(Self {
+            world: bed,
+            config,
+            projectile,
+            ids,
+            surface,
+            impact_x,
+            record: DropRecord::default(),
+            contact_step: None,
+            wall_time_s: 0.0,
+            steps_run: 0,
+        })
+    }
+
+    /// The world (bed + projectile).
+    pub fn world(&self) -> &World<Pc04Law> {
+        &self.world
+    }
+
+    /// What has been recorded so far (complete after [`DropRun::run`] returns Ok).
+    pub fn record(&self) -> &DropRecord {
+        &self.record
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DropConfig {
+        &self.config
+    }
+
+    /// Surface height under the impact point (both definitions), m.
+    pub fn surface(&self) -> SurfaceHeights {
+        self.surface
+    }
+
+    /// Impact abscissa, m.
+    pub fn impact_x(&self) -> f64 {
+        self.impact_x
+    }
+
+    /// Index of the projectile in the particle store.
+    pub fn projectile_index(&self) -> usize {
+        self.projectile
+    }
+
+    /// Wall-clock time spent stepping, s.
+    pub fn wall_time_s(&self) -> f64 {
+        self.wall_time_s
+    }
+
+    /// Particle-steps per wall-clock second of the stepping so far.
+    pub fn particle_steps_per_s(&self) -> f64 {
+        self.steps_run as f64 * self.world.particles().len() as f64 / self.wall_time_s.max(1e-12)
+    }
+
+    fn depth(&self) -> f64 {
+        let p = self.world.particles();
+        self.surface.half_bulk_m - (p.y[self.projectile] - p.radius[self.projectile])
+    }
+
+    fn contact_force(&self) -> Vector2<f64> {
+        let p = self.world.particles();
+        let k = self.projectile;
+        let g = self.world.params().gravity;
+        Vector2::new(p.fx[k] - p.mass[k] * g.x, p.fy[k] - p.mass[k] * g.y)
+    }
+
+    /// Runs the approach and `duration_s` after first contact. Records as it goes, so after an
+    /// error the record holds everything up to it.
+    pub fn run(&mut self, progress: &mut dyn ProgressSink) -> Result<(), ScenarioError> {
+        let start = Instant::now();
+        let result = self.run_inner(progress);
+        self.wall_time_s += start.elapsed().as_secs_f64();
+        result
+    }
+
+    fn run_inner(&mut self, progress: &mut dyn ProgressSink) -> Result<(), ScenarioError> {
+        let dt = self.config.dt_s;
+        // approach: free flight over the gap
+        if self.contact_step.is_none() {
+            let speed0 = self.config.v0_m_per_s;
+            let max_steps = (20.0 * self.config.gap_m / speed0 / dt) as u64 + 1000;
+            let mut last_speed = self.world.particles().velocity(self.projectile).norm();
+            for _ in 0..max_steps {
+                self.world.step()?;
+                self.steps_run += 1;
+                if self.contact_force().norm() > 0.0 {
+                    self.contact_step = Some(self.world.step_count());
+                    self.record.impact_speed_m_per_s = Some(last_speed);
+                    break;
+                }
+                last_speed = self.world.particles().velocity(self.projectile).norm();
+            }
+            let Some(_) = self.contact_step else {
+                return Err(ScenarioError::Analysis(
+                    "the projectile never touched the bed".into(),
+                ));
+            };
+            self.push_sample(0.0, self.contact_force().y);
+        }
+        let contact_step = self.contact_step.expect("set above");
+        let per_sample = (self.config.sample_interval_s / dt).round().max(1.0) as u64;
+        let total = (self.config.duration_s / dt).round() as u64;
+        let pdf_steps = self.pdf_steps();
+        let picture_steps: Vec<(u64, f64)> = self
+            .config
+            .picture_times_s
+            .iter()
+            .map(|&t| ((t / dt).round() as u64, t))
+            .collect();
+        let window = [
+            (self.config.contact_window_s[0] / dt).round() as u64,
+            (self.config.contact_window_s[1] / dt).round() as u64,
+        ];
+        let report_every = ((1e-3 / dt).round() as u64).max(1);
+        let mut force_sum = 0.0;
+        let mut s = self.world.step_count() - contact_step;
+        while s < total {
+            s += 1;
+            let pdf = pdf_steps.iter().find(|(k, _)| *k == s).map(|&(_, t)| t);
+            let picture = picture_steps.iter().any(|(k, _)| *k == s);
+            let in_window = s >= window[0] && s <= window[1];
+            if pdf.is_some() || picture || in_window {
+                self.observed_step(s as f64 * dt, pdf, picture, in_window)?;
+            } else {
+                self.world.step()?;
+            }
+            self.steps_run += 1;
+            let fy = self.contact_force().y;
+            self.record.peak_force_n = self.record.peak_force_n.max(fy.abs());
+            force_sum += fy;
+            if s % per_sample == 0 {
+                self.push_sample(s as f64 * dt, force_sum / per_sample as f64);
+                force_sum = 0.0;
+            }
+            if s % report_every == 0 {
+                let n = self.world.particles().len() as f64;
+                let info = ProgressInfo {
+                    phase: "drop",
+                    done_s: s as f64 * dt,
+                    total_s: self.config.duration_s,
+                    kinetic_energy_per_particle_j: self.world.particles().kinetic_energy() / n,
+                };
+                if progress.report(&info) == Control::Stop {
+                    return Err(ScenarioError::Interrupted {
+                        phase: "drop".into(),
+                        time_s: info.done_s,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn push_sample(&mut self, t: f64, force_y: f64) {
+        let p = self.world.particles();
+        let sample = DropSample {
+            t_s: t,
+            depth_m: self.depth(),
+            velocity_m_per_s: -p.vy[self.projectile],
+            force_y_n: force_y,
+            x_m: p.x[self.projectile],
+        };
+        self.record.samples.push(sample);
+    }
+
+    /// (step after contact, target time) of every pooled P(F) snapshot.
+    fn pdf_steps(&self) -> Vec<(u64, f64)> {
+        let dt = self.config.dt_s;
+        let mut out = Vec::new();
+        for &t in &self.config.pdf_times_s {
+            let n = (self.config.pdf_half_window_s / self.config.pdf_every_s).floor() as i64;
+            for k in -n..=n {
+                let time = t + k as f64 * self.config.pdf_every_s;
+                if time > 0.0 {
+                    out.push(((time / dt).round() as u64, t));
+                }
+            }
+        }
+        out
+    }
+
+    fn observed_step(
+        &mut self,
+        t: f64,
+        pdf: Option<f64>,
+        picture: bool,
+        in_window: bool,
+    ) -> Result<(), ScenarioError> {
+        let proj = self.projectile as u32;
+        let n = self.world.particles().len();
+        let mut grain_contacts: Vec<([f64; 2], f64, f64)> = Vec::new();
+        let mut force_sum = if picture { vec![0.0; n] } else { Vec::new() };
+        let mut on_projectile: Vec<(u32, f64)> = Vec::new();
+        let mut observer = |c: &ContactRecord| {
+            let other = match c.j {
+                Body::Particle(j) => Some(j),
+                Body::Wall(_) => None,
+            };
+            if picture {
+                force_sum[c.i as usize] += c.force.normal.abs();
+                if let Some(j) = other {
+                    force_sum[j as usize] += c.force.normal.abs();
+                }
+            }
+            if c.i == proj || other == Some(proj) {
+                if in_window {
+                    let fy = c.force_on_i()[1];
+                    let (grain, f) = if c.i == proj {
+                        (other, fy)
+                    } else {
+                        (Some(c.i), -fy)
+                    };
+                    if let Some(g) = grain {
+                        on_projectile.push((g, f));
+                    }
+                }
+            } else if pdf.is_some() && other.is_some() {
+                grain_contacts.push((c.point, c.force.normal, c.force.normal_elastic));
+            }
+        };
+        self.world.step_observed(&mut observer)?;
+        let depth = self.depth();
+        for (g, f) in on_projectile {
+            self.record.projectile_contacts.push(ProjectileContact {
+                t_s: t,
+                grain_id: self.ids[g as usize],
+                force_y_n: f,
+                depth_m: depth,
+            });
+        }
+        let p = self.world.particles();
+        if let Some(target) = pdf {
+            let k = self.projectile;
+            let (bx, by) = (p.x[k], p.y[k] - p.radius[k]);
+            let r = 3.0 * p.radius[k];
+            let mut sample = ForceSample {
+                target_time_s: target,
+                t_s: t,
+                normal_n: Vec::new(),
+                elastic_n: Vec::new(),
+            };
+            for ([x, y], f, e) in grain_contacts {
+                if y <= by && (x - bx).powi(2) + (y - by).powi(2) <= r * r {
+                    sample.normal_n.push(f);
+                    sample.elastic_n.push(e);
+                }
+            }
+            self.record.force_samples.push(sample);
+        }
+        if picture {
+            self.record.pictures.push(ForcePicture {
+                t_s: t,
+                x_m: p.x.clone(),
+                y_m: p.y.clone(),
+                radius_m: p.radius.clone(),
+                species: p.species.clone(),
+                force_sum_n: force_sum,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// x of the left and right walls (or of the grain extent when there are none), m.
+fn wall_extent(world: &World<Pc04Law>) -> (f64, f64) {
+    let p = world.particles();
+    let mut left = (0..p.len())
+        .map(|i| p.x[i] - p.radius[i])
+        .fold(f64::MAX, f64::min);
+    let mut right = (0..p.len())
+        .map(|i| p.x[i] + p.radius[i])
+        .fold(f64::MIN, f64::max);
+    for w in world.walls() {
+        if w.normal.x > 0.5 {
+            left = w.point.x;
+        } else if w.normal.x < -0.5 {
+            right = w.point.x;
+        }
+    }
+    (left, right)
+}
