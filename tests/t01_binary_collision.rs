@@ -6,7 +6,8 @@ use common::*;
 use dem_core::prelude::*;
 
 /// (name, a, b, e, t_c in s, δ_max/v in s) from the spec §2 table.
-const PAIRS: [(&str, Disk, Option<Disk>, f64, f64, f64); 6] = [
+type PairCase = (&'static str, Disk, Option<Disk>, f64, f64, f64);
+const PAIRS: [PairCase; 6] = [
     ("s-s", SMALL, Some(SMALL), 0.5805, 246.2e-6, 50.8e-6),
     ("s-L", SMALL, Some(LARGE), 0.5441, 280.2e-6, 54.9e-6),
     ("L-L", LARGE, Some(LARGE), 0.4921, 335.2e-6, 60.6e-6),

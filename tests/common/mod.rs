@@ -20,6 +20,7 @@ pub const PROJECTILE: Disk = Disk {
 };
 
 /// Mean and worst relative error of e over `phases` evenly spaced onset phases.
+#[allow(clippy::too_many_arguments)]
 pub fn restitution_errors(
     law: &Pc04Law,
     a: Disk,

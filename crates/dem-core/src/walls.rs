@@ -22,7 +22,7 @@ impl Wall {
     /// A wall through `point` (m) with inward normal `normal` (normalised here).
     pub fn new(point: Vector2<f64>, normal: Vector2<f64>) -> Result<Self, DemError> {
         let len = normal.norm();
-        if !(len.is_finite() && len > 0.0) || !point.x.is_finite() || !point.y.is_finite() {
+        if !(len.is_finite() && len > 0.0 && point.x.is_finite() && point.y.is_finite()) {
             return Err(DemError::InvalidParameter {
                 field: "wall.normal",
                 value: len,

@@ -6,7 +6,8 @@
 //! 2. **collapse**: paper law at `settle_dt`, until KE/N < `collapse_ke_over_m1gd1` m₁gd₁
 //!    (at least `collapse_min_s`, at most `collapse_max_s`);
 //! 3. **drag**: the same plus a global drag of `drag_rate` for `drag_s` (preparation only);
-//! 4. **relax**: paper law, no drag, at `relax_dt` for `relax_s`, the state a drop starts from.
+//! 4. **relax**: paper law, no drag, at `relax_dt`, at least `relax_s` and until KE/N <
+//!    `relax_ke_over_m1gd1` m₁gd₁ (at most `relax_max_s`): the state a drop starts from.
 
 use dem_core::law::Pc04Law;
 use dem_core::nalgebra::Vector2;
@@ -60,8 +61,12 @@ pub struct BedConfig {
     pub drag_s: f64,
     /// Time step of the final relaxation (the drop's dt), s.
     pub relax_dt_s: f64,
-    /// Duration of the final relaxation, s.
+    /// Minimum duration of the final relaxation, s.
     pub relax_s: f64,
+    /// The final relaxation ends once KE/N falls below this multiple of m₁gd₁.
+    pub relax_ke_over_m1gd1: f64,
+    /// Maximum duration of the final relaxation, s.
+    pub relax_max_s: f64,
 }
 
 impl Default for BedConfig {
@@ -91,6 +96,8 @@ impl BedConfig {
             drag_s: 0.2,
             relax_dt_s: 1e-6,
             relax_s: 0.02,
+            relax_ke_over_m1gd1: 5e-5,
+            relax_max_s: 0.1,
         }
     }
 
@@ -153,6 +160,8 @@ impl BedConfig {
         nonneg("drag_rate", self.drag_rate)?;
         nonneg("drag_s", self.drag_s)?;
         nonneg("relax_s", self.relax_s)?;
+        nonneg("relax_max_s", self.relax_max_s)?;
+        nonneg("relax_ke_over_m1gd1", self.relax_ke_over_m1gd1)?;
         nonneg("initial_speed_m_per_s", self.initial_speed_m_per_s)?;
         if !(self.pitch_factor >= 1.0 && self.pitch_factor.is_finite()) {
             return Err(ScenarioError::invalid(
@@ -220,29 +229,12 @@ impl BedConfig {
         let mut world = World::new(particles, open_box(self.width_m), self.law, params)?;
         let n = world.particles().len() as f64;
         let ke_per = |w: &World<Pc04Law>| w.particles().kinetic_energy() / n;
-        // collapse
-        let mut t = 0.0;
-        loop {
-            run_for(&mut world, 1e-3)?;
-            t += 1e-3;
-            let ke = ke_per(&world);
-            let info = ProgressInfo {
-                phase: "collapse",
-                done_s: t,
-                total_s: self.collapse_max_s,
-                kinetic_energy_per_particle_j: ke,
-            };
-            if progress.report(&info) == Control::Stop {
-                return Err(ScenarioError::Interrupted {
-                    phase: "collapse".into(),
-                    time_s: t,
-                });
-            }
-            let settled = t >= self.collapse_min_s && ke < self.collapse_ke_over_m1gd1 * M1_G_D1;
-            if settled || t >= self.collapse_max_s {
-                break;
-            }
-        }
+        let collapse = [
+            self.collapse_min_s,
+            self.collapse_max_s,
+            self.collapse_ke_over_m1gd1,
+        ];
+        adaptive_phase(&mut world, "collapse", collapse, progress, ke_per)?;
         world.edit_particles(|p| p.sort_spatially(self.large.diameter))??;
         // drag
         if self.drag_s > 0.0 && self.drag_rate > 0.0 {
@@ -258,7 +250,12 @@ impl BedConfig {
             drag_rate: 0.0,
             ..*world.params()
         })?;
-        phase(&mut world, "relax", self.relax_s, progress, ke_per)?;
+        let relax = [
+            self.relax_s,
+            self.relax_max_s.max(self.relax_s),
+            self.relax_ke_over_m1gd1,
+        ];
+        adaptive_phase(&mut world, "relax", relax, progress, ke_per)?;
         Ok(world)
     }
 }
@@ -270,6 +267,38 @@ pub fn run_for<L: dem_core::law::ContactLaw>(
 ) -> Result<(), ScenarioError> {
     let steps = (duration / world.params().dt).round() as u64;
     world.run(steps)?;
+    Ok(())
+}
+
+/// Runs at least `min_s`, then until KE/N < `ke_limit` m₁gd₁, at most `max_s` (`[min, max, limit]`).
+fn adaptive_phase(
+    world: &mut World<Pc04Law>,
+    name: &str,
+    [min_s, max_s, ke_limit]: [f64; 3],
+    progress: &mut dyn ProgressSink,
+    ke_per: impl Fn(&World<Pc04Law>) -> f64,
+) -> Result<(), ScenarioError> {
+    let mut t = 0.0;
+    while t < max_s - 1e-9 {
+        run_for(world, 1e-3)?;
+        t += 1e-3;
+        let ke = ke_per(world);
+        let info = ProgressInfo {
+            phase: name,
+            done_s: t,
+            total_s: max_s,
+            kinetic_energy_per_particle_j: ke,
+        };
+        if progress.report(&info) == Control::Stop {
+            return Err(ScenarioError::Interrupted {
+                phase: name.into(),
+                time_s: t,
+            });
+        }
+        if t >= min_s - 1e-9 && ke < ke_limit * M1_G_D1 {
+            break;
+        }
+    }
     Ok(())
 }
 

@@ -48,8 +48,8 @@ pub fn load_bed(
         .map(|i| particles.x[i] + particles.radius[i])
         .fold(f64::MIN, f64::max);
     let width = width.unwrap_or(PC04_WIDTH);
-    // grains settled against a wall overlap it by ~mg/k; allow 1 % of a radius
-    let slack = 0.01 * particles.radius.iter().copied().fold(f64::MAX, f64::min);
+    // grains settled against a wall overlap it (LAMMPS's bed: 28 µm = 1.2 % of r₁); allow 5 %
+    let slack = 0.05 * particles.radius.iter().copied().fold(f64::MAX, f64::min);
     if !(width.is_finite() && width > 0.0) || x_min < -slack || x_max > width + slack {
         return Err(ScenarioError::invalid(
             "bed width",

@@ -77,7 +77,7 @@ pub fn surface_heights(p: &Particles, x_lo: f64, x_hi: f64, d1: f64) -> SurfaceH
         }
         let c = (((p.x[i] - x_lo) / d1) as usize).min(ncol - 1);
         let top = p.y[i] + p.radius[i];
-        if !(col_top[c] >= top) {
+        if col_top[c].is_nan() || col_top[c] < top {
             col_top[c] = top;
         }
     }

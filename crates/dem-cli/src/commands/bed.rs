@@ -40,6 +40,8 @@ pub struct BedArgs {
 struct BedReport {
     file: String,
     seed: u64,
+    /// KE/N < 1e-4 m1 g d1 (physics-spec I1).
+    rest_criterion_met: bool,
     metrics: BedMetrics,
     pc04_stated: Pc04Stated,
     note: &'static str,
@@ -89,6 +91,7 @@ pub fn run(a: BedArgs) -> Result<()> {
     let report = BedReport {
         file: a.out.display().to_string(),
         seed: a.seed,
+        rest_criterion_met: metrics.kinetic_energy_per_grain_over_m1gd1 < 1e-4,
         metrics,
         pc04_stated: Pc04Stated {
             height_over_d1: 65.0,
@@ -104,6 +107,13 @@ pub fn run(a: BedArgs) -> Result<()> {
     let json_path = a.out.with_extension("json");
     std::fs::write(&json_path, &json)
         .with_context(|| format!("writing {}", json_path.display()))?;
+    if !report.rest_criterion_met {
+        eprintln!(
+            "warning: KE/N = {:.2e} m1 g d1 is above the rest criterion 1e-4 (physics-spec I1); \
+             small beds relax more slowly relative to their size: relax it further with `dem run` or a longer protocol",
+            report.metrics.kinetic_energy_per_grain_over_m1gd1
+        );
+    }
     if a.json {
         println!("{json}");
     } else {

@@ -95,7 +95,7 @@ impl<B: BroadPhase> VerletList<B> {
             worst = worst.max(dx * dx + dy * dy);
         }
         // A NaN position also forces a rebuild (and is caught by the guard after the step).
-        !(worst <= limit)
+        worst > limit || worst.is_nan()
     }
 
     /// Rebuilds the list if needed; returns whether it did.

@@ -38,51 +38,25 @@ pub fn polyfit(t: &[f64], y: &[f64], degree: usize) -> Result<PolyFit, ScenarioE
     if scale == 0.0 || !scale.is_finite() {
         return Err(ScenarioError::Analysis("fit abscissa is degenerate".into()));
     }
-    // normal equations in the scaled variable s = (t − t0)/scale
-    let mut a = vec![vec![0.0; m + 1]; m];
-    for (&ti, &yi) in t.iter().zip(y) {
-        let s = (ti - t0) / scale;
-        let mut pow = vec![1.0; 2 * m];
-        for k in 1..2 * m {
-            pow[k] = pow[k - 1] * s;
-        }
-        for r in 0..m {
-            for c in 0..m {
-                a[r][c] += pow[r + c];
-            }
-            a[r][m] += pow[r] * yi;
-        }
-    }
-    // Gaussian elimination with partial pivoting
-    for col in 0..m {
-        let piv = (col..m)
-            .max_by(|&p, &q| a[p][col].abs().total_cmp(&a[q][col].abs()))
-            .expect("non-empty");
-        a.swap(col, piv);
-        let d = a[col][col];
-        if d.abs() < 1e-300 {
-            return Err(ScenarioError::Analysis("singular fit".into()));
-        }
-        for r in 0..m {
-            if r != col {
-                let f = a[r][col] / d;
-                for c in col..=m {
-                    a[r][c] -= f * a[col][c];
-                }
-            }
-        }
-    }
-    let scaled: Vec<f64> = (0..m).map(|r| a[r][m] / a[r][r]).collect();
+    // least squares in the scaled variable s = (t − t0)/scale
+    let rows: Vec<Vec<f64>> = t
+        .iter()
+        .map(|&ti| {
+            let s = (ti - t0) / scale;
+            (0..m as i32).map(|k| s.powi(k)).collect()
+        })
+        .collect();
+    let (scaled, _) = weighted_least_squares(&rows, y, &vec![1.0; y.len()])?;
     // expand Σ b_k ((t − t0)/scale)^k into powers of t
     let mut coefficients = vec![0.0; m];
     for (k, &b) in scaled.iter().enumerate() {
         // (t − t0)^k = Σ_j C(k, j) t^j (−t0)^{k−j}
         let mut binom = 1.0;
-        for j in 0..=k {
+        for (j, c) in coefficients.iter_mut().enumerate().take(k + 1) {
             if j > 0 {
                 binom = binom * (k - j + 1) as f64 / j as f64;
             }
-            coefficients[j] += b / scale.powi(k as i32) * binom * (-t0).powi((k - j) as i32);
+            *c += b / scale.powi(k as i32) * binom * (-t0).powi((k - j) as i32);
         }
     }
     let fit = PolyFit {
@@ -159,8 +133,9 @@ pub fn weighted_least_squares(
         for r in 0..m {
             if r != col {
                 let f = a[r][col] / d;
-                for c in col..=m {
-                    a[r][c] -= f * a[col][c];
+                let pivot_row = a[col].clone();
+                for (x, p) in a[r].iter_mut().zip(&pivot_row).skip(col) {
+                    *x -= f * p;
                 }
             }
         }

@@ -1,0 +1,248 @@
+//! `dem bed`, `dem drop` and `dem run` end to end on small scenes, and their input errors.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn dem(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_dem"))
+        .args(args)
+        .output()
+        .expect("dem runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dem-cli-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn bed_then_drop_writes_everything() {
+    let dir = tmp("beddrop");
+    let bed = dir.join("bed.snap");
+    let out = dem(&[
+        "bed",
+        "--seed",
+        "2",
+        "--width-d1",
+        "24",
+        "--height-d1",
+        "16",
+        "--out",
+        bed.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // a bed this small (~250 grains) ends just above the rest criterion; the physics test of
+    // the protocol is tests/i1_i3_scene.rs — here the report must say so honestly
+    let ke = v["metrics"]["kinetic_energy_per_grain_over_m1gd1"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(v["rest_criterion_met"].as_bool().unwrap(), ke < 1e-4);
+    assert!(ke < 1e-2);
+    assert!(bed.exists() && dir.join("bed.json").exists());
+
+    let drop_dir = dir.join("drop");
+    let out = dem(&[
+        "drop",
+        "--bed",
+        bed.to_str().unwrap(),
+        "--v0",
+        "1.5",
+        "--duration",
+        "0.03",
+        "--out",
+        drop_dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "v_impact_m_per_s",
+        "accel_over_g_parabola",
+        "accel_over_g_linear",
+        "mean_accel_over_g",
+        "t_stop_s",
+        "depth_final_m",
+        "depth_at_0p1s_m",
+        "max_overlap_ratio",
+        "wall_time_s",
+        "particle_steps_per_s",
+    ] {
+        assert!(s.get(key).is_some(), "summary lacks {key}");
+    }
+    assert!((s["v_impact_m_per_s"].as_f64().unwrap() / 1.5 - 1.0).abs() < 1e-3);
+    assert_eq!(s["status"], "completed");
+    for f in [
+        "timeseries.csv",
+        "summary.json",
+        "depth.png",
+        "velocity.png",
+        "force.png",
+        "forces_t0.010.png",
+        "vtk/drop.pvd",
+        "vtk/drop_0000.vtp",
+        "projectile_contacts.csv",
+        "force_samples.csv",
+    ] {
+        assert!(drop_dir.join(f).exists(), "missing {f}");
+    }
+    let csv = std::fs::read_to_string(drop_dir.join("timeseries.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3001);
+}
+
+#[test]
+fn drop_on_imported_csv_bed_with_two_sided_damping_starts() {
+    let dir = tmp("csv");
+    let csv = repo().join("data/lammps_settled_bed.csv.gz");
+    let out = dem(&[
+        "drop",
+        "--bed",
+        csv.to_str().unwrap(),
+        "--v0",
+        "2.38",
+        "--normal-damping",
+        "two-sided",
+        "--duration",
+        "0.002",
+        "--relax",
+        "0",
+        "--no-vtk",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(s["law"].as_str().unwrap().contains("two-sided"));
+    assert_eq!(s["particles"], 15001);
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let dir = tmp("bad");
+    let missing = dem(&[
+        "drop",
+        "--bed",
+        "/nonexistent/bed.snap",
+        "--v0",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!missing.status.success());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/bed.snap"));
+    let junk = dir.join("junk.csv");
+    std::fs::write(
+        &junk,
+        "id,type,diameter_m,mass_kg,x_m,y_m\n1,1,0.004,1e-5,0.1\n",
+    )
+    .unwrap();
+    let out = dem(&[
+        "drop",
+        "--bed",
+        junk.to_str().unwrap(),
+        "--v0",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("junk.csv:2") && err.contains("6 columns"),
+        "{err}"
+    );
+    let out = dem(&[
+        "drop",
+        "--bed",
+        junk.to_str().unwrap(),
+        "--v0",
+        "-2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--v0"));
+    let corrupt = dir.join("corrupt.snap");
+    let mut bytes = b"DEMSNAP\0".to_vec();
+    bytes.extend_from_slice(&[
+        1, 0, 0, 0, 255, 255, 255, 255, 255, 255, 255, 255, 0, 0, 0, 0, 1, 2, 3,
+    ]);
+    std::fs::write(&corrupt, bytes).unwrap();
+    let out = dem(&[
+        "drop",
+        "--bed",
+        corrupt.to_str().unwrap(),
+        "--v0",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("truncated or corrupted"),
+        "{err}"
+    );
+    let scene = dir.join("bad.toml");
+    std::fs::write(
+        &scene,
+        "dt_s = -1\nduration_s = 1\n[[particles]]\nposition=[0,0]\nradius=1e-3\nmass=1e-5\n",
+    )
+    .unwrap();
+    let out = dem(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("dt_s") && err.contains("> 0"),
+        "{err}"
+    );
+    std::fs::write(&scene, "dt_s = 1e-6\nduration_s = 1\nbogus = 3\n").unwrap();
+    let out = dem(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("bogus"));
+}
+
+#[test]
+fn run_scene_file() {
+    let dir = tmp("scene");
+    let scene = repo().join("examples/scenes/pour_into_box.toml");
+    let out = dem(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let energy = std::fs::read_to_string(dir.join("energy.csv")).unwrap();
+    assert_eq!(energy.lines().count(), 1 + 21, "frames at 0, 5, …, 100 ms");
+    assert!(dir.join("final.snap").exists() && dir.join("vtk/scene.pvd").exists());
+}

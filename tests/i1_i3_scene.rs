@@ -1,0 +1,163 @@
+//! I1 (bed preparation), I2 (null run), I3 (launch check) of physics-spec §6 on a small bed
+//! (30 d₁ × 24 d₁, ~560 grains, PC04 grains and law) so that CI stays fast; the full
+//! 15 000-grain bed is a documented CLI run (docs/results/pc04_full).
+
+use std::sync::OnceLock;
+
+use dem_core::prelude::*;
+use dem_scenarios::bed::{run_for, BedConfig};
+use dem_scenarios::bed_metrics::{bed_metrics, surface_heights};
+use dem_scenarios::drop::{DropConfig, DropRun};
+use dem_scenarios::grains::M1_G_D1;
+use dem_scenarios::progress::Silent;
+
+const D1: f64 = 4.56e-3;
+
+fn config() -> BedConfig {
+    BedConfig::scaled(3, 30.0, 24.0)
+}
+
+fn bed() -> &'static World<Pc04Law> {
+    static BED: OnceLock<World<Pc04Law>> = OnceLock::new();
+    BED.get_or_init(|| config().prepare(&mut Silent).expect("bed prepares"))
+}
+
+fn copy(w: &World<Pc04Law>) -> World<Pc04Law> {
+    World::from_snapshot(w.snapshot(), CellList::new()).unwrap()
+}
+
+#[test]
+fn i1_bed_preparation_reaches_rest() {
+    let mut w = copy(bed());
+    let stats = w.observe_contacts(&mut NoObserver);
+    let m = bed_metrics(
+        w.particles(),
+        config().width_m,
+        stats.kernel.max_overlap.ratio,
+    );
+    assert_eq!(m.n_small + m.n_large, config().n_small + config().n_large);
+    assert!(
+        m.kinetic_energy_per_grain_over_m1gd1 < 1e-4,
+        "KE/N = {:e} m1gd1",
+        m.kinetic_energy_per_grain_over_m1gd1
+    );
+    assert!(
+        m.max_overlap_ratio < 0.03,
+        "max δ/R = {}",
+        m.max_overlap_ratio
+    );
+    assert!(
+        (0.80..0.87).contains(&m.area_fraction_bulk),
+        "φ_bulk = {}",
+        m.area_fraction_bulk
+    );
+    let h = m.height_over_d1_half_bulk;
+    assert!((20.0..27.0).contains(&h), "H = {h} d1");
+    assert!(
+        (m.surface.half_bulk_m - m.surface.column_top_m).abs() < 1.0 * D1,
+        "two surface definitions agree within d1: {:?}",
+        m.surface
+    );
+    let large = config().n_large as f64 / (config().n_small + config().n_large) as f64;
+    for (lo, hi, f) in &m.large_fraction_by_layer {
+        assert!(
+            (f - large).abs() < 0.05,
+            "large fraction {f} in layer {lo}-{hi} m"
+        );
+    }
+}
+
+#[test]
+fn i1_same_seed_same_bed_other_seed_other_bed() {
+    let again = config().prepare(&mut Silent).unwrap();
+    assert_eq!(
+        again.particles(),
+        bed().particles(),
+        "seeded preparation is deterministic"
+    );
+    let other = BedConfig {
+        seed: 4,
+        ..config()
+    }
+    .fill()
+    .unwrap();
+    assert_ne!(other.x, config().fill().unwrap().x);
+}
+
+#[test]
+fn i2_null_run_surface_holds() {
+    let mut w = copy(bed());
+    let width = config().width_m;
+    let before = surface_heights(w.particles(), 0.0, width, D1);
+    run_for(&mut w, 0.3).unwrap();
+    let after = surface_heights(w.particles(), 0.0, width, D1);
+    let sink = before.half_bulk_m - after.half_bulk_m;
+    assert!(sink < 0.1 * D1, "surface sank {:.3} d1", sink / D1);
+    let ke = w.particles().kinetic_energy() / w.particles().len() as f64;
+    assert!(ke < 1e-4 * M1_G_D1, "KE/N = {:e} m1gd1", ke / M1_G_D1);
+}
+
+#[test]
+fn i3_launch_speed_at_first_contact() {
+    for v0 in [1.12, 2.38, 4.0] {
+        let cfg = DropConfig {
+            v0_m_per_s: v0,
+            duration_s: 2e-3,
+            pdf_times_s: vec![],
+            picture_times_s: vec![],
+            ..DropConfig::default()
+        };
+        let mut run = DropRun::new(copy(bed()), cfg).unwrap();
+        run.run(&mut Silent).unwrap();
+        let v = run.record().impact_speed_m_per_s.unwrap();
+        assert!((v / v0 - 1.0).abs() < 1e-3, "impact speed {v} for v0 {v0}");
+        let first = run.record().samples[0];
+        assert_eq!(first.t_s, 0.0);
+        assert!(
+            first.force_y_n > 0.0,
+            "t = 0 is the first step with contact"
+        );
+        assert!(first.depth_m.abs() < 0.5 * D1, "z(0) = {} m", first.depth_m);
+    }
+}
+
+#[test]
+fn drop_records_and_reports_bad_input() {
+    let bad = DropConfig {
+        v0_m_per_s: -1.0,
+        ..DropConfig::default()
+    };
+    let e = DropRun::new(copy(bed()), bad).err().unwrap().to_string();
+    assert!(e.contains("v0_m_per_s") && e.contains("> 0"), "{e}");
+    let off = DropConfig {
+        impact_x_m: Some(0.001),
+        ..DropConfig::default()
+    };
+    assert!(DropRun::new(copy(bed()), off)
+        .err()
+        .unwrap()
+        .to_string()
+        .contains("impact_x_m"));
+    // a short drop records at the 10 µs cadence and sees the projectile decelerate
+    let cfg = DropConfig {
+        duration_s: 0.03,
+        contact_window_s: [0.01, 0.012],
+        ..DropConfig::default()
+    };
+    let mut run = DropRun::new(copy(bed()), cfg).unwrap();
+    run.run(&mut Silent).unwrap();
+    let r = run.record();
+    assert_eq!(r.samples.len(), 3001);
+    assert!((r.samples[1].t_s - 1e-5).abs() < 1e-12);
+    assert!(r.samples.last().unwrap().velocity_m_per_s < 2.38);
+    assert!(!r.projectile_contacts.is_empty());
+    assert!(r
+        .force_samples
+        .iter()
+        .any(|f| f.target_time_s == 0.02 && !f.normal_n.is_empty()));
+    assert_eq!(
+        r.pictures.len(),
+        1,
+        "one picture time (0.01 s) within 0.03 s"
+    );
+}
