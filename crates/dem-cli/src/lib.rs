@@ -1,6 +1,8 @@
 //! Library side of the `dem` command: argument types, output writers (CSV, JSON, PNG, VTK)
 //! and the progress bar, shared by the binary and by the examples.
 
+#![warn(missing_docs)]
+
 pub mod args;
 pub mod commands;
 pub mod output;

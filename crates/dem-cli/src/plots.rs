@@ -68,6 +68,20 @@ fn bounds(series: &[Series<'_>], scale: Scale) -> Option<(f64, f64, f64, f64)> {
     Some((x0, x1, y0, y1))
 }
 
+/// Axis tick text: `1e-6` style on log axes, trimmed decimals (or `1.5e-4` for tiny values)
+/// on linear ones.
+fn tick_label(v: f64, scale: Scale) -> String {
+    if scale == Scale::LogLog {
+        return format!("{v:.0e}");
+    }
+    if v != 0.0 && v.abs() < 1e-3 {
+        return format!("{v:.1e}");
+    }
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
 /// Writes an x–y plot with one or more series to a PNG.
 pub fn xy_plot(
     path: &Path,
@@ -100,6 +114,8 @@ pub fn xy_plot(
                 .x_desc(x_label)
                 .y_desc(y_label)
                 .label_style(("sans-serif", 16))
+                .x_label_formatter(&|v: &f64| tick_label(*v, scale))
+                .y_label_formatter(&|v: &f64| tick_label(*v, scale))
                 .draw()?;
             for (k, s) in series.iter().enumerate() {
                 let c = colors[k % colors.len()];

@@ -10,6 +10,8 @@
 //!
 //! Data flows one way through a step: neighbour list → contact forces → integration → guard.
 
+#![warn(missing_docs)]
+
 pub mod collision;
 pub mod contact_kernel;
 pub mod error;

@@ -193,6 +193,8 @@ pub struct DropRecord {
     pub impact_speed_m_per_s: Option<f64>,
     /// Peak |F_y| on the projectile (per step), N.
     pub peak_force_n: f64,
+    /// Warnings of the engine during the run (time step, overlaps above 0.5 R).
+    pub warnings: Vec<String>,
 }
 
 /// A drop in progress: build it on a prepared bed, run it, read the record.
@@ -370,6 +372,8 @@ impl DropRun {
         let start = Instant::now();
         let result = self.run_inner(progress);
         self.wall_time_s += start.elapsed().as_secs_f64();
+        let mut warnings = self.world.take_warnings();
+        self.record.warnings.append(&mut warnings);
         result
     }
 

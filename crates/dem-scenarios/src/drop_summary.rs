@@ -85,6 +85,8 @@ pub struct DropSummary {
     pub law: String,
     /// "completed", "interrupted: …" or "failed: …".
     pub status: String,
+    /// Engine warnings of the run.
+    pub warnings: Vec<String>,
 }
 
 /// The force spectrum of F_y over the penetration window, if the record covers it.
@@ -191,5 +193,6 @@ pub fn summarize(run: &DropRun, status: &str) -> DropSummary {
         dt_s: cfg.dt_s,
         law: dem_core::law::ContactLaw::name(world.law()),
         status: status.to_string(),
+        warnings: rec.warnings.clone(),
     }
 }

@@ -3,6 +3,8 @@
 //! The PC04 projectile-impact experiment on top of `dem-core`: bed fill and settle, CSV
 //! import, projectile launch and recording, and the paper's observables.
 
+#![warn(missing_docs)]
+
 pub mod bed;
 pub mod bed_file;
 pub mod bed_metrics;

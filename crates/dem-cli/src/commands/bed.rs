@@ -109,9 +109,9 @@ pub fn run(a: BedArgs) -> Result<()> {
         .with_context(|| format!("writing {}", json_path.display()))?;
     if !report.rest_criterion_met {
         eprintln!(
-            "warning: KE/N = {:.2e} m1 g d1 is above the rest criterion 1e-4 (physics-spec I1); \
-             small beds relax more slowly relative to their size: relax it further with `dem run` or a longer protocol",
-            report.metrics.kinetic_energy_per_grain_over_m1gd1
+            "warning: KE/N = {:.2e} m1 g d1 is above the rest criterion 1e-4 (physics-spec I1) after the \
+             longest final relaxation ({} s); the viscous tangential law never lets a bed come fully to rest",
+            report.metrics.kinetic_energy_per_grain_over_m1gd1, report.config.relax_max_s
         );
     }
     if a.json {

@@ -98,6 +98,9 @@ pub fn run(a: DropArgs) -> Result<()> {
 pub fn print_summary(s: &dem_scenarios::drop_summary::DropSummary) {
     let cm = 100.0;
     println!("status              {}", s.status);
+    for w in &s.warnings {
+        println!("warning             {w}");
+    }
     println!(
         "v0 requested/impact {:.4} / {:.4} m/s (launch error {:+.2e})",
         s.v0_m_per_s, s.v_impact_m_per_s, s.launch_relative_error

@@ -2,11 +2,11 @@
 
 use crate::error::ScenarioError;
 
-/// Coefficients `c[k]` of Σ c[k] tᵏ fitted by least squares, with the coefficient of
+/// Coefficients `c[k]` of `Σ c[k] tᵏ` fitted by least squares, with the coefficient of
 /// determination R².
 #[derive(Clone, Debug, PartialEq)]
 pub struct PolyFit {
-    /// c[0] + c[1] t + c[2] t² + …
+    /// `c[0] + c[1] t + c[2] t² + …`
     pub coefficients: Vec<f64>,
     /// Coefficient of determination.
     pub r_squared: f64,
