@@ -14,7 +14,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some("loading") => NormalDamping::Loading,
         _ => NormalDamping::TwoSided,
     };
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/lammps_settled_bed.csv.gz");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/lammps_settled_bed.csv.gz");
     let (mut world, _) = load_bed(&path, None)?;
     world.set_law(world.law().with_normal_damping(damping))?;
     world.run(100)?; // first force evaluation and neighbour list outside the timing

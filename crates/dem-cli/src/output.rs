@@ -96,52 +96,48 @@ pub fn write_plots(
                 .map(|f| tw.iter().map(|&t| (t, f.eval(t))).collect())
                 .unwrap_or_default()
         };
-        let depth_cm = series(&|s| s.depth_m * 100.0);
-        let fit = fit_curve(2, depth_cm.clone());
-        let label = format!("parabola fit, A/g = {:.3}", summary.accel_over_g_parabola);
-        files.push(dir.join("depth.png"));
-        xy_plot(
-            files.last().expect("pushed"),
-            &format!("Projectile depth z(t), v0 = {v0_cm:.0} cm/s"),
-            "t (s)",
-            "depth below surface (cm)",
-            &[
-                Series {
-                    label: "simulation",
-                    points: depth_cm,
-                    dots: false,
-                },
-                Series {
-                    label: &label,
-                    points: fit,
-                    dots: false,
-                },
-            ],
-            Scale::Linear,
-        )?;
-        let vel = series(&|s| s.velocity_m_per_s * 100.0);
-        let fit = fit_curve(1, vel.clone());
-        let label = format!("linear fit, A/g = {:.3}", summary.accel_over_g_linear);
-        files.push(dir.join("velocity.png"));
-        xy_plot(
-            files.last().expect("pushed"),
-            &format!("Projectile velocity v(t), v0 = {v0_cm:.0} cm/s"),
-            "t (s)",
-            "downward speed (cm/s)",
-            &[
-                Series {
-                    label: "simulation",
-                    points: vel,
-                    dots: false,
-                },
-                Series {
-                    label: &label,
-                    points: fit,
-                    dots: false,
-                },
-            ],
-            Scale::Linear,
-        )?;
+        // (file, title, y label, values, fit degree, fit label)
+        let fitted = [
+            (
+                "depth.png",
+                format!("Projectile depth z(t), v0 = {v0_cm:.0} cm/s"),
+                "depth below surface (cm)",
+                series(&|s| s.depth_m * 100.0),
+                2,
+                format!("parabola fit, A/g = {:.3}", summary.accel_over_g_parabola),
+            ),
+            (
+                "velocity.png",
+                format!("Projectile velocity v(t), v0 = {v0_cm:.0} cm/s"),
+                "downward speed (cm/s)",
+                series(&|s| s.velocity_m_per_s * 100.0),
+                1,
+                format!("linear fit, A/g = {:.3}", summary.accel_over_g_linear),
+            ),
+        ];
+        for (file, title, y_label, values, degree, fit_label) in fitted {
+            let fit = fit_curve(degree, values.clone());
+            files.push(dir.join(file));
+            xy_plot(
+                files.last().expect("pushed"),
+                &title,
+                "t (s)",
+                y_label,
+                &[
+                    Series {
+                        label: "simulation",
+                        points: values,
+                        dots: false,
+                    },
+                    Series {
+                        label: &fit_label,
+                        points: fit,
+                        dots: false,
+                    },
+                ],
+                Scale::Linear,
+            )?;
+        }
         files.push(dir.join("force.png"));
         xy_plot(
             files.last().expect("pushed"),

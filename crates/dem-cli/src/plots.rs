@@ -79,7 +79,11 @@ fn tick_label(v: f64, scale: Scale) -> String {
     }
     let s = format!("{v:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.into() }
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.into()
+    }
 }
 
 /// Writes an x–y plot with one or more series to a PNG.

@@ -120,28 +120,9 @@ impl BedConfig {
 
     /// Checks every field; errors name the field and the allowed range.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ScenarioError::invalid(
-                    format!("bed.{name}"),
-                    v,
-                    "finite and > 0",
-                ))
-            }
-        };
-        let nonneg = |name: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(ScenarioError::invalid(
-                    format!("bed.{name}"),
-                    v,
-                    "finite and >= 0",
-                ))
-            }
-        };
+        let pos = |name: &str, v: f64| ScenarioError::require_positive(&format!("bed.{name}"), v);
+        let nonneg =
+            |name: &str, v: f64| ScenarioError::require_non_negative(&format!("bed.{name}"), v);
         if self.n_small + self.n_large == 0 {
             return Err(ScenarioError::invalid(
                 "bed.n_small + bed.n_large",

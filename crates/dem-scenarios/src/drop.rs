@@ -78,17 +78,7 @@ impl Default for DropConfig {
 impl DropConfig {
     /// Checks the fields; errors name the field and the allowed range.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ScenarioError::invalid(
-                    format!("drop.{name}"),
-                    v,
-                    "finite and > 0",
-                ))
-            }
-        };
+        let pos = |name: &str, v: f64| ScenarioError::require_positive(&format!("drop.{name}"), v);
         pos("v0_m_per_s", self.v0_m_per_s)?;
         pos("gap_m", self.gap_m)?;
         pos("duration_s", self.duration_s)?;

@@ -60,6 +60,24 @@ impl ScenarioError {
         }
     }
 
+    /// Ok if `value` is finite and > 0, else an [`ScenarioError::InvalidParameter`] naming `field`.
+    pub fn require_positive(field: &str, value: f64) -> Result<(), Self> {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(Self::invalid(field, value, "finite and > 0"))
+        }
+    }
+
+    /// Ok if `value` is finite and ≥ 0, else an [`ScenarioError::InvalidParameter`] naming `field`.
+    pub fn require_non_negative(field: &str, value: f64) -> Result<(), Self> {
+        if value.is_finite() && value >= 0.0 {
+            Ok(())
+        } else {
+            Err(Self::invalid(field, value, "finite and >= 0"))
+        }
+    }
+
     /// An I/O error for `path`.
     pub fn io(path: &std::path::Path, source: std::io::Error) -> Self {
         Self::Io {

@@ -194,13 +194,7 @@ impl SceneFile {
 
     /// Checks the values; errors name the field and the allowed range.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let pos = |f: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ScenarioError::invalid(f, v, "finite and > 0"))
-            }
-        };
+        let pos = ScenarioError::require_positive;
         pos("dt_s", self.dt_s)?;
         pos("duration_s", self.duration_s)?;
         pos("output.every_s", self.output.every_s)?;
