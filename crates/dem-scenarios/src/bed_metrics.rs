@@ -110,8 +110,10 @@ pub struct BedMetrics {
     pub area_fraction_overall: f64,
     /// Kinetic energy per grain, J.
     pub kinetic_energy_per_grain_j: f64,
-    /// KE per grain over m₁ g d₁ (rest criterion: < 1e-4).
+    /// KE per grain (translation + rotation) over m₁ g d₁ (rest criterion: < 1e-4).
     pub kinetic_energy_per_grain_over_m1gd1: f64,
+    /// Translational KE per grain over m₁ g d₁.
+    pub translational_kinetic_energy_per_grain_over_m1gd1: f64,
     /// Largest overlap / smaller radius among current contacts.
     pub max_overlap_ratio: f64,
     /// Fraction of large grains by number in 10 cm layers from the floor: (y_lo, y_hi, fraction).
@@ -133,14 +135,18 @@ pub fn bed_metrics(p: &Particles, width: f64, max_overlap_ratio: f64) -> BedMetr
         .iter()
         .map(|&i| std::f64::consts::PI * p.radius[i] * p.radius[i])
         .sum();
-    let ke: f64 = grains
+    let per_grain = grains.len().max(1) as f64;
+    let translational: f64 = grains
         .iter()
-        .map(|&i| {
-            0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i])
-                + 0.5 * p.inertia[i] * p.omega[i] * p.omega[i]
-        })
+        .map(|&i| 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]))
         .sum::<f64>()
-        / grains.len().max(1) as f64;
+        / per_grain;
+    let rotational: f64 = grains
+        .iter()
+        .map(|&i| 0.5 * p.inertia[i] * p.omega[i] * p.omega[i])
+        .sum::<f64>()
+        / per_grain;
+    let ke = translational + rotational;
     let mut layers = Vec::new();
     let mut y = 0.0;
     while y + 0.1 <= surface.half_bulk_m {
@@ -173,6 +179,7 @@ pub fn bed_metrics(p: &Particles, width: f64, max_overlap_ratio: f64) -> BedMetr
         area_fraction_overall: solid / (width * surface.half_bulk_m),
         kinetic_energy_per_grain_j: ke,
         kinetic_energy_per_grain_over_m1gd1: ke / M1_G_D1,
+        translational_kinetic_energy_per_grain_over_m1gd1: translational / M1_G_D1,
         max_overlap_ratio,
         large_fraction_by_layer: layers,
     }
