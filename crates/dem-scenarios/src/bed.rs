@@ -14,6 +14,8 @@ use dem_core::nalgebra::Vector2;
 use dem_core::particles::{ParticleSpec, Particles};
 use dem_core::walls::open_box;
 use dem_core::world::{SimParams, World};
+use std::time::Instant;
+
 use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -202,28 +204,40 @@ impl BedConfig {
         &self,
         progress: &mut dyn ProgressSink,
     ) -> Result<World<Pc04Law>, ScenarioError> {
+        self.prepare_logged(progress).map(|(world, _)| world)
+    }
+
+    /// As [`BedConfig::prepare`], also returning what each phase cost.
+    pub fn prepare_logged(
+        &self,
+        progress: &mut dyn ProgressSink,
+    ) -> Result<(World<Pc04Law>, Vec<PhaseLog>), ScenarioError> {
         let particles = self.fill()?;
         let params = SimParams {
             dt: self.settle_dt_s,
             ..SimParams::default()
         };
         let mut world = World::new(particles, open_box(self.width_m), self.law, params)?;
-        let n = world.particles().len() as f64;
-        let ke_per = |w: &World<Pc04Law>| w.particles().kinetic_energy() / n;
+        let mut log = Vec::new();
         let collapse = [
             self.collapse_min_s,
             self.collapse_max_s,
             self.collapse_ke_over_m1gd1,
         ];
-        adaptive_phase(&mut world, "collapse", collapse, progress, ke_per)?;
+        log.push(adaptive_phase(&mut world, "collapse", collapse, progress)?);
         world.edit_particles(|p| p.sort_spatially(self.large.diameter))??;
-        // drag
         if self.drag_s > 0.0 && self.drag_rate > 0.0 {
             world.set_params(SimParams {
                 drag_rate: self.drag_rate,
                 ..*world.params()
             })?;
-            phase(&mut world, "drag", self.drag_s, progress, ke_per)?;
+            // fixed duration: a KE limit of 0 is never reached
+            log.push(adaptive_phase(
+                &mut world,
+                "drag",
+                [self.drag_s, self.drag_s, 0.0],
+                progress,
+            )?);
         }
         // relax at the paper's parameters
         world.set_params(SimParams {
@@ -236,9 +250,26 @@ impl BedConfig {
             self.relax_max_s.max(self.relax_s),
             self.relax_ke_over_m1gd1,
         ];
-        adaptive_phase(&mut world, "relax", relax, progress, ke_per)?;
-        Ok(world)
+        log.push(adaptive_phase(&mut world, "relax", relax, progress)?);
+        Ok((world, log))
     }
+}
+
+/// What one preparation phase cost.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhaseLog {
+    /// Phase name.
+    pub phase: String,
+    /// Simulated time, s.
+    pub simulated_s: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall-clock time, s.
+    pub wall_s: f64,
+    /// KE per particle at the end, in units of m₁ g d₁.
+    pub final_ke_over_m1gd1: f64,
 }
 
 /// Runs `world` for `duration` (s) of simulated time.
@@ -251,19 +282,23 @@ pub fn run_for<L: dem_core::law::ContactLaw>(
     Ok(())
 }
 
-/// Runs at least `min_s`, then until KE/N < `ke_limit` m₁gd₁, at most `max_s` (`[min, max, limit]`).
+/// Runs at least `min_s`, then until KE/N < `ke_limit` m₁gd₁, at most `max_s` (`[min, max, limit]`),
+/// reporting progress every simulated millisecond.
 fn adaptive_phase(
     world: &mut World<Pc04Law>,
     name: &str,
     [min_s, max_s, ke_limit]: [f64; 3],
     progress: &mut dyn ProgressSink,
-    ke_per: impl Fn(&World<Pc04Law>) -> f64,
-) -> Result<(), ScenarioError> {
+) -> Result<PhaseLog, ScenarioError> {
+    let start = Instant::now();
+    let first_step = world.step_count();
+    let n = world.particles().len() as f64;
     let mut t = 0.0;
+    let mut ke = world.particles().kinetic_energy() / n;
     while t < max_s - 1e-9 {
         run_for(world, 1e-3)?;
         t += 1e-3;
-        let ke = ke_per(world);
+        ke = world.particles().kinetic_energy() / n;
         let info = ProgressInfo {
             phase: name,
             done_s: t,
@@ -280,31 +315,12 @@ fn adaptive_phase(
             break;
         }
     }
-    Ok(())
-}
-
-fn phase(
-    world: &mut World<Pc04Law>,
-    name: &str,
-    duration: f64,
-    progress: &mut dyn ProgressSink,
-    ke_per: impl Fn(&World<Pc04Law>) -> f64,
-) -> Result<(), ScenarioError> {
-    let chunks = (duration / 1e-3).round() as u64;
-    for k in 0..chunks {
-        run_for(world, 1e-3)?;
-        let info = ProgressInfo {
-            phase: name,
-            done_s: (k + 1) as f64 * 1e-3,
-            total_s: duration,
-            kinetic_energy_per_particle_j: ke_per(world),
-        };
-        if progress.report(&info) == Control::Stop {
-            return Err(ScenarioError::Interrupted {
-                phase: name.into(),
-                time_s: info.done_s,
-            });
-        }
-    }
-    Ok(())
+    Ok(PhaseLog {
+        phase: name.into(),
+        simulated_s: t,
+        dt_s: world.params().dt,
+        steps: world.step_count() - first_step,
+        wall_s: start.elapsed().as_secs_f64(),
+        final_ke_over_m1gd1: ke / M1_G_D1,
+    })
 }

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use dem_core::observe::NoObserver;
-use dem_scenarios::bed::BedConfig;
+use dem_scenarios::bed::{BedConfig, PhaseLog};
 use dem_scenarios::bed_file::save_bed;
 use dem_scenarios::bed_metrics::{bed_metrics, BedMetrics};
 use serde::Serialize;
@@ -46,6 +46,8 @@ struct BedReport {
     pc04_stated: Pc04Stated,
     note: &'static str,
     wall_time_s: f64,
+    /// Simulated time, steps and wall time of each preparation phase.
+    phases: Vec<PhaseLog>,
     config: BedConfig,
 }
 
@@ -79,7 +81,7 @@ pub fn run(a: BedArgs) -> Result<()> {
     }
     let start = Instant::now();
     let mut bar = Bar::new(a.json);
-    let mut world = config.prepare(&mut bar)?;
+    let (mut world, phases) = config.prepare_logged(&mut bar)?;
     bar.finish();
     let stats = world.observe_contacts(&mut NoObserver);
     let metrics = bed_metrics(
@@ -101,6 +103,7 @@ pub fn run(a: BedArgs) -> Result<()> {
         },
         note: NOTE,
         wall_time_s: start.elapsed().as_secs_f64(),
+        phases,
         config,
     };
     let json = serde_json::to_string_pretty(&report)?;
@@ -135,6 +138,12 @@ pub fn run(a: BedArgs) -> Result<()> {
             m.kinetic_energy_per_grain_over_m1gd1
         );
         println!("max overlap/R {:.4}", m.max_overlap_ratio);
+        for p in &report.phases {
+            println!(
+                "phase {:>8}: {:.3} s simulated at dt = {:.0e} s ({} steps), {:.1} s wall, KE/N {:.2e} m1 g d1",
+                p.phase, p.simulated_s, p.dt_s, p.steps, p.wall_s, p.final_ke_over_m1gd1
+            );
+        }
         println!("note: {NOTE}");
         println!(
             "wall time {:.1} s; summary in {}",
