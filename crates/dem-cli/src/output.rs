@@ -240,13 +240,7 @@ pub fn write_plots(
             .iter()
             .zip(&labels)
             .map(|(p, label)| {
-                let f: Vec<f64> = rec
-                    .force_samples
-                    .iter()
-                    .filter(|s| s.target_time_s == p.t_s)
-                    .flat_map(|s| s.normal_n.iter().copied())
-                    .collect();
-                let points = force_histogram(&f)
+                let points = force_histogram(&rec.pooled_normal_forces(p.t_s))
                     .iter()
                     .filter(|b| b.count >= 3)
                     .map(|b| (b.force_mn, b.density_per_mn.ln()))

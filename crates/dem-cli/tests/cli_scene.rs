@@ -10,6 +10,17 @@ fn dem(args: &[&str]) -> std::process::Output {
         .expect("dem runs")
 }
 
+/// Runs `dem` expecting success and a JSON object on stdout.
+fn dem_json(args: &[&str]) -> serde_json::Value {
+    let out = dem(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+}
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("dem-cli-test-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -24,7 +35,7 @@ fn repo() -> PathBuf {
 fn bed_then_drop_writes_everything() {
     let dir = tmp("beddrop");
     let bed = dir.join("bed.snap");
-    let out = dem(&[
+    let v = dem_json(&[
         "bed",
         "--seed",
         "2",
@@ -36,12 +47,6 @@ fn bed_then_drop_writes_everything() {
         bed.to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // a bed this small (~250 grains) ends just above the rest criterion; the physics test of
     // the protocol is tests/i1_i3_scene.rs — here the report must say so honestly
     let ke = v["metrics"]["kinetic_energy_per_grain_over_m1gd1"]
@@ -52,7 +57,7 @@ fn bed_then_drop_writes_everything() {
     assert!(bed.exists() && dir.join("bed.json").exists());
 
     let drop_dir = dir.join("drop");
-    let out = dem(&[
+    let s = dem_json(&[
         "drop",
         "--bed",
         bed.to_str().unwrap(),
@@ -64,12 +69,6 @@ fn bed_then_drop_writes_everything() {
         drop_dir.to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in [
         "v_impact_m_per_s",
         "accel_over_g_parabola",
@@ -108,7 +107,7 @@ fn bed_then_drop_writes_everything() {
 fn drop_on_imported_csv_bed_with_two_sided_damping_starts() {
     let dir = tmp("csv");
     let csv = repo().join("data/lammps_settled_bed.csv.gz");
-    let out = dem(&[
+    let s = dem_json(&[
         "drop",
         "--bed",
         csv.to_str().unwrap(),
@@ -125,12 +124,6 @@ fn drop_on_imported_csv_bed_with_two_sided_damping_starts() {
         dir.to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(s["law"].as_str().unwrap().contains("two-sided"));
     assert_eq!(s["particles"], 15001);
 }

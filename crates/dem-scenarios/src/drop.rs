@@ -187,6 +187,17 @@ pub struct DropRecord {
     pub warnings: Vec<String>,
 }
 
+impl DropRecord {
+    /// All normal forces (N, damping included) pooled into the P(F) time `target_time_s`.
+    pub fn pooled_normal_forces(&self, target_time_s: f64) -> Vec<f64> {
+        self.force_samples
+            .iter()
+            .filter(|f| f.target_time_s == target_time_s)
+            .flat_map(|f| f.normal_n.iter().copied())
+            .collect()
+    }
+}
+
 /// A drop in progress: build it on a prepared bed, run it, read the record.
 pub struct DropRun {
     world: World<Pc04Law>,

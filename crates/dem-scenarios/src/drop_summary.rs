@@ -135,13 +135,7 @@ pub fn summarize(run: &DropRun, status: &str) -> DropSummary {
                 .collect()
         })
         .unwrap_or_default();
-    let pooled = |target: f64| -> Vec<f64> {
-        rec.force_samples
-            .iter()
-            .filter(|f| f.target_time_s == target)
-            .flat_map(|f| f.normal_n.iter().copied())
-            .collect()
-    };
+    let pooled = |target: f64| rec.pooled_normal_forces(target);
     let force_pdfs: Vec<PdfSummary> = cfg
         .pdf_times_s
         .iter()
