@@ -54,7 +54,7 @@ fn bed_then_drop_writes_everything() {
         .unwrap();
     assert_eq!(v["rest_criterion_met"].as_bool().unwrap(), ke < 1e-4);
     assert!(ke < 1e-2);
-    assert!(bed.exists() && dir.join("bed.json").exists());
+    assert!(bed.exists() && dir.join("bed.json").exists() && dir.join("bed.png").exists());
 
     let drop_dir = dir.join("drop");
     let s = dem_json(&[
@@ -238,4 +238,50 @@ fn run_scene_file() {
     let energy = std::fs::read_to_string(dir.join("energy.csv")).unwrap();
     assert_eq!(energy.lines().count(), 1 + 21, "frames at 0, 5, …, 100 ms");
     assert!(dir.join("final.snap").exists() && dir.join("vtk/scene.pvd").exists());
+}
+
+#[test]
+fn ctrl_c_keeps_the_outputs() {
+    let dir = tmp("interrupt");
+    let bed = repo().join("data/bed_w75_h60_seed1.snap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dem"))
+        .args([
+            "drop",
+            "--bed",
+            bed.to_str().unwrap(),
+            "--v0",
+            "2.38",
+            "--duration",
+            "5",
+            "--no-vtk",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    assert!(!out.status.success(), "an interrupted run exits non-zero");
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        s["status"].as_str().unwrap().starts_with("interrupted"),
+        "{}",
+        s["status"]
+    );
+    let rows = std::fs::read_to_string(dir.join("timeseries.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert!(
+        rows > 10,
+        "samples up to the interrupt are kept ({rows} lines)"
+    );
 }

@@ -4,13 +4,14 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use dem_core::observe::NoObserver;
+use dem_core::observe::{Body, ContactRecord};
 use dem_scenarios::bed::{BedConfig, PhaseLog};
 use dem_scenarios::bed_file::save_bed;
 use dem_scenarios::bed_metrics::{bed_metrics, BedMetrics};
 use serde::Serialize;
 
 use crate::args::positive;
+use crate::plots::force_chain_picture;
 use crate::progress::Bar;
 
 /// Prepare a PC04 bed (12 600 + 2 400 disks, 225 d₁ wide) or a scaled one, and save it.
@@ -44,7 +45,7 @@ struct BedReport {
     rest_criterion_met: bool,
     metrics: BedMetrics,
     pc04_stated: Pc04Stated,
-    note: &'static str,
+    note: String,
     wall_time_s: f64,
     /// Simulated time, steps and wall time of each preparation phase.
     phases: Vec<PhaseLog>,
@@ -59,8 +60,28 @@ struct Pc04Stated {
     particles: usize,
 }
 
-const NOTE: &str = "PC04 gives N = 15 000, H = 65 d1, phi = 0.81, W = 225 d1; these imply phi = 0.93 \
-or H = 74 d1 and cannot all hold (physics-spec section 4). We keep N and W and report the settled H and phi.";
+const PC04_NOTE: &str =
+    "PC04 gives N = 15 000, H = 65 d1, phi = 0.81, W = 225 d1; these imply phi = 0.93 \
+or H = 74 d1 and cannot all hold (physics-spec section 4).";
+
+/// The spec §4 statement for this bed: what PC04 says, what we used, what we measured.
+fn discrepancy_note(config: &BedConfig, m: &BedMetrics) -> String {
+    let d1 = config.small.diameter;
+    format!(
+        "{PC04_NOTE} We used N = {} ({} + {}), W = {:.1} d1{}; measured H = {:.1} d1, phi = {:.3}.",
+        config.n_small + config.n_large,
+        config.n_small,
+        config.n_large,
+        config.width_m / d1,
+        if config.n_small == 12_600 && config.n_large == 2_400 {
+            " (PC04's N and W)"
+        } else {
+            " (a scaled bed)"
+        },
+        m.height_over_d1_half_bulk,
+        m.area_fraction_bulk
+    )
+}
 
 /// Runs the command.
 pub fn run(a: BedArgs) -> Result<()> {
@@ -83,13 +104,36 @@ pub fn run(a: BedArgs) -> Result<()> {
     let mut bar = Bar::new(a.json);
     let (mut world, phases) = config.prepare_logged(&mut bar)?;
     bar.finish();
-    let stats = world.observe_contacts(&mut NoObserver);
+    let n = world.particles().len();
+    let mut force_sum = vec![0.0; n];
+    let stats = world.observe_contacts(&mut |c: &ContactRecord| {
+        force_sum[c.i as usize] += c.force.normal.abs();
+        if let Body::Particle(j) = c.j {
+            force_sum[j as usize] += c.force.normal.abs();
+        }
+    });
     let metrics = bed_metrics(
         world.particles(),
         config.width_m,
         stats.kernel.max_overlap.ratio,
     );
     save_bed(&world, &a.out)?;
+    let picture = a.out.with_extension("png");
+    let p = world.particles();
+    force_chain_picture(
+        &picture,
+        &format!(
+            "Settled bed, seed {}: summed normal force per grain (black = 99th percentile)",
+            a.seed
+        ),
+        &p.x,
+        &p.y,
+        &p.radius,
+        &force_sum,
+        None,
+    )
+    .with_context(|| format!("drawing {}", picture.display()))?;
+    let note = discrepancy_note(&config, &metrics);
     let report = BedReport {
         file: a.out.display().to_string(),
         seed: a.seed,
@@ -101,7 +145,7 @@ pub fn run(a: BedArgs) -> Result<()> {
             width_over_d1: 225.0,
             particles: 15_000,
         },
-        note: NOTE,
+        note,
         wall_time_s: start.elapsed().as_secs_f64(),
         phases,
         config,
@@ -144,7 +188,7 @@ pub fn run(a: BedArgs) -> Result<()> {
                 p.phase, p.simulated_s, p.dt_s, p.steps, p.wall_s, p.final_ke_over_m1gd1
             );
         }
-        println!("note: {NOTE}");
+        println!("note: {}", report.note);
         println!(
             "wall time {:.1} s; summary in {}",
             report.wall_time_s,
