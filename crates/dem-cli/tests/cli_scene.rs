@@ -244,7 +244,7 @@ fn run_scene_file() {
 fn ctrl_c_keeps_the_outputs() {
     let dir = tmp("interrupt");
     let bed = repo().join("data/bed_w75_h60_seed1.snap");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_dem"))
+    let child = Command::new(env!("CARGO_BIN_EXE_dem"))
         .args([
             "drop",
             "--bed",
