@@ -128,95 +128,75 @@ fn drop_on_imported_csv_bed_with_two_sided_damping_starts() {
     assert_eq!(s["particles"], 15001);
 }
 
+/// Runs `dem` expecting failure with every one of `needles` in its stderr.
+fn dem_fails(args: &[&str], needles: &[&str]) {
+    let out = dem(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: stderr lacks {n:?}: {err}");
+    }
+}
+
 #[test]
 fn bad_input_is_a_clear_error() {
     let dir = tmp("bad");
-    let missing = dem(&[
-        "drop",
-        "--bed",
-        "/nonexistent/bed.snap",
-        "--v0",
-        "2",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(!missing.status.success());
-    assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/bed.snap"));
+    let out = dir.to_str().unwrap();
+    dem_fails(
+        &[
+            "drop",
+            "--bed",
+            "/nonexistent/bed.snap",
+            "--v0",
+            "2",
+            "--out",
+            out,
+        ],
+        &["/nonexistent/bed.snap"],
+    );
     let junk = dir.join("junk.csv");
     std::fs::write(
         &junk,
         "id,type,diameter_m,mass_kg,x_m,y_m\n1,1,0.004,1e-5,0.1\n",
     )
     .unwrap();
-    let out = dem(&[
-        "drop",
-        "--bed",
-        junk.to_str().unwrap(),
-        "--v0",
-        "2",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("junk.csv:2") && err.contains("6 columns"),
-        "{err}"
+    let junk = junk.to_str().unwrap();
+    dem_fails(
+        &["drop", "--bed", junk, "--v0", "2", "--out", out],
+        &["junk.csv:2", "6 columns"],
     );
-    let out = dem(&[
-        "drop",
-        "--bed",
-        junk.to_str().unwrap(),
-        "--v0",
-        "-2",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--v0"));
+    dem_fails(
+        &["drop", "--bed", junk, "--v0", "-2", "--out", out],
+        &["--v0"],
+    );
     let corrupt = dir.join("corrupt.snap");
     let mut bytes = b"DEMSNAP\0".to_vec();
     bytes.extend_from_slice(&[
         1, 0, 0, 0, 255, 255, 255, 255, 255, 255, 255, 255, 0, 0, 0, 0, 1, 2, 3,
     ]);
     std::fs::write(&corrupt, bytes).unwrap();
-    let out = dem(&[
-        "drop",
-        "--bed",
-        corrupt.to_str().unwrap(),
-        "--v0",
-        "2",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("truncated or corrupted"),
-        "{err}"
+    dem_fails(
+        &[
+            "drop",
+            "--bed",
+            corrupt.to_str().unwrap(),
+            "--v0",
+            "2",
+            "--out",
+            out,
+        ],
+        &["truncated or corrupted"],
     );
     let scene = dir.join("bad.toml");
+    let scene_path = scene.to_str().unwrap();
     std::fs::write(
         &scene,
         "dt_s = -1\nduration_s = 1\n[[particles]]\nposition=[0,0]\nradius=1e-3\nmass=1e-5\n",
     )
     .unwrap();
-    let out = dem(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success() && err.contains("dt_s") && err.contains("> 0"),
-        "{err}"
-    );
+    dem_fails(&["run", scene_path, "--out", out], &["dt_s", "> 0"]);
     std::fs::write(&scene, "dt_s = 1e-6\nduration_s = 1\nbogus = 3\n").unwrap();
-    let out = dem(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("bogus"));
+    dem_fails(&["run", scene_path, "--out", out], &["bogus"]);
 }
 
 #[test]
