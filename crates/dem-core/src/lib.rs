@@ -20,6 +20,7 @@ pub mod integrate;
 pub mod law;
 pub mod neighbors;
 pub mod observe;
+pub mod parallel;
 pub mod particles;
 pub mod snapshot;
 pub mod walls;

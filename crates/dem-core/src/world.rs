@@ -3,12 +3,18 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use crate::contact_kernel::{pair_forces, wall_forces, KernelInput, KernelOutput, KernelStats};
+use crate::contact_kernel::{
+    locate_extreme, pair_forces, pair_forces_blocked, wall_forces, KernelInput, KernelOutput,
+    KernelStats, PairInput, Sides,
+};
 use crate::error::DemError;
 use crate::guard::{TimeStepGuard, TimeStepReport};
-use crate::integrate::{kick, kick_drift, Integrator};
+use crate::integrate::{
+    any_non_finite, drift_range, kick_range, DriftInput, DriftOutput, Integrator,
+};
 use crate::law::ContactLaw;
-use crate::neighbors::{BroadPhase, CellList, VerletList};
+use crate::neighbors::{BroadPhase, CellList, VerletList, WallCandidate};
+use crate::parallel::{for_each_range, Partition, MIN_PARTICLES_PER_THREAD};
 use crate::observe::{Body, ContactObserver, NoObserver};
 use crate::particles::Particles;
 use crate::snapshot::Snapshot;
@@ -108,7 +114,14 @@ pub struct World<L: ContactLaw, B: BroadPhase = CellList> {
     step: u64,
     forces_valid: bool,
     neighbors: VerletList<B>,
+    /// Half-step velocities (x, y, ω) of the current step.
+    half: [Vec<f64>; 3],
+    /// Predicted velocities of the current step (predicted-velocity integrator only).
     predicted: [Vec<f64>; 3],
+    /// Thread cut of the force pass (derived from the neighbour list).
+    partition: Partition,
+    /// Thread cut of the drift pass.
+    drift_bounds: Vec<usize>,
     report: TimeStepReport,
     warnings: Vec<String>,
     overlap_warned: bool,
@@ -150,7 +163,10 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             time: 0.0,
             step: 0,
             forces_valid: false,
+            half: Default::default(),
             predicted: Default::default(),
+            partition: Partition::default(),
+            drift_bounds: Vec::new(),
             report,
             warnings,
             overlap_warned: false,
@@ -300,72 +316,39 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     }
 
     /// One time step without observation.
+    ///
+    /// Runs on the threads of the current rayon pool (`rayon::current_num_threads()`; use
+    /// `ThreadPool::install` to choose); the result is bit-identical for any thread count.
     pub fn step(&mut self) -> Result<StepStats, DemError> {
         self.step_observed(&mut NoObserver)
     }
 
     /// One time step; `observer` sees every touching contact of this step's force evaluation
-    /// (positions at the end of the step, the velocities the forces were computed with).
+    /// (positions at the end of the step, the velocities the forces were computed with). An
+    /// observed step runs on one thread; its result is the same as an unobserved one.
     pub fn step_observed<O: ContactObserver>(
         &mut self,
         observer: &mut O,
     ) -> Result<StepStats, DemError> {
         let dt = self.params.dt;
         if !self.forces_valid {
-            self.evaluate_forces(&mut NoObserver, false);
+            self.neighbors.update(&self.particles, &self.walls);
+            self.evaluate(Velocities::Current, &mut NoObserver);
         }
-        {
-            let p = &mut self.particles;
-            kick_drift(
-                dt,
-                &mut p.x,
-                &mut p.y,
-                &mut p.vx,
-                &mut p.vy,
-                &mut p.omega,
-                &p.fx,
-                &p.fy,
-                &p.torque,
-                &p.inv_mass,
-                &p.inv_inertia,
-                &p.fixed,
-            );
+        let rebuilt = self.drift();
+        if rebuilt {
+            self.neighbors.rebuild(&self.particles, &self.walls);
         }
-        let predicted = self.params.integrator == Integrator::PredictedVelocity;
-        if predicted {
-            let p = &self.particles;
-            let half = 0.5 * dt;
-            let [px, py, pw] = &mut self.predicted;
-            px.clear();
-            py.clear();
-            pw.clear();
-            for i in 0..p.len() {
-                let moving = if p.fixed[i] { 0.0 } else { half };
-                px.push(p.vx[i] + moving * p.fx[i] * p.inv_mass[i]);
-                py.push(p.vy[i] + moving * p.fy[i] * p.inv_mass[i]);
-                pw.push(p.omega[i] + moving * p.torque[i] * p.inv_inertia[i]);
-            }
-        }
-        let stats = self.evaluate_forces(observer, predicted);
-        {
-            let p = &mut self.particles;
-            kick(
-                dt,
-                &mut p.vx,
-                &mut p.vy,
-                &mut p.omega,
-                &p.fx,
-                &p.fy,
-                &p.torque,
-                &p.inv_mass,
-                &p.inv_inertia,
-                &p.fixed,
-            );
-        }
+        let source = match self.params.integrator {
+            Integrator::HalfStepVelocity => Velocities::HalfStep,
+            Integrator::PredictedVelocity => Velocities::Predicted,
+        };
+        let (kernel, non_finite) = self.evaluate(source, observer);
+        let stats = StepStats { kernel, rebuilt };
         self.step += 1;
         self.time += dt;
         self.last_stats = stats;
-        self.check_state(&stats)?;
+        self.check_state(&stats, non_finite)?;
         Ok(stats)
     }
 
@@ -379,87 +362,200 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             self.particles.torque.clone(),
         );
         let was_valid = self.forces_valid;
-        let stats = self.evaluate_forces(observer, false);
+        let rebuilt = self.neighbors.update(&self.particles, &self.walls);
+        let (kernel, _) = self.evaluate(Velocities::Current, observer);
         (self.particles.fx, self.particles.fy, self.particles.torque) = saved;
         self.forces_valid = was_valid;
-        stats
-    }
-
-    fn evaluate_forces<O: ContactObserver>(
-        &mut self,
-        observer: &mut O,
-        predicted: bool,
-    ) -> StepStats {
-        let rebuilt = self.neighbors.update(&self.particles, &self.walls);
-        let g = self.params.gravity;
-        let drag = self.params.drag_rate;
-        let p = &mut self.particles;
-        let (vx, vy, omega) = if predicted {
-            let [a, b, c] = &self.predicted;
-            (&a[..], &b[..], &c[..])
-        } else {
-            (&p.vx[..], &p.vy[..], &p.omega[..])
-        };
-        for i in 0..p.x.len() {
-            p.fx[i] = p.mass[i] * g.x;
-            p.fy[i] = p.mass[i] * g.y;
-            p.torque[i] = 0.0;
-        }
-        if drag > 0.0 {
-            for i in 0..p.x.len() {
-                p.fx[i] -= drag * p.mass[i] * vx[i];
-                p.fy[i] -= drag * p.mass[i] * vy[i];
-                p.torque[i] -= drag * p.inertia[i] * omega[i];
-            }
-        }
-        let input = KernelInput {
-            x: &p.x,
-            y: &p.y,
-            vx,
-            vy,
-            omega,
-            radius: &p.radius,
-            inv_mass: &p.inv_mass,
-            species: &p.species,
-        };
-        let mut output = KernelOutput {
-            fx: &mut p.fx,
-            fy: &mut p.fy,
-            torque: &mut p.torque,
-        };
-        let mut kernel = KernelStats::default();
-        pair_forces(
-            &self.law,
-            &input,
-            &mut output,
-            self.neighbors.pairs(),
-            observer,
-            &mut kernel,
-        );
-        wall_forces(
-            &self.law,
-            &input,
-            &mut output,
-            &self.walls,
-            self.neighbors.wall_candidates(),
-            observer,
-            &mut kernel,
-        );
-        self.forces_valid = true;
         StepStats { kernel, rebuilt }
     }
 
-    fn check_state(&mut self, stats: &StepStats) -> Result<(), DemError> {
-        let p = &self.particles;
-        let mut sum = 0.0;
-        for i in 0..p.len() {
-            sum += p.x[i] + p.y[i] + p.vx[i] + p.vy[i] + p.omega[i];
+    /// Threads (ranges) this step is cut into.
+    fn ranges_wanted(&self) -> usize {
+        rayon::current_num_threads()
+            .min(self.particles.len() / MIN_PARTICLES_PER_THREAD)
+            .max(1)
+    }
+
+    /// Half kick and drift of every particle (into the half-step buffers); returns whether the
+    /// neighbour list must be rebuilt.
+    fn drift(&mut self) -> bool {
+        let n = self.particles.len();
+        let ranges = self.ranges_wanted();
+        if self.drift_bounds.len() != ranges + 1 || self.drift_bounds.last() != Some(&n) {
+            self.drift_bounds = (0..=ranges).map(|t| t * n / ranges).collect();
         }
-        if !sum.is_finite() {
+        let predicted = self.params.integrator == Integrator::PredictedVelocity;
+        for v in &mut self.half {
+            v.resize(n, 0.0);
+        }
+        for v in &mut self.predicted {
+            v.resize(if predicted { n } else { 0 }, 0.0);
+        }
+        let Particles {
+            x,
+            y,
+            vx,
+            vy,
+            omega,
+            fx,
+            fy,
+            torque,
+            inv_mass,
+            inv_inertia,
+            fixed,
+            ..
+        } = &mut self.particles;
+        let (rx, ry) = self.neighbors.reference_positions();
+        let inp = DriftInput {
+            dt: self.params.dt,
+            vx,
+            vy,
+            omega,
+            fx,
+            fy,
+            torque,
+            inv_mass,
+            inv_inertia,
+            fixed,
+            reference: (rx.len() == n).then_some((rx, ry)),
+            limit_sq: self.neighbors.rebuild_displacement_sq(),
+        };
+        let [hx, hy, hw] = &mut self.half;
+        let [px, py, pw] = &mut self.predicted;
+        let parts = (
+            [&mut x[..], &mut y[..]],
+            [&mut hx[..], &mut hy[..], &mut hw[..]],
+            predicted.then_some([&mut px[..], &mut py[..], &mut pw[..]]),
+        );
+        let job = |t: usize, (position, half, predicted): DriftParts<'_>| {
+            drift_range(
+                &inp,
+                self.drift_bounds[t],
+                DriftOutput {
+                    position,
+                    half,
+                    predicted,
+                },
+            )
+        };
+        for_each_range(parts, &self.drift_bounds, 0, &job, &|a, b| a || b)
+    }
+
+    /// Forces of the current positions with the chosen velocities; with the half-step or
+    /// predicted velocities also the second half kick. Returns the counters and whether some
+    /// particle's state or force is not finite.
+    fn evaluate<O: ContactObserver>(
+        &mut self,
+        velocities: Velocities,
+        observer: &mut O,
+    ) -> (KernelStats, bool) {
+        let n = self.particles.len();
+        if velocities == Velocities::Current {
+            for (buf, v) in self.half.iter_mut().zip([
+                &self.particles.vx,
+                &self.particles.vy,
+                &self.particles.omega,
+            ]) {
+                buf.clear();
+                buf.extend_from_slice(v);
+            }
+        }
+        let ranges = if O::ENABLED { 1 } else { self.ranges_wanted() };
+        let version = self.neighbors.rebuilds();
+        let p = &self.partition;
+        if p.threads != ranges || p.list_version != version || p.particle_bounds.last() != Some(&n)
+        {
+            self.partition = Partition::build(
+                ranges,
+                version,
+                n,
+                self.neighbors.pairs(),
+                self.neighbors.wall_candidates(),
+            );
+        }
+        let Particles {
+            x,
+            y,
+            vx,
+            vy,
+            omega,
+            fx,
+            fy,
+            torque,
+            radius,
+            mass,
+            inv_mass,
+            inertia,
+            inv_inertia,
+            species,
+            fixed,
+            ..
+        } = &mut self.particles;
+        let [hx, hy, hw] = &self.half;
+        let [px, py, pw] = &self.predicted;
+        let (fvx, fvy, fw) = if velocities == Velocities::Predicted {
+            (px, py, pw)
+        } else {
+            (hx, hy, hw)
+        };
+        let ctx = ForceContext {
+            law: &self.law,
+            inp: KernelInput {
+                x,
+                y,
+                vx: fvx,
+                vy: fvy,
+                omega: fw,
+                radius,
+                inv_mass,
+                species,
+            },
+            pairs: self.neighbors.pair_input(),
+            partition: &self.partition,
+            walls: &self.walls,
+            wall_candidates: self.neighbors.wall_candidates(),
+            mass,
+            inertia,
+            inv_inertia,
+            fixed,
+            gravity: self.params.gravity,
+            drag: self.params.drag_rate,
+            half_dt: 0.5 * self.params.dt,
+            half: [hx, hy, hw],
+        };
+        let forces = [&mut fx[..], &mut fy[..], &mut torque[..]];
+        let v = (velocities != Velocities::Current)
+            .then_some([&mut vx[..], &mut vy[..], &mut omega[..]]);
+        let result = if O::ENABLED {
+            ctx.range(0, (forces, v), observer)
+        } else {
+            let job = |t: usize, parts: ForceParts<'_>| ctx.range(t, parts, &mut NoObserver);
+            for_each_range(
+                (forces, v),
+                &self.partition.particle_bounds,
+                0,
+                &job,
+                &merge_results,
+            )
+        };
+        self.forces_valid = true;
+        result
+    }
+
+    fn check_state(&mut self, stats: &StepStats, non_finite: bool) -> Result<(), DemError> {
+        let p = &self.particles;
+        if non_finite {
             let ids: Vec<u32> = (0..p.len())
                 .filter(|&i| {
                     ![
-                        p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i], p.fx[i], p.fy[i],
+                        p.x[i],
+                        p.y[i],
+                        p.vx[i],
+                        p.vy[i],
+                        p.omega[i],
+                        p.fx[i],
+                        p.fy[i],
+                        p.torque[i],
                     ]
                     .iter()
                     .all(|v| v.is_finite())
@@ -473,7 +569,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
                 ids,
             });
         }
-        let extreme = stats.kernel.max_overlap;
+        let mut extreme = stats.kernel.max_overlap;
         self.max_overlap_ratio_seen = self.max_overlap_ratio_seen.max(extreme.ratio);
         if extreme.ratio > OVERLAP_WARNING_RATIO && !self.overlap_warned {
             self.overlap_warned = true;
@@ -484,6 +580,22 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             ));
         }
         if extreme.ratio > self.params.max_overlap_ratio {
+            if extreme.j.is_none() {
+                let input = KernelInput {
+                    x: &p.x,
+                    y: &p.y,
+                    vx: &p.vx,
+                    vy: &p.vy,
+                    omega: &p.omega,
+                    radius: &p.radius,
+                    inv_mass: &p.inv_mass,
+                    species: &p.species,
+                };
+                let pairs = self.neighbors.pair_input();
+                if let Some(found) = locate_extreme(&self.law, &input, &pairs, extreme.ratio) {
+                    extreme = found;
+                }
+            }
             let name = |b: Body| match b {
                 Body::Particle(k) => format!("particle id {}", p.id[k as usize]),
                 Body::Wall(w) => format!("wall {w}"),
@@ -499,5 +611,164 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             });
         }
         Ok(())
+    }
+}
+
+/// Which velocities a force evaluation uses.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Velocities {
+    /// The full-step velocities as they are (first evaluation, observation); no kick.
+    Current,
+    /// Half-step velocities (half-step Verlet), then the second half kick.
+    HalfStep,
+    /// Predicted velocities (predicted-velocity Verlet), then the second half kick.
+    Predicted,
+}
+
+/// Mutable outputs of the drift pass for one range: positions, half-step and predicted
+/// velocities.
+type DriftParts<'a> = (
+    [&'a mut [f64]; 2],
+    [&'a mut [f64]; 3],
+    Option<[&'a mut [f64]; 3]>,
+);
+
+/// Mutable outputs of the force pass for one range: forces, and velocities when it kicks.
+type ForceParts<'a> = ([&'a mut [f64]; 3], Option<[&'a mut [f64]; 3]>);
+
+fn merge_results(a: (KernelStats, bool), b: (KernelStats, bool)) -> (KernelStats, bool) {
+    (a.0.merge(b.0), a.1 || b.1)
+}
+
+/// Everything the force pass reads (shared by all threads).
+struct ForceContext<'a, L> {
+    law: &'a L,
+    inp: KernelInput<'a>,
+    pairs: PairInput<'a>,
+    partition: &'a Partition,
+    walls: &'a [Wall],
+    wall_candidates: &'a [WallCandidate],
+    mass: &'a [f64],
+    inertia: &'a [f64],
+    inv_inertia: &'a [f64],
+    fixed: &'a [bool],
+    gravity: Vector2<f64>,
+    drag: f64,
+    half_dt: f64,
+    half: [&'a [f64]; 3],
+}
+
+impl<L: ContactLaw> ForceContext<'_, L> {
+    /// Forces on the particles of range `t` (gravity, drag, foreign pairs, own pairs, walls),
+    /// then, if velocities are given, their second half kick. Returns the counters and
+    /// whether a state or force of the range is not finite.
+    fn range<O: ContactObserver>(
+        &self,
+        t: usize,
+        (forces, velocities): ForceParts<'_>,
+        observer: &mut O,
+    ) -> (KernelStats, bool) {
+        let part = self.partition;
+        let start = part.particle_bounds[t];
+        let [fx, fy, torque] = forces;
+        let len = fx.len();
+        let end = start + len;
+        let (fy, torque) = (&mut fy[..len], &mut torque[..len]);
+        let (mass, inertia) = (&self.mass[start..end], &self.inertia[start..end]);
+        let (g, drag) = (self.gravity, self.drag);
+        for k in 0..len {
+            fx[k] = mass[k] * g.x;
+            fy[k] = mass[k] * g.y;
+            torque[k] = 0.0;
+        }
+        if drag > 0.0 {
+            let (vx, vy, w) = (
+                &self.inp.vx[start..end],
+                &self.inp.vy[start..end],
+                &self.inp.omega[start..end],
+            );
+            for k in 0..len {
+                fx[k] -= drag * mass[k] * vx[k];
+                fy[k] -= drag * mass[k] * vy[k];
+                torque[k] -= drag * inertia[k] * w[k];
+            }
+        }
+        let mut out = KernelOutput {
+            offset: start,
+            fx,
+            fy,
+            torque,
+        };
+        let mut stats = KernelStats::default();
+        let foreign = &part.foreign[part.foreign_bounds[t]..part.foreign_bounds[t + 1]];
+        if !foreign.is_empty() {
+            pair_forces_blocked(
+                self.law,
+                &self.inp,
+                &mut out,
+                &self.pairs,
+                Some(foreign),
+                Sides::JOnly,
+                &mut stats,
+            );
+        }
+        let (p0, p1) = (part.pair_bounds[t], part.pair_bounds[t + 1]);
+        let own = PairInput {
+            pairs: &self.pairs.pairs[p0..p1],
+            reduced_mass: &self.pairs.reduced_mass[p0..p1],
+            inv_min_radius: &self.pairs.inv_min_radius[p0..p1],
+        };
+        if O::ENABLED {
+            pair_forces(self.law, &self.inp, &mut out, &own, observer, &mut stats);
+        } else {
+            pair_forces_blocked(
+                self.law,
+                &self.inp,
+                &mut out,
+                &own,
+                None,
+                Sides::Own,
+                &mut stats,
+            );
+        }
+        let (w0, w1) = (part.wall_bounds[t], part.wall_bounds[t + 1]);
+        wall_forces(
+            self.law,
+            &self.inp,
+            &mut out,
+            self.walls,
+            &self.wall_candidates[w0..w1],
+            observer,
+            &mut stats,
+        );
+        let KernelOutput {
+            fx, fy, torque, ..
+        } = out;
+        let mut non_finite = false;
+        if let Some([vx, vy, w]) = velocities {
+            kick_range(
+                self.half_dt,
+                start,
+                self.half,
+                [&*fx, &*fy, &*torque],
+                self.inp.inv_mass,
+                self.inv_inertia,
+                self.fixed,
+                [&mut *vx, &mut *vy, &mut *w],
+            );
+            non_finite = [
+                &self.inp.x[start..end],
+                &self.inp.y[start..end],
+                &*vx,
+                &*vy,
+                &*w,
+                &*fx,
+                &*fy,
+                &*torque,
+            ]
+            .into_iter()
+            .any(any_non_finite);
+        }
+        (stats, non_finite)
     }
 }

@@ -1,6 +1,7 @@
 //! Verlet neighbour list with a skin.
 
 use super::BroadPhase;
+use crate::contact_kernel::PairInput;
 use crate::particles::Particles;
 use crate::walls::Wall;
 
@@ -20,6 +21,8 @@ pub struct VerletList<B> {
     broad_phase: B,
     skin: f64,
     pairs: Vec<[u32; 2]>,
+    reduced_mass: Vec<f64>,
+    inv_min_radius: Vec<f64>,
     wall_candidates: Vec<WallCandidate>,
     reference_x: Vec<f64>,
     reference_y: Vec<f64>,
@@ -33,6 +36,8 @@ impl<B: BroadPhase> VerletList<B> {
             broad_phase,
             skin,
             pairs: Vec::new(),
+            reduced_mass: Vec::new(),
+            inv_min_radius: Vec::new(),
             wall_candidates: Vec::new(),
             reference_x: Vec::new(),
             reference_y: Vec::new(),
@@ -61,6 +66,26 @@ impl<B: BroadPhase> VerletList<B> {
         &self.pairs
     }
 
+    /// The pairs with their per-pair constants (reduced mass, inverse smaller radius),
+    /// computed at the rebuild.
+    pub fn pair_input(&self) -> PairInput<'_> {
+        PairInput {
+            pairs: &self.pairs,
+            reduced_mass: &self.reduced_mass,
+            inv_min_radius: &self.inv_min_radius,
+        }
+    }
+
+    /// Reference positions (x, y) of the last rebuild, m.
+    pub fn reference_positions(&self) -> (&[f64], &[f64]) {
+        (&self.reference_x, &self.reference_y)
+    }
+
+    /// Squared displacement (m²) beyond which a particle forces a rebuild: (skin / 2)².
+    pub fn rebuild_displacement_sq(&self) -> f64 {
+        0.25 * self.skin * self.skin
+    }
+
     /// Candidate particle–wall contacts, sorted by particle then wall.
     pub fn wall_candidates(&self) -> &[WallCandidate] {
         &self.wall_candidates
@@ -83,7 +108,7 @@ impl<B: BroadPhase> VerletList<B> {
         if self.reference_x.len() != p.len() {
             return true;
         }
-        let limit = 0.25 * self.skin * self.skin;
+        let limit = self.rebuild_displacement_sq();
         let mut worst: f64 = 0.0;
         for ((&x, &y), (&rx, &ry)) in
             p.x.iter()
@@ -115,6 +140,15 @@ impl<B: BroadPhase> VerletList<B> {
         self.pairs
             .sort_unstable_by_key(|&[i, j]| ((i as u64) << 32) | j as u64);
         self.pairs.dedup();
+        self.reduced_mass.clear();
+        self.inv_min_radius.clear();
+        for &[i, j] in &self.pairs {
+            let (i, j) = (i as usize, j as usize);
+            self.reduced_mass
+                .push(1.0 / (p.inv_mass[i] + p.inv_mass[j]));
+            self.inv_min_radius
+                .push(1.0 / p.radius[i].min(p.radius[j]));
+        }
         self.wall_candidates.clear();
         for i in 0..p.len() {
             for (w, wall) in walls.iter().enumerate() {
