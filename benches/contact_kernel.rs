@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use dem_core::contact_kernel::{
-    pair_forces, pair_forces_blocked, KernelInput, KernelOutput, KernelStats, Sides,
+    pair_forces, pair_forces_blocked, KernelInput, KernelOutput, KernelStats,
 };
 use dem_core::prelude::*;
 
@@ -23,6 +23,7 @@ fn bench(c: &mut Criterion) {
         let n = p.len();
         let (mut fx, mut fy, mut tq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let input = KernelInput {
+            offset: 0,
             x: &p.x,
             y: &p.y,
             vx: &p.vx,
@@ -34,7 +35,6 @@ fn bench(c: &mut Criterion) {
         };
         let mut stats = KernelStats::default();
         let mut out = KernelOutput {
-            offset: 0,
             fx: &mut fx,
             fy: &mut fy,
             torque: &mut tq,
@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
         group.bench_function(format!("{name}/blocked"), |b| {
             b.iter(|| {
                 let mut s = KernelStats::default();
-                pair_forces_blocked(&law, &input, &mut out, &pairs, None, Sides::Own, &mut s);
+                pair_forces_blocked(&law, &input, &mut out, &pairs, &mut &[][..], &mut s);
                 s.pair_contacts
             })
         });

@@ -5,13 +5,18 @@
 //!
 //! * [`pair_forces`] — pair by pair, reporting each touching contact to an observer;
 //! * [`pair_forces_blocked`] — the hot path: pairs are processed in blocks of [`BLOCK`]; the
-//!   particle data of a block is gathered into contiguous arrays, the forces of the whole
-//!   block are computed in one branch-free loop (which the compiler vectorises), and then
-//!   added to the particles in pair order.
+//!   forces of a whole block are computed in one branch-free loop (which the compiler
+//!   vectorises, with gathers), and then added to the particles in pair order.
 //!
 //! Every particle receives its pair contributions in the order of the canonical pair list
 //! (sorted by i, then j), whichever path or thread computes them: that is what makes results
 //! independent of the thread count (see [`crate::parallel`]).
+//!
+//! The kernels work on a *range* of particles `offset .. offset + len`: the input and output
+//! slices hold those particles only, and every pair must have its i in the range. A pair whose
+//! j lies beyond the range (a *cross* pair, see [`crate::parallel`]) is not computed here: its
+//! force was computed beforehand from the whole store ([`pair_forces_selected`]) and is passed
+//! in; only its i side is added.
 
 use crate::law::{ContactForce, ContactKinematics, ContactLaw};
 use crate::neighbors::WallCandidate;
@@ -21,9 +26,11 @@ use crate::walls::Wall;
 /// Pairs per block of the blocked kernel (the block's arrays stay in L1).
 pub const BLOCK: usize = 64;
 
-/// Read-only per-particle inputs of one force evaluation (SoA slices of equal length).
+/// Read-only inputs of the particles `offset .. offset + x.len()` (SoA slices of equal length).
 #[derive(Clone, Copy)]
 pub struct KernelInput<'a> {
+    /// Index of the first particle the slices hold.
+    pub offset: usize,
     /// Centre x, m.
     pub x: &'a [f64],
     /// Centre y, m.
@@ -44,7 +51,8 @@ pub struct KernelInput<'a> {
 
 impl KernelInput<'_> {
     /// Number of particles (checks that every slice has the same length).
-    fn len(&self) -> usize {
+    #[inline]
+    pub fn len(&self) -> usize {
         let n = self.x.len();
         assert!(
             self.y.len() == n
@@ -57,6 +65,29 @@ impl KernelInput<'_> {
             "KernelInput slices must have equal lengths"
         );
         n
+    }
+
+    /// True when the input holds no particle.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The same input with every slice cut to exactly `len()` entries (lets the compiler merge
+    /// the bounds checks of the gathers).
+    #[inline(always)]
+    fn exact(&self) -> Self {
+        let n = self.len();
+        KernelInput {
+            offset: self.offset,
+            x: &self.x[..n],
+            y: &self.y[..n],
+            vx: &self.vx[..n],
+            vy: &self.vy[..n],
+            omega: &self.omega[..n],
+            radius: &self.radius[..n],
+            inv_mass: &self.inv_mass[..n],
+            species: &self.species[..n],
+        }
     }
 }
 
@@ -71,16 +102,39 @@ pub struct PairInput<'a> {
     pub inv_min_radius: &'a [f64],
 }
 
-/// Force accumulators (N, N, N m) of the particles `offset .. offset + fx.len()`.
+impl<'a> PairInput<'a> {
+    /// The pairs `range` of the list.
+    pub fn slice(&self, range: std::ops::Range<usize>) -> PairInput<'a> {
+        PairInput {
+            pairs: &self.pairs[range.clone()],
+            reduced_mass: &self.reduced_mass[range.clone()],
+            inv_min_radius: &self.inv_min_radius[range],
+        }
+    }
+}
+
+/// Force accumulators (N, N, N m) of the same particles as the [`KernelInput`].
 pub struct KernelOutput<'a> {
-    /// Index of the first particle these slices hold.
-    pub offset: usize,
     /// x force.
     pub fx: &'a mut [f64],
     /// y force.
     pub fy: &'a mut [f64],
     /// torque about +z.
     pub torque: &'a mut [f64],
+}
+
+/// The force of one pair as the kernel adds it: (fx, fy) on i (j gets the opposite) and the
+/// torques −`ti` on i and −`tj` on j (N, N m). Zero for a pair that does not touch.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairForce {
+    /// x force on i, N.
+    pub fx: f64,
+    /// y force on i, N.
+    pub fy: f64,
+    /// ℓᵢ F_t, N m (the torque on i is its negative).
+    pub ti: f64,
+    /// ℓⱼ F_t, N m (the torque on j is its negative).
+    pub tj: f64,
 }
 
 /// Largest overlap of an evaluation, relative to the smaller radius of its pair.
@@ -103,8 +157,8 @@ pub struct KernelStats {
     pub pair_contacts: usize,
     /// Touching particle–wall contacts.
     pub wall_contacts: usize,
-    /// Largest relative overlap. The blocked kernel fills in only `ratio`; the bodies are
-    /// looked up (with [`locate_extreme`]) when they are needed.
+    /// Largest relative overlap. The kernels fill in only `ratio`; the bodies are looked up
+    /// (with [`locate_extreme`]) when they are needed.
     pub max_overlap: OverlapExtreme,
 }
 
@@ -120,6 +174,15 @@ impl KernelStats {
             } else {
                 self.max_overlap
             },
+        }
+    }
+
+    fn note_ratio(&mut self, ratio: f64) {
+        if ratio > self.max_overlap.ratio {
+            self.max_overlap = OverlapExtreme {
+                ratio,
+                ..OverlapExtreme::default()
+            };
         }
     }
 }
@@ -161,6 +224,7 @@ struct PairState {
 impl PairState {
     #[inline(always)]
     fn gather(inp: &KernelInput<'_>, i: usize, j: usize, reduced_mass: f64) -> Self {
+        // i, j are relative to the input's offset
         Self {
             xi: inp.x[i],
             yi: inp.y[i],
@@ -224,9 +288,10 @@ fn pair_contact<L: ContactLaw>(law: &L, s: &PairState) -> PairContact {
 
 /// Adds the forces of all touching candidate pairs to `out`, reporting each to `observer`.
 ///
-/// Every pair must have i in the output range; the j side is added only when j is in it too.
-/// Geometry and sign conventions of `physics-spec.md` §1.2: n̂ from j to i, t̂ = ẑ × n̂, lever
-/// arms ℓ = R − δ/2, slip v_t = (vᵢ − vⱼ)·t̂ − (ℓᵢωᵢ + ℓⱼωⱼ); torques −ℓF_t on both bodies.
+/// Every pair must have both particles in the input range (the observed path runs on one
+/// range holding every particle). Geometry and sign conventions of `physics-spec.md` §1.2:
+/// n̂ from j to i, t̂ = ẑ × n̂, lever arms ℓ = R − δ/2, slip v_t = (vᵢ − vⱼ)·t̂ − (ℓᵢωᵢ + ℓⱼωⱼ);
+/// torques −ℓF_t on both bodies.
 pub fn pair_forces<L: ContactLaw, O: ContactObserver>(
     law: &L,
     inp: &KernelInput<'_>,
@@ -235,11 +300,11 @@ pub fn pair_forces<L: ContactLaw, O: ContactObserver>(
     observer: &mut O,
     stats: &mut KernelStats,
 ) {
-    let _ = inp.len();
-    let (lo, hi) = (out.offset, out.offset + out.fx.len());
+    let inp = inp.exact();
+    let lo = inp.offset;
     for (k, &[a, b]) in pairs.pairs.iter().enumerate() {
-        let (i, j) = (a as usize, b as usize);
-        let s = PairState::gather(inp, i, j, pairs.reduced_mass[k]);
+        let (i, j) = (a as usize - lo, b as usize - lo);
+        let s = PairState::gather(&inp, i, j, pairs.reduced_mass[k]);
         let c = pair_contact(law, &s);
         if !c.touching {
             continue;
@@ -247,25 +312,14 @@ pub fn pair_forces<L: ContactLaw, O: ContactObserver>(
         let f = c.force;
         let fx = f.normal * c.nx - f.tangential * c.ny;
         let fy = f.normal * c.ny + f.tangential * c.nx;
-        let (ti, tj) = (c.li * f.tangential, c.lj * f.tangential);
-        out.fx[i - lo] += fx;
-        out.fy[i - lo] += fy;
-        out.torque[i - lo] -= ti;
-        if j < hi {
-            out.fx[j - lo] -= fx;
-            out.fy[j - lo] -= fy;
-            out.torque[j - lo] -= tj;
-        }
+        out.fx[i] += fx;
+        out.fy[i] += fy;
+        out.torque[i] -= c.li * f.tangential;
+        out.fx[j] -= fx;
+        out.fy[j] -= fy;
+        out.torque[j] -= c.lj * f.tangential;
         stats.pair_contacts += 1;
-        let ratio = c.overlap * pairs.inv_min_radius[k];
-        if ratio > stats.max_overlap.ratio {
-            stats.max_overlap = OverlapExtreme {
-                ratio,
-                overlap: c.overlap,
-                i: a,
-                j: Some(Body::Particle(b)),
-            };
-        }
+        stats.note_ratio(c.overlap * pairs.inv_min_radius[k]);
         if O::ENABLED {
             observer.contact(&ContactRecord {
                 i: a,
@@ -281,15 +335,6 @@ pub fn pair_forces<L: ContactLaw, O: ContactObserver>(
     }
 }
 
-/// Which sides of each pair a blocked evaluation adds to the output.
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub enum Sides {
-    /// i is in the output range; j is added when it is in the range too.
-    Own,
-    /// Only j, which is in the output range (i belongs to an earlier range).
-    JOnly,
-}
-
 /// One block's computed forces (structure of arrays, zero for pairs that do not touch).
 struct Block {
     fx: [f64; BLOCK],
@@ -297,9 +342,6 @@ struct Block {
     ti: [f64; BLOCK],
     tj: [f64; BLOCK],
     ratio: [f64; BLOCK],
-    pairs: [[u32; 2]; BLOCK],
-    mr: [f64; BLOCK],
-    inv_r: [f64; BLOCK],
 }
 
 impl Block {
@@ -311,40 +353,40 @@ impl Block {
             ti: z,
             tj: z,
             ratio: z,
-            pairs: [[0; 2]; BLOCK],
-            mr: z,
-            inv_r: z,
         }
     }
 
     /// Forces of `pairs` (at most [`BLOCK`]) into the block's arrays; returns the number of
-    /// touching pairs and the largest overlap ratio. Branch-free with clamped indices (so no
-    /// bounds check is left in the loop): the compiler vectorises it with gathers.
+    /// touching pairs and the largest overlap ratio. A pair whose j lies beyond the input is
+    /// skipped (zero, not counted). Branch-free with clamped indices (so no bounds check is
+    /// left in the loop): the compiler vectorises it with gathers.
     #[inline(always)]
     fn compute<L: ContactLaw>(
         &mut self,
         law: &L,
         inp: &KernelInput<'_>,
-        pairs: &[[u32; 2]],
-        reduced_mass: &[f64],
-        inv_min_radius: &[f64],
+        pairs: &PairInput<'_>,
     ) -> (usize, f64) {
-        let len = pairs.len();
-        assert!(len <= BLOCK && reduced_mass.len() == len && inv_min_radius.len() == len);
+        let len = pairs.pairs.len();
+        let (pp, mr, ir) = (pairs.pairs, pairs.reduced_mass, pairs.inv_min_radius);
+        assert!(len <= BLOCK && mr.len() == len && ir.len() == len);
         let n = inp.x.len();
         if n == 0 {
             return (0, 0.0);
         }
-        let last = n - 1;
+        let (lo, last) = (inp.offset, n - 1);
         let mut touching = 0usize;
         for k in 0..len {
-            let [a, b] = pairs[k];
-            // valid lists have a, b < n already; clamping proves it to the compiler
-            let (i, j) = ((a as usize).min(last), (b as usize).min(last));
-            let s = PairState::gather(inp, i, j, reduced_mass[k]);
+            let [a, b] = pp[k];
+            let (i, j) = ((a as usize).wrapping_sub(lo), (b as usize).wrapping_sub(lo));
+            let inside = j < n;
+            // in valid input i < n, and j < n except for cross pairs; clamping proves the
+            // bounds to the compiler
+            let (i, j) = (i.min(last), j.min(last));
+            let s = PairState::gather(inp, i, j, mr[k]);
             let c = pair_contact(law, &s);
             let f = c.force;
-            let on = c.touching;
+            let on = c.touching & inside;
             self.fx[k] = if on {
                 f.normal * c.nx - f.tangential * c.ny
             } else {
@@ -357,7 +399,7 @@ impl Block {
             };
             self.ti[k] = if on { c.li * f.tangential } else { 0.0 };
             self.tj[k] = if on { c.lj * f.tangential } else { 0.0 };
-            self.ratio[k] = if on { c.overlap * inv_min_radius[k] } else { 0.0 };
+            self.ratio[k] = if on { c.overlap * ir[k] } else { 0.0 };
             touching += on as usize;
         }
         // a separate loop: an ordered max reduction would keep the loop above from vectorising
@@ -369,117 +411,150 @@ impl Block {
     }
 }
 
-/// The hot path: the same forces as [`pair_forces`] (bit for bit), computed a block at a time.
+/// The hot path: the same forces as [`pair_forces`] (bit for bit), computed a block at a time
+/// and added in pair order.
 ///
-/// `selection` lists the pairs to evaluate as indices into `pairs` (increasing), or is `None`
-/// for all of them. With [`Sides::Own`] each i must lie in the output range; with
-/// [`Sides::JOnly`] each j must. Only `stats.max_overlap.ratio` is set; see
-/// [`locate_extreme`] for the bodies.
+/// Every pair's i must lie in the input range. A pair whose j lies beyond it is a cross pair:
+/// its force is taken, in list order, from `cross` (which advances), and only its i side is
+/// added. Only `stats.max_overlap.ratio` is set; see [`locate_extreme`] for the bodies.
 pub fn pair_forces_blocked<L: ContactLaw>(
     law: &L,
     inp: &KernelInput<'_>,
     out: &mut KernelOutput<'_>,
     pairs: &PairInput<'_>,
-    selection: Option<&[u32]>,
-    sides: Sides,
+    cross: &mut &[PairForce],
     stats: &mut KernelStats,
 ) {
-    let n = inp.len();
-    // Equal lengths let the compiler merge the bounds checks of the gathers.
-    let inp = KernelInput {
-        x: &inp.x[..n],
-        y: &inp.y[..n],
-        vx: &inp.vx[..n],
-        vy: &inp.vy[..n],
-        omega: &inp.omega[..n],
-        radius: &inp.radius[..n],
-        inv_mass: &inp.inv_mass[..n],
-        species: &inp.species[..n],
-    };
-    let m = out.fx.len();
-    let (fx, fy, tq) = (&mut out.fx[..m], &mut out.fy[..m], &mut out.torque[..m]);
-    let (lo, hi) = (out.offset, out.offset + m);
-    let count = selection.map_or(pairs.pairs.len(), <[u32]>::len);
+    let inp = inp.exact();
+    let n = inp.x.len();
+    let (fx, fy, tq) = (&mut out.fx[..n], &mut out.fy[..n], &mut out.torque[..n]);
+    let lo = inp.offset;
+    let count = pairs.pairs.len();
     let mut block = Block::new();
     let mut start = 0;
     while start < count {
         let len = BLOCK.min(count - start);
-        let (touching, ratio) = match selection {
-            None => {
-                let r = start..start + len;
-                block.compute(
-                    law,
-                    &inp,
-                    &pairs.pairs[r.clone()],
-                    &pairs.reduced_mass[r.clone()],
-                    &pairs.inv_min_radius[r],
-                )
-            }
-            Some(sel) => {
-                for (k, &p) in sel[start..start + len].iter().enumerate() {
-                    let p = p as usize;
-                    block.pairs[k] = pairs.pairs[p];
-                    block.mr[k] = pairs.reduced_mass[p];
-                    block.inv_r[k] = pairs.inv_min_radius[p];
-                }
-                let (sp, mr, ir) = (block.pairs, block.mr, block.inv_r);
-                block.compute(law, &inp, &sp[..len], &mr[..len], &ir[..len])
-            }
-        };
+        let chunk = pairs.slice(start..start + len);
+        let (touching, ratio) = block.compute(law, &inp, &chunk);
         stats.pair_contacts += touching;
-        if ratio > stats.max_overlap.ratio {
-            stats.max_overlap.ratio = ratio;
-        }
-        let block_pairs = match selection {
-            None => &pairs.pairs[start..start + len],
-            Some(_) => &block.pairs[..len],
-        };
-        for (k, &[a, b]) in block_pairs.iter().enumerate() {
-            let (i, j) = (a as usize, b as usize);
-            if sides == Sides::Own {
-                fx[i - lo] += block.fx[k];
-                fy[i - lo] += block.fy[k];
-                tq[i - lo] -= block.ti[k];
-            }
-            if j < hi {
-                fx[j - lo] -= block.fx[k];
-                fy[j - lo] -= block.fy[k];
-                tq[j - lo] -= block.tj[k];
+        stats.note_ratio(ratio);
+        for (k, &[a, b]) in chunk.pairs.iter().enumerate() {
+            let (i, j) = (a as usize - lo, (b as usize).wrapping_sub(lo));
+            if j < n {
+                fx[j] -= block.fx[k];
+                fy[j] -= block.fy[k];
+                tq[j] -= block.tj[k];
+                fx[i] += block.fx[k];
+                fy[i] += block.fy[k];
+                tq[i] -= block.ti[k];
+            } else if let Some((f, rest)) = cross.split_first() {
+                fx[i] += f.fx;
+                fy[i] += f.fy;
+                tq[i] -= f.ti;
+                *cross = rest;
             }
         }
         start += len;
     }
 }
 
-/// Finds the first touching pair (in list order) whose overlap ratio equals `ratio` (as found
-/// by [`pair_forces_blocked`]), with the same arithmetic. For error messages.
+/// Forces of the pairs `selection` (indices into `pairs`, increasing) computed from an input
+/// that holds both particles of each, written to `forces` in selection order (for the cross
+/// pairs of a threaded step). Counts and overlap ratios go to `stats`.
+pub fn pair_forces_selected<L: ContactLaw>(
+    law: &L,
+    inp: &KernelInput<'_>,
+    pairs: &PairInput<'_>,
+    selection: &[u32],
+    forces: &mut Vec<PairForce>,
+    stats: &mut KernelStats,
+) {
+    let inp = inp.exact();
+    forces.clear();
+    let mut block = Block::new();
+    let (mut sp, mut mr, mut ir) = ([[0u32; 2]; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
+    for chunk in selection.chunks(BLOCK) {
+        for (k, &p) in chunk.iter().enumerate() {
+            let p = p as usize;
+            sp[k] = pairs.pairs[p];
+            mr[k] = pairs.reduced_mass[p];
+            ir[k] = pairs.inv_min_radius[p];
+        }
+        let len = chunk.len();
+        let gathered = PairInput {
+            pairs: &sp[..len],
+            reduced_mass: &mr[..len],
+            inv_min_radius: &ir[..len],
+        };
+        let (touching, ratio) = block.compute(law, &inp, &gathered);
+        stats.pair_contacts += touching;
+        stats.note_ratio(ratio);
+        forces.extend((0..len).map(|k| PairForce {
+            fx: block.fx[k],
+            fy: block.fy[k],
+            ti: block.ti[k],
+            tj: block.tj[k],
+        }));
+    }
+}
+
+/// Adds the j sides of cross pairs whose j lies in the output range (particles from
+/// `offset`): `j_index[k]` is the j of `forces[k]`, in list order.
+pub fn add_j_sides(
+    offset: usize,
+    out: &mut KernelOutput<'_>,
+    j_index: impl Iterator<Item = usize>,
+    forces: impl Iterator<Item = PairForce>,
+) {
+    for (j, f) in j_index.zip(forces) {
+        let j = j - offset;
+        out.fx[j] -= f.fx;
+        out.fy[j] -= f.fy;
+        out.torque[j] -= f.tj;
+    }
+}
+
+/// Finds the contact whose overlap ratio equals `ratio` (the maximum an evaluation reported),
+/// with the same arithmetic: the first touching pair in list order, else the first wall
+/// candidate. `inp` must hold every particle. For error messages.
 pub fn locate_extreme<L: ContactLaw>(
     law: &L,
     inp: &KernelInput<'_>,
     pairs: &PairInput<'_>,
+    walls: &[Wall],
+    candidates: &[WallCandidate],
     ratio: f64,
 ) -> Option<OverlapExtreme> {
-    pairs
-        .pairs
-        .iter()
-        .enumerate()
-        .find_map(|(k, &[a, b])| {
-            let s = PairState::gather(inp, a as usize, b as usize, pairs.reduced_mass[k]);
-            let c = pair_contact(law, &s);
-            (c.touching && c.overlap * pairs.inv_min_radius[k] == ratio).then_some(
-                OverlapExtreme {
-                    ratio,
-                    overlap: c.overlap,
-                    i: a,
-                    j: Some(Body::Particle(b)),
-                },
-            )
+    let inp = inp.exact();
+    let pair = pairs.pairs.iter().enumerate().find_map(|(k, &[a, b])| {
+        let (i, j) = (a as usize - inp.offset, b as usize - inp.offset);
+        let s = PairState::gather(&inp, i, j, pairs.reduced_mass[k]);
+        let c = pair_contact(law, &s);
+        (c.touching && c.overlap * pairs.inv_min_radius[k] == ratio).then_some(OverlapExtreme {
+            ratio,
+            overlap: c.overlap,
+            i: a,
+            j: Some(Body::Particle(b)),
         })
+    });
+    pair.or_else(|| {
+        candidates.iter().find_map(|c| {
+            let i = c.particle as usize - inp.offset;
+            let ri = inp.radius[i];
+            let overlap = ri - walls[c.wall as usize].signed_distance(inp.x[i], inp.y[i]);
+            (overlap > 0.0 && overlap / ri == ratio).then_some(OverlapExtreme {
+                ratio,
+                overlap,
+                i: c.particle,
+                j: Some(Body::Wall(c.wall)),
+            })
+        })
+    })
 }
 
 /// Adds the forces of touching particle–wall candidates to `out` (walls are immobile, of
 /// infinite mass; the reduced mass is the particle's). Every candidate's particle must lie in
-/// the output range.
+/// the input range.
 pub fn wall_forces<L: ContactLaw, O: ContactObserver>(
     law: &L,
     inp: &KernelInput<'_>,
@@ -489,9 +564,9 @@ pub fn wall_forces<L: ContactLaw, O: ContactObserver>(
     observer: &mut O,
     stats: &mut KernelStats,
 ) {
-    let lo = out.offset;
+    let lo = inp.offset;
     for c in candidates {
-        let i = c.particle as usize;
+        let i = c.particle as usize - lo;
         let wall = &walls[c.wall as usize];
         let ri = inp.radius[i];
         let overlap = ri - wall.signed_distance(inp.x[i], inp.y[i]);
@@ -511,19 +586,11 @@ pub fn wall_forces<L: ContactLaw, O: ContactObserver>(
             species_j: u16::MAX,
         };
         let f = law.force(&kin);
-        out.fx[i - lo] += f.normal * nx - f.tangential * ny;
-        out.fy[i - lo] += f.normal * ny + f.tangential * nx;
-        out.torque[i - lo] -= li * f.tangential;
+        out.fx[i] += f.normal * nx - f.tangential * ny;
+        out.fy[i] += f.normal * ny + f.tangential * nx;
+        out.torque[i] -= li * f.tangential;
         stats.wall_contacts += 1;
-        let ratio = overlap / ri;
-        if ratio > stats.max_overlap.ratio {
-            stats.max_overlap = OverlapExtreme {
-                ratio,
-                overlap,
-                i: c.particle,
-                j: Some(Body::Wall(c.wall)),
-            };
-        }
+        stats.note_ratio(overlap / ri);
         if O::ENABLED {
             observer.contact(&ContactRecord {
                 i: c.particle,

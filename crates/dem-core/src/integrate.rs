@@ -1,15 +1,19 @@
 //! Time integration: velocity Verlet (kick–drift–kick) for translation and rotation.
 //!
-//! A step is split into two passes over the particles, each run per thread range (see
-//! [`crate::parallel`]):
+//! The step is done per particle range (see [`crate::parallel`]) in two halves:
 //!
-//! * [`drift_range`]: half kick into the half-step velocity v½ = v + ½Δt F/m (ω likewise),
-//!   drift x += Δt v½, and the Verlet-list displacement test;
-//! * [`kick_range`]: after the forces, v = v½ + ½Δt F/m.
+//! * **drift** ([`drift_span`], [`drift_one`]): half kick v½ = v + ½Δt F/m (ω likewise, in
+//!   place), drift x += Δt v½, the predicted velocity v½ + ½Δt F/m if that integrator is
+//!   used, and the start of the new force: F = m g − drag·m·v_force, τ = −drag·I·ω_force;
+//! * **kick** ([`kick_span`]), once the particle's forces are complete: v = v½ + ½Δt F/m.
+//!   It also tells whether the *next* drift will move the particle beyond the neighbour
+//!   list's limit (the same arithmetic), so the next step knows in advance whether it must
+//!   rebuild the list.
 //!
 //! The arithmetic is exactly that of the textbook in-place form, so results do not depend on
-//! the split.
+//! how the particles are split or in which order the spans are done.
 
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 /// Integration scheme (`physics-spec.md` §1.6).
@@ -25,139 +29,403 @@ pub enum Integrator {
     PredictedVelocity,
 }
 
-/// Read-only inputs of the drift pass (whole-store slices, indexed by particle).
-pub(crate) struct DriftInput<'a> {
-    /// Time step, s.
-    pub dt: f64,
-    /// Full-step velocities and forces of the last evaluation.
-    pub vx: &'a [f64],
-    pub vy: &'a [f64],
-    pub omega: &'a [f64],
-    pub fx: &'a [f64],
-    pub fy: &'a [f64],
-    pub torque: &'a [f64],
-    pub inv_mass: &'a [f64],
-    pub inv_inertia: &'a [f64],
-    pub fixed: &'a [bool],
-    /// Reference positions of the neighbour list, if it has any for these particles.
-    pub reference: Option<(&'a [f64], &'a [f64])>,
-    /// Squared displacement that forces a rebuild, m².
-    pub limit_sq: f64,
-}
-
-/// Outputs of the drift pass for one range of particles.
-pub(crate) struct DriftOutput<'a> {
-    /// Positions (updated in place).
-    pub position: [&'a mut [f64]; 2],
-    /// Half-step velocities v½ (x, y, ω).
-    pub half: [&'a mut [f64]; 3],
-    /// Predicted velocities v½ + ½Δt F/m, for [`Integrator::PredictedVelocity`].
+/// The mutable state of one range of particles (slices relative to the range start).
+pub(crate) struct RangeState<'a> {
+    pub x: &'a mut [f64],
+    pub y: &'a mut [f64],
+    pub vx: &'a mut [f64],
+    pub vy: &'a mut [f64],
+    pub omega: &'a mut [f64],
+    pub fx: &'a mut [f64],
+    pub fy: &'a mut [f64],
+    pub torque: &'a mut [f64],
+    /// Predicted velocities (x, y, ω) for [`Integrator::PredictedVelocity`].
     pub predicted: Option<[&'a mut [f64]; 3]>,
 }
 
-/// Half kick and drift of particles `start .. start + len`; returns whether one of them moved
-/// more than the rebuild limit from its reference position (or has no reference). Fixed
-/// particles keep their position and velocity.
-pub(crate) fn drift_range(inp: &DriftInput<'_>, start: usize, out: DriftOutput<'_>) -> bool {
-    let half = 0.5 * inp.dt;
-    let dt = inp.dt;
-    let DriftOutput {
-        position: [x, y],
-        half: [hx, hy, hw],
-        predicted,
-    } = out;
-    let len = x.len();
-    let end = start + len;
+/// Constant per-particle data and step parameters (slices relative to the range start).
+#[derive(Clone, Copy)]
+pub(crate) struct RangeConst<'a> {
+    pub mass: &'a [f64],
+    pub inv_mass: &'a [f64],
+    pub inertia: &'a [f64],
+    pub inv_inertia: &'a [f64],
+    pub fixed: &'a [bool],
+    /// Neighbour-list reference positions (empty when the list has none for this store).
+    pub reference_x: &'a [f64],
+    pub reference_y: &'a [f64],
+    /// Squared displacement that forces a rebuild, m².
+    pub limit_sq: f64,
+    pub dt: f64,
+    pub gravity: Vector2<f64>,
+    pub drag: f64,
+}
+
+impl<'a> RangeConst<'a> {
+    /// The same data for the particles `start..end` of this one.
+    pub fn slice(&self, start: usize, end: usize) -> RangeConst<'a> {
+        let refs = |r: &'a [f64]| if r.is_empty() { r } else { &r[start..end] };
+        RangeConst {
+            mass: &self.mass[start..end],
+            inv_mass: &self.inv_mass[start..end],
+            inertia: &self.inertia[start..end],
+            inv_inertia: &self.inv_inertia[start..end],
+            fixed: &self.fixed[start..end],
+            reference_x: refs(self.reference_x),
+            reference_y: refs(self.reference_y),
+            ..*self
+        }
+    }
+}
+
+/// New state of one particle after its drift.
+struct Drifted {
+    x: f64,
+    y: f64,
+    vx: f64,
+    vy: f64,
+    w: f64,
+    px: f64,
+    py: f64,
+    pw: f64,
+    fx: f64,
+    fy: f64,
+    tq: f64,
+}
+
+/// Per-particle constants a drift reads.
+#[derive(Clone, Copy)]
+struct Body {
+    fixed: bool,
+    mass: f64,
+    inv_mass: f64,
+    inertia: f64,
+    inv_inertia: f64,
+}
+
+impl Body {
+    #[inline(always)]
+    fn of(c: &RangeConst<'_>, k: usize) -> Self {
+        Body {
+            fixed: c.fixed[k],
+            mass: c.mass[k],
+            inv_mass: c.inv_mass[k],
+            inertia: c.inertia[k],
+            inv_inertia: c.inv_inertia[k],
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn drifted(
+    c: &RangeConst<'_>,
+    body: Body,
+    x: f64,
+    y: f64,
+    vx: f64,
+    vy: f64,
+    w: f64,
+    fx: f64,
+    fy: f64,
+    tq: f64,
+) -> Drifted {
+    let half = 0.5 * c.dt;
+    let moving = !body.fixed;
+    let (im, ii, m) = (body.inv_mass, body.inv_inertia, body.mass);
+    let hx = if moving { vx + half * fx * im } else { vx };
+    let hy = if moving { vy + half * fy * im } else { vy };
+    let hw = if moving { w + half * tq * ii } else { w };
+    let px = if moving { hx + half * fx * im } else { hx };
+    let py = if moving { hy + half * fy * im } else { hy };
+    let pw = if moving { hw + half * tq * ii } else { hw };
+    Drifted {
+        x: if moving { x + c.dt * hx } else { x },
+        y: if moving { y + c.dt * hy } else { y },
+        vx: hx,
+        vy: hy,
+        w: hw,
+        px,
+        py,
+        pw,
+        fx: m * c.gravity.x,
+        fy: m * c.gravity.y,
+        tq: 0.0,
+    }
+}
+
+/// Adds the global drag to a particle's new force: −drag·m·v, −drag·I·ω, with the velocity
+/// the forces are computed with (predicted or half-step).
+#[inline(always)]
+fn with_drag(c: &RangeConst<'_>, body: Body, d: &mut Drifted, predicted: bool) {
+    let v = if predicted {
+        [d.px, d.py, d.pw]
+    } else {
+        [d.vx, d.vy, d.w]
+    };
+    d.fx -= c.drag * body.mass * v[0];
+    d.fy -= c.drag * body.mass * v[1];
+    d.tq -= c.drag * body.inertia * v[2];
+}
+
+/// Drift of the particles `start..end` of the range, except those with `skip[k]` (when
+/// given). Returns whether a drifted particle moved beyond the neighbour-list limit from its
+/// reference position (always true when there are no references).
+pub(crate) fn drift_span(
+    s: &mut RangeState<'_>,
+    c: &RangeConst<'_>,
+    start: usize,
+    end: usize,
+    skip: Option<&[bool]>,
+) -> bool {
+    let c = c.slice(start, end);
+    let predicted = s.predicted.is_some();
+    match (skip, predicted, c.drag > 0.0) {
+        (None, false, false) => drift_loop::<false, false, false>(s, &c, start, end, &[]),
+        (Some(m), false, false) => drift_loop::<true, false, false>(s, &c, start, end, m),
+        (None, true, _) => drift_loop::<false, true, true>(s, &c, start, end, &[]),
+        (Some(m), true, _) => drift_loop::<true, true, true>(s, &c, start, end, m),
+        (None, false, true) => drift_loop::<false, false, true>(s, &c, start, end, &[]),
+        (Some(m), false, true) => drift_loop::<true, false, true>(s, &c, start, end, m),
+    }
+    let len = end - start;
+    if c.reference_x.len() != len {
+        return true;
+    }
+    let (x, y) = (&s.x[start..end], &s.y[start..end]);
+    let (rx, ry) = (&c.reference_x[..len], &c.reference_y[..len]);
+    let mut exceeded = false;
+    for k in 0..len {
+        let (dx, dy) = (x[k] - rx[k], y[k] - ry[k]);
+        // NaN counts as exceeded (the guard reports it after the step)
+        exceeded |= !(dx * dx + dy * dy <= c.limit_sq);
+    }
+    exceeded
+}
+
+/// The loop of [`drift_span`], monomorphised so that each variant is branch-free (and
+/// vectorises): `MASKED` honours `skip`, `PREDICTED` writes predicted velocities, `DRAG`
+/// adds the global drag. `c` is already cut to the span.
+#[inline(always)]
+fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool>(
+    s: &mut RangeState<'_>,
+    c: &RangeConst<'_>,
+    start: usize,
+    end: usize,
+    skip: &[bool],
+) {
+    let len = end - start;
+    let (x, y) = (&mut s.x[start..end], &mut s.y[start..end]);
     let (vx, vy, w) = (
-        &inp.vx[start..end],
-        &inp.vy[start..end],
-        &inp.omega[start..end],
+        &mut s.vx[start..end],
+        &mut s.vy[start..end],
+        &mut s.omega[start..end],
     );
     let (fx, fy, tq) = (
-        &inp.fx[start..end],
-        &inp.fy[start..end],
-        &inp.torque[start..end],
+        &mut s.fx[start..end],
+        &mut s.fy[start..end],
+        &mut s.torque[start..end],
     );
-    let (im, ii, fixed) = (
-        &inp.inv_mass[start..end],
-        &inp.inv_inertia[start..end],
-        &inp.fixed[start..end],
+    let skip = if MASKED { &skip[start..end] } else { &[][..] };
+    let x = &mut x[..len];
+    let mut scratch = [[0.0; 0]; 3];
+    let [px, py, pw] = match s.predicted.as_mut() {
+        Some([a, b, d]) if PREDICTED => [
+            &mut a[start..end],
+            &mut b[start..end],
+            &mut d[start..end],
+        ],
+        _ => {
+            let [a, b, d] = &mut scratch;
+            [&mut a[..], &mut b[..], &mut d[..]]
+        }
+    };
+    let (px, py, pw) = if PREDICTED {
+        (&mut px[..len], &mut py[..len], &mut pw[..len])
+    } else {
+        (px, py, pw)
+    };
+    let (y, vx, vy, w, fx, fy, tq) = (
+        &mut y[..len],
+        &mut vx[..len],
+        &mut vy[..len],
+        &mut w[..len],
+        &mut fx[..len],
+        &mut fy[..len],
+        &mut tq[..len],
     );
-    let (y, hx, hy, hw) = (&mut y[..len], &mut hx[..len], &mut hy[..len], &mut hw[..len]);
+    let (fixed, mass, inv_mass, inertia, inv_inertia) = (
+        &c.fixed[..len],
+        &c.mass[..len],
+        &c.inv_mass[..len],
+        &c.inertia[..len],
+        &c.inv_inertia[..len],
+    );
     for k in 0..len {
-        let moving = !fixed[k];
-        let ux = vx[k] + half * fx[k] * im[k];
-        let uy = vy[k] + half * fy[k] * im[k];
-        let uw = w[k] + half * tq[k] * ii[k];
-        hx[k] = if moving { ux } else { vx[k] };
-        hy[k] = if moving { uy } else { vy[k] };
-        hw[k] = if moving { uw } else { w[k] };
-        x[k] = if moving { x[k] + dt * ux } else { x[k] };
-        y[k] = if moving { y[k] + dt * uy } else { y[k] };
-    }
-    if let Some([px, py, pw]) = predicted {
-        let (px, py, pw) = (&mut px[..len], &mut py[..len], &mut pw[..len]);
-        for k in 0..len {
-            let moving = !fixed[k];
-            px[k] = if moving { hx[k] + half * fx[k] * im[k] } else { hx[k] };
-            py[k] = if moving { hy[k] + half * fy[k] * im[k] } else { hy[k] };
-            pw[k] = if moving { hw[k] + half * tq[k] * ii[k] } else { hw[k] };
+        let keep = MASKED && skip[k];
+        let body = Body {
+            fixed: fixed[k],
+            mass: mass[k],
+            inv_mass: inv_mass[k],
+            inertia: inertia[k],
+            inv_inertia: inv_inertia[k],
+        };
+        let mut d = drifted(c, body, x[k], y[k], vx[k], vy[k], w[k], fx[k], fy[k], tq[k]);
+        if DRAG {
+            with_drag(c, body, &mut d, PREDICTED);
         }
-    }
-    match inp.reference {
-        Some((rx, ry)) => {
-            let (rx, ry) = (&rx[start..end], &ry[start..end]);
-            let mut exceeded = false;
-            for k in 0..len {
-                let dx = x[k] - rx[k];
-                let dy = y[k] - ry[k];
-                // NaN also counts as exceeded (the guard reports it after the step)
-                exceeded |= !(dx * dx + dy * dy <= inp.limit_sq);
-            }
-            exceeded
+        if PREDICTED {
+            px[k] = if keep { px[k] } else { d.px };
+            py[k] = if keep { py[k] } else { d.py };
+            pw[k] = if keep { pw[k] } else { d.pw };
         }
-        None => true,
+        x[k] = if keep { x[k] } else { d.x };
+        y[k] = if keep { y[k] } else { d.y };
+        vx[k] = if keep { vx[k] } else { d.vx };
+        vy[k] = if keep { vy[k] } else { d.vy };
+        w[k] = if keep { w[k] } else { d.w };
+        fx[k] = if keep { fx[k] } else { d.fx };
+        fy[k] = if keep { fy[k] } else { d.fy };
+        tq[k] = if keep { tq[k] } else { d.tq };
     }
 }
 
-/// Second half kick of particles `start .. start + len`: v = v½ + ½Δt F/m, ω likewise; `force`
-/// holds the new forces of these particles only.
-pub(crate) fn kick_range(
-    half_dt: f64,
+/// Drift of one particle `k` of the range (the same arithmetic as [`drift_span`]).
+pub(crate) fn drift_one(s: &mut RangeState<'_>, c: &RangeConst<'_>, k: usize) {
+    let body = Body::of(c, k);
+    let mut d = drifted(
+        c,
+        body,
+        s.x[k],
+        s.y[k],
+        s.vx[k],
+        s.vy[k],
+        s.omega[k],
+        s.fx[k],
+        s.fy[k],
+        s.torque[k],
+    );
+    if let Some([px, py, pw]) = s.predicted.as_mut() {
+        if c.drag > 0.0 {
+            with_drag(c, body, &mut d, true);
+        }
+        (px[k], py[k], pw[k]) = (d.px, d.py, d.pw);
+    } else if c.drag > 0.0 {
+        with_drag(c, body, &mut d, false);
+    }
+    (s.x[k], s.y[k]) = (d.x, d.y);
+    (s.vx[k], s.vy[k], s.omega[k]) = (d.vx, d.vy, d.w);
+    (s.fx[k], s.fy[k], s.torque[k]) = (d.fx, d.fy, d.tq);
+}
+
+/// Starts the forces of the particles of a range from gravity and drag without moving them
+/// (for an evaluation at the current state).
+pub(crate) fn start_forces(s: &mut RangeState<'_>, c: &RangeConst<'_>) {
+    for k in 0..s.x.len() {
+        let (m, i) = (c.mass[k], c.inertia[k]);
+        s.fx[k] = m * c.gravity.x;
+        s.fy[k] = m * c.gravity.y;
+        s.torque[k] = 0.0;
+        if c.drag > 0.0 {
+            s.fx[k] -= c.drag * m * s.vx[k];
+            s.fy[k] -= c.drag * m * s.vy[k];
+            s.torque[k] -= c.drag * i * s.omega[k];
+        }
+    }
+}
+
+/// What a kick found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct KickReport {
+    /// Some particle's next drift will move it beyond the neighbour-list limit.
+    pub next_exceeds: bool,
+    /// Some velocity or force is NaN or infinite.
+    pub non_finite: bool,
+}
+
+impl KickReport {
+    pub fn merge(self, o: KickReport) -> KickReport {
+        KickReport {
+            next_exceeds: self.next_exceeds | o.next_exceeds,
+            non_finite: self.non_finite | o.non_finite,
+        }
+    }
+}
+
+/// Second half kick of the particles `start..end` of the range: v = v½ + ½Δt F/m, ω likewise.
+pub(crate) fn kick_span(
+    s: &mut RangeState<'_>,
+    c: &RangeConst<'_>,
     start: usize,
-    half: [&[f64]; 3],
-    force: [&[f64]; 3],
-    inv_mass: &[f64],
-    inv_inertia: &[f64],
-    fixed: &[bool],
-    velocity: [&mut [f64]; 3],
-) {
-    let [vx, vy, w] = velocity;
-    let len = vx.len();
-    let end = start + len;
-    let (hx, hy, hw) = (&half[0][start..end], &half[1][start..end], &half[2][start..end]);
-    let (fx, fy, tq) = (&force[0][..len], &force[1][..len], &force[2][..len]);
-    let (im, ii, fixed) = (
-        &inv_mass[start..end],
-        &inv_inertia[start..end],
-        &fixed[start..end],
+    end: usize,
+) -> KickReport {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let non_finite = |v: f64| ((v.to_bits() & EXPONENT) == EXPONENT) as u64;
+    let len = end - start;
+    let c = c.slice(start, end);
+    let half = 0.5 * c.dt;
+    let (x, y) = (&s.x[start..end], &s.y[start..end]);
+    let (vx, vy, w) = (
+        &mut s.vx[start..end],
+        &mut s.vy[start..end],
+        &mut s.omega[start..end],
     );
-    let (vy, w) = (&mut vy[..len], &mut w[..len]);
+    let (fx, fy, tq) = (
+        &s.fx[start..end],
+        &s.fy[start..end],
+        &s.torque[start..end],
+    );
+    let have_reference = c.reference_x.len() == len;
+    let (rx, ry) = if have_reference {
+        (&c.reference_x[..len], &c.reference_y[..len])
+    } else {
+        (&x[..len], &y[..len])
+    };
+    let (rx, ry) = (&rx[..len], &ry[..len]);
+    let (fixed, inv_mass, inv_inertia) = (
+        &c.fixed[..len],
+        &c.inv_mass[..len],
+        &c.inv_inertia[..len],
+    );
+    let (vy, w, fx, fy, tq, x, y) = (
+        &mut vy[..len],
+        &mut w[..len],
+        &fx[..len],
+        &fy[..len],
+        &tq[..len],
+        &x[..len],
+        &y[..len],
+    );
+    let (mut bad, mut exceeds) = (0u64, false);
     for k in 0..len {
         let moving = !fixed[k];
-        vx[k] = if moving { hx[k] + half_dt * fx[k] * im[k] } else { hx[k] };
-        vy[k] = if moving { hy[k] + half_dt * fy[k] * im[k] } else { hy[k] };
-        w[k] = if moving { hw[k] + half_dt * tq[k] * ii[k] } else { hw[k] };
+        let (im, ii) = (inv_mass[k], inv_inertia[k]);
+        let ux = if moving { vx[k] + half * fx[k] * im } else { vx[k] };
+        let uy = if moving { vy[k] + half * fy[k] * im } else { vy[k] };
+        let uw = if moving { w[k] + half * tq[k] * ii } else { w[k] };
+        (vx[k], vy[k], w[k]) = (ux, uy, uw);
+        bad |= non_finite(ux)
+            | non_finite(uy)
+            | non_finite(uw)
+            | non_finite(fx[k])
+            | non_finite(fy[k])
+            | non_finite(tq[k]);
+        // where the next drift will put the particle (its arithmetic, see `drifted`)
+        let nx = if moving {
+            x[k] + c.dt * (ux + half * fx[k] * im)
+        } else {
+            x[k]
+        };
+        let ny = if moving {
+            y[k] + c.dt * (uy + half * fy[k] * im)
+        } else {
+            y[k]
+        };
+        let (dx, dy) = (nx - rx[k], ny - ry[k]);
+        exceeds |= !(dx * dx + dy * dy <= c.limit_sq);
     }
-}
-
-/// True when any value is NaN or infinite (branch-free over the exponent bits).
-#[inline]
-pub(crate) fn any_non_finite(values: &[f64]) -> bool {
-    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
-    let mut bad = 0u64;
-    for v in values {
-        bad |= ((v.to_bits() & EXPONENT) == EXPONENT) as u64;
+    KickReport {
+        next_exceeds: exceeds || !have_reference,
+        non_finite: bad != 0,
     }
-    bad != 0
 }

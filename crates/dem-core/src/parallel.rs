@@ -2,25 +2,30 @@
 //!
 //! The particles are cut into contiguous index ranges, one per thread, balanced by the work
 //! they carry (candidate pairs whose first particle is in the range, plus the per-particle
-//! integration). The thread that owns a range computes every force on its particles and
-//! integrates them:
+//! integration). A pair (i, j) with i and j in different ranges is a *cross* pair. A step is
 //!
-//! 1. it starts each particle's force from gravity (and drag);
-//! 2. it adds the *foreign* pairs — pairs (i, j) whose i lies in an earlier range and whose j
-//!    is its own — in list order, computing them itself (the force of a pair is a pure
-//!    function of the state, so both owners get the same bits);
-//! 3. it sweeps its own pairs (i in its range) in list order, adding the j side only when j is
-//!    its own too;
-//! 4. it adds the wall contacts of its particles.
+//! 1. **serial**: half kick and drift of the *zone* particles (those of cross pairs), then the
+//!    forces of every cross pair, from the whole store, into a buffer;
+//! 2. **one parallel pass per range**, touching only the range's own particles: the j sides
+//!    of incoming cross pairs (buffer, list order), then tile by tile ([`TILE`] particles):
+//!    drift the next tile, add the forces of the pairs whose i is in this tile (the i side of
+//!    an outgoing cross pair from the buffer), its wall contacts, and kick it.
 //!
-//! Because the pair list is sorted by (i, j), this adds each particle's contributions in
-//! exactly the order of a single-threaded sweep of the whole list: the forces, and so the
-//! trajectory, are bit-identical for any number of threads and any cut.
+//! Each particle thus starts from gravity (set in its drift) and receives its pair
+//! contributions in exactly the order of a single-threaded sweep of the sorted pair list,
+//! then its wall contacts: forces and trajectory are bit-identical for any number of threads.
+//! A pair whose j is more than a tile ahead of i makes j a *far* particle, drifted at the
+//! start of its range's pass (the projectile, last in the store, is one).
 
 use crate::neighbors::WallCandidate;
 
 /// Particles below which a range is not worth a thread.
 pub const MIN_PARTICLES_PER_THREAD: usize = 1024;
+
+/// Particles per tile of the pipelined pass (a tile's data stays in L2 between its drift,
+/// its forces and its kick). Pairs may reach at most this far ahead (j − i) without making j
+/// a far particle.
+pub const TILE: usize = 1024;
 
 /// How one force evaluation is cut into ranges.
 #[derive(Clone, Debug, Default)]
@@ -35,10 +40,22 @@ pub(crate) struct Partition {
     pub pair_bounds: Vec<usize>,
     /// Wall-candidate range boundaries, likewise.
     pub wall_bounds: Vec<usize>,
-    /// Indices of foreign pairs, grouped by the range of j (CSR), increasing within a group.
-    pub foreign: Vec<u32>,
-    /// Group boundaries of `foreign`.
-    pub foreign_bounds: Vec<usize>,
+    /// Indices of the cross pairs, increasing (so grouped by the range of i).
+    pub cross: Vec<u32>,
+    /// Boundaries of `cross` by the range of i.
+    pub cross_out_bounds: Vec<usize>,
+    /// Positions in `cross` of the cross pairs grouped by the range of j, increasing.
+    pub cross_in: Vec<u32>,
+    /// Boundaries of `cross_in` by the range of j.
+    pub cross_in_bounds: Vec<usize>,
+    /// Particles of cross pairs (drifted before the parallel pass), increasing.
+    pub zone: Vec<u32>,
+    /// Far particles that are not zone particles, increasing (so grouped by range).
+    pub far: Vec<u32>,
+    /// Boundaries of `far` by range.
+    pub far_bounds: Vec<usize>,
+    /// Per particle: drifted before its tile (zone or far).
+    pub early_drift: Vec<bool>,
 }
 
 impl Partition {
@@ -84,41 +101,62 @@ impl Partition {
             .iter()
             .map(|&b| walls.partition_point(|c| (c.particle as usize) < b))
             .collect();
-        // foreign pairs, bucketed by the range of j
-        let mut foreign_bounds = vec![0usize; ranges + 1];
-        let mut foreign = Vec::new();
-        if ranges > 1 {
-            let range_of = |k: usize, from: usize| {
-                let mut t = from;
-                while particle_bounds[t + 1] <= k {
-                    t += 1;
+        let range_of = |k: usize, from: usize| {
+            let mut t = from;
+            while particle_bounds[t + 1] <= k {
+                t += 1;
+            }
+            t
+        };
+        let mut cross = Vec::new();
+        let mut cross_out_bounds = vec![0usize; ranges + 1];
+        let mut j_range = Vec::new();
+        let mut early_drift = vec![false; n];
+        let mut far_flag = vec![false; n];
+        for t in 0..ranges {
+            for (k, p) in pairs
+                .iter()
+                .enumerate()
+                .take(pair_bounds[t + 1])
+                .skip(pair_bounds[t])
+            {
+                let (i, j) = (p[0] as usize, p[1] as usize);
+                let tj = range_of(j, t);
+                if tj != t {
+                    cross.push(k as u32);
+                    j_range.push(tj);
+                    early_drift[i] = true;
+                    early_drift[j] = true;
+                } else if j - i > TILE {
+                    far_flag[j] = true;
                 }
-                t
-            };
-            let mut owner = Vec::new();
-            for t in 0..ranges {
-                for (k, p) in pairs
-                    .iter()
-                    .enumerate()
-                    .take(pair_bounds[t + 1])
-                    .skip(pair_bounds[t])
-                {
-                    let tj = range_of(p[1] as usize, t);
-                    if tj != t {
-                        owner.push((tj, k as u32));
-                        foreign_bounds[tj + 1] += 1;
-                    }
-                }
             }
-            for t in 0..ranges {
-                foreign_bounds[t + 1] += foreign_bounds[t];
-            }
-            foreign = vec![0u32; owner.len()];
-            let mut fill = foreign_bounds.clone();
-            for (tj, k) in owner {
-                foreign[fill[tj]] = k;
-                fill[tj] += 1;
-            }
+            cross_out_bounds[t + 1] = cross.len();
+        }
+        let zone: Vec<u32> = (0..n as u32).filter(|&k| early_drift[k as usize]).collect();
+        let far: Vec<u32> = (0..n as u32)
+            .filter(|&k| far_flag[k as usize] && !early_drift[k as usize])
+            .collect();
+        let far_bounds: Vec<usize> = particle_bounds
+            .iter()
+            .map(|&b| far.partition_point(|&k| (k as usize) < b))
+            .collect();
+        for &k in &far {
+            early_drift[k as usize] = true;
+        }
+        // incoming cross pairs, bucketed by the range of j (counting sort keeps list order)
+        let mut cross_in_bounds = vec![0usize; ranges + 1];
+        for &tj in &j_range {
+            cross_in_bounds[tj + 1] += 1;
+        }
+        for t in 0..ranges {
+            cross_in_bounds[t + 1] += cross_in_bounds[t];
+        }
+        let mut cross_in = vec![0u32; cross.len()];
+        let mut fill = cross_in_bounds.clone();
+        for (pos, &tj) in j_range.iter().enumerate() {
+            cross_in[fill[tj]] = pos as u32;
+            fill[tj] += 1;
         }
         Self {
             threads,
@@ -126,8 +164,14 @@ impl Partition {
             particle_bounds,
             pair_bounds,
             wall_bounds,
-            foreign,
-            foreign_bounds,
+            cross,
+            cross_out_bounds,
+            cross_in,
+            cross_in_bounds,
+            zone,
+            far,
+            far_bounds,
+            early_drift,
         }
     }
 }
@@ -220,18 +264,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ranges_cover_everything_and_foreign_pairs_are_the_cut_ones() {
-        // a chain: pairs (i, i+1) and (i, i+3)
+    fn ranges_cover_everything_and_cross_pairs_are_the_cut_ones() {
+        // a chain: pairs (i, i+1) and (i, i+3), and a far particle reached from everywhere
         let n = 5000;
         let mut pairs = Vec::new();
-        for i in 0..n as u32 {
-            if i + 1 < n as u32 {
+        for i in 0..n as u32 - 1 {
+            if i + 1 < n as u32 - 1 {
                 pairs.push([i, i + 1]);
             }
-            if i + 3 < n as u32 {
+            if i + 3 < n as u32 - 1 {
                 pairs.push([i, i + 3]);
             }
+            if i % 100 == 0 {
+                pairs.push([i, n as u32 - 1]);
+            }
         }
+        pairs.sort_unstable();
         let walls: Vec<WallCandidate> = (0..n as u32)
             .step_by(7)
             .map(|particle| WallCandidate { particle, wall: 0 })
@@ -243,19 +291,23 @@ mod tests {
             assert_eq!(*p.particle_bounds.last().unwrap(), n);
             assert_eq!(*p.pair_bounds.last().unwrap(), pairs.len());
             assert_eq!(*p.wall_bounds.last().unwrap(), walls.len());
-            // every pair whose j lies in another range than i is foreign to j's range
             let range = |k: usize| p.particle_bounds.iter().rposition(|&b| b <= k).unwrap();
-            let mut expected = 0;
+            let mut expected = Vec::new();
             for (k, pr) in pairs.iter().enumerate() {
                 let (ti, tj) = (range(pr[0] as usize), range(pr[1] as usize));
                 if ti != tj {
-                    expected += 1;
-                    let group = &p.foreign[p.foreign_bounds[tj]..p.foreign_bounds[tj + 1]];
-                    assert!(group.contains(&(k as u32)));
+                    expected.push(k as u32);
+                    let group = &p.cross_in[p.cross_in_bounds[tj]..p.cross_in_bounds[tj + 1]];
+                    assert!(group.iter().any(|&pos| p.cross[pos as usize] == k as u32));
+                    assert!(p.early_drift[pr[0] as usize] && p.early_drift[pr[1] as usize]);
                 }
             }
-            assert_eq!(p.foreign.len(), expected);
-            assert_eq!(expected, 4 * (threads - 1));
+            assert_eq!(p.cross, expected);
+            // the last particle is reached from more than a tile away: zone or far
+            assert!(p.early_drift[n - 1]);
+            if threads == 1 {
+                assert!(p.cross.is_empty() && p.far == vec![n as u32 - 1]);
+            }
         }
     }
 }

@@ -4,17 +4,18 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::contact_kernel::{
-    locate_extreme, pair_forces, pair_forces_blocked, wall_forces, KernelInput, KernelOutput,
-    KernelStats, PairInput, Sides,
+    add_j_sides, locate_extreme, pair_forces, pair_forces_blocked, pair_forces_selected,
+    wall_forces, KernelInput, KernelOutput, KernelStats, PairForce, PairInput,
 };
 use crate::error::DemError;
 use crate::guard::{TimeStepGuard, TimeStepReport};
 use crate::integrate::{
-    any_non_finite, drift_range, kick_range, DriftInput, DriftOutput, Integrator,
+    drift_one, drift_span, kick_span, start_forces, Integrator, KickReport, RangeConst,
+    RangeState,
 };
 use crate::law::ContactLaw;
 use crate::neighbors::{BroadPhase, CellList, VerletList, WallCandidate};
-use crate::parallel::{for_each_range, Partition, MIN_PARTICLES_PER_THREAD};
+use crate::parallel::{for_each_range, Partition, SplitAt, MIN_PARTICLES_PER_THREAD, TILE};
 use crate::observe::{Body, ContactObserver, NoObserver};
 use crate::particles::Particles;
 use crate::snapshot::Snapshot;
@@ -114,13 +115,16 @@ pub struct World<L: ContactLaw, B: BroadPhase = CellList> {
     step: u64,
     forces_valid: bool,
     neighbors: VerletList<B>,
-    /// Half-step velocities (x, y, ω) of the current step.
-    half: [Vec<f64>; 3],
     /// Predicted velocities of the current step (predicted-velocity integrator only).
     predicted: [Vec<f64>; 3],
     /// Thread cut of the force pass (derived from the neighbour list).
     partition: Partition,
-    /// Thread cut of the drift pass.
+    /// Forces of the cross pairs of the current pass.
+    cross_forces: Vec<PairForce>,
+    /// Whether the next drift will take a particle beyond the neighbour list's limit, as
+    /// predicted by the last kick (`None`: unknown).
+    next_rebuild: Option<bool>,
+    /// Thread cut of the stand-alone drift pass.
     drift_bounds: Vec<usize>,
     report: TimeStepReport,
     warnings: Vec<String>,
@@ -163,9 +167,10 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             time: 0.0,
             step: 0,
             forces_valid: false,
-            half: Default::default(),
             predicted: Default::default(),
             partition: Partition::default(),
+            cross_forces: Vec::new(),
+            next_rebuild: None,
             drift_bounds: Vec::new(),
             report,
             warnings,
@@ -218,6 +223,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     ) -> Result<R, DemError> {
         let r = edit(&mut self.particles);
         self.forces_valid = false;
+        self.next_rebuild = None;
         self.neighbors.invalidate();
         self.refresh_report()?;
         Ok(r)
@@ -237,6 +243,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     pub fn set_law(&mut self, law: L) -> Result<(), DemError> {
         let old = std::mem::replace(&mut self.law, law);
         self.forces_valid = false;
+        self.next_rebuild = None;
         if let Err(e) = self.refresh_report() {
             self.law = old;
             self.refresh_report()?;
@@ -260,6 +267,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         }
         self.params = params;
         self.forces_valid = false;
+        self.next_rebuild = None;
         Ok(())
     }
 
@@ -333,22 +341,32 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         let dt = self.params.dt;
         if !self.forces_valid {
             self.neighbors.update(&self.particles, &self.walls);
-            self.evaluate(Velocities::Current, &mut NoObserver);
+            self.pass(Pass::Evaluate, &mut NoObserver);
+            self.next_rebuild = None;
         }
-        let rebuilt = self.drift();
-        if rebuilt {
-            self.neighbors.rebuild(&self.particles, &self.walls);
-        }
-        let source = match self.params.integrator {
-            Integrator::HalfStepVelocity => Velocities::HalfStep,
-            Integrator::PredictedVelocity => Velocities::Predicted,
+        let ranges = if O::ENABLED { 1 } else { self.ranges_wanted() };
+        // The last kick predicted this drift exactly: if no particle leaves the list's limit,
+        // drift, forces and kick go tile by tile in one pass.
+        let fused = !O::ENABLED
+            && self.next_rebuild == Some(false)
+            && self.partition.threads == ranges
+            && self.partition.list_version == self.neighbors.rebuilds();
+        let mut rebuilt = false;
+        let (kernel, report) = if fused {
+            self.pass(Pass::Fused, observer)
+        } else {
+            if self.drift_all(ranges) {
+                self.neighbors.rebuild(&self.particles, &self.walls);
+                rebuilt = true;
+            }
+            self.pass(Pass::Forces(ranges), observer)
         };
-        let (kernel, non_finite) = self.evaluate(source, observer);
+        self.next_rebuild = Some(report.next_exceeds);
         let stats = StepStats { kernel, rebuilt };
         self.step += 1;
         self.time += dt;
         self.last_stats = stats;
-        self.check_state(&stats, non_finite)?;
+        self.check_state(&stats, report.non_finite)?;
         Ok(stats)
     }
 
@@ -363,104 +381,66 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         );
         let was_valid = self.forces_valid;
         let rebuilt = self.neighbors.update(&self.particles, &self.walls);
-        let (kernel, _) = self.evaluate(Velocities::Current, observer);
+        let (kernel, _) = self.pass(Pass::Evaluate, observer);
         (self.particles.fx, self.particles.fy, self.particles.torque) = saved;
         self.forces_valid = was_valid;
         StepStats { kernel, rebuilt }
     }
 
-    /// Threads (ranges) this step is cut into.
+    /// Threads (ranges) a step is cut into.
     fn ranges_wanted(&self) -> usize {
         rayon::current_num_threads()
             .min(self.particles.len() / MIN_PARTICLES_PER_THREAD)
             .max(1)
     }
 
-    /// Half kick and drift of every particle (into the half-step buffers); returns whether the
-    /// neighbour list must be rebuilt.
-    fn drift(&mut self) -> bool {
+    /// Drift of every particle (in parallel); returns whether the neighbour list must be
+    /// rebuilt.
+    fn drift_all(&mut self, ranges: usize) -> bool {
         let n = self.particles.len();
-        let ranges = self.ranges_wanted();
         if self.drift_bounds.len() != ranges + 1 || self.drift_bounds.last() != Some(&n) {
             self.drift_bounds = (0..=ranges).map(|t| t * n / ranges).collect();
         }
-        let predicted = self.params.integrator == Integrator::PredictedVelocity;
-        for v in &mut self.half {
-            v.resize(n, 0.0);
-        }
-        for v in &mut self.predicted {
-            v.resize(if predicted { n } else { 0 }, 0.0);
-        }
-        let Particles {
-            x,
-            y,
-            vx,
-            vy,
-            omega,
-            fx,
-            fy,
-            torque,
-            inv_mass,
-            inv_inertia,
-            fixed,
-            ..
-        } = &mut self.particles;
-        let (rx, ry) = self.neighbors.reference_positions();
-        let inp = DriftInput {
-            dt: self.params.dt,
-            vx,
-            vy,
-            omega,
-            fx,
-            fy,
-            torque,
-            inv_mass,
-            inv_inertia,
-            fixed,
-            reference: (rx.len() == n).then_some((rx, ry)),
-            limit_sq: self.neighbors.rebuild_displacement_sq(),
-        };
-        let [hx, hy, hw] = &mut self.half;
-        let [px, py, pw] = &mut self.predicted;
-        let parts = (
-            [&mut x[..], &mut y[..]],
-            [&mut hx[..], &mut hy[..], &mut hw[..]],
-            predicted.then_some([&mut px[..], &mut py[..], &mut pw[..]]),
+        self.resize_predicted();
+        let (state, consts, _) = split_particles(
+            &mut self.particles,
+            &mut self.predicted,
+            &self.neighbors,
+            &self.params,
         );
-        let job = |t: usize, (position, half, predicted): DriftParts<'_>| {
-            drift_range(
-                &inp,
-                self.drift_bounds[t],
-                DriftOutput {
-                    position,
-                    half,
-                    predicted,
-                },
-            )
+        let bounds = &self.drift_bounds;
+        let job = |t: usize, mut s: RangeState<'_>| {
+            let c = consts.slice(bounds[t], bounds[t + 1]);
+            drift_span(&mut s, &c, 0, bounds[t + 1] - bounds[t], None)
         };
-        for_each_range(parts, &self.drift_bounds, 0, &job, &|a, b| a || b)
+        for_each_range(state, bounds, 0, &job, &|a, b| a || b)
     }
 
-    /// Forces of the current positions with the chosen velocities; with the half-step or
-    /// predicted velocities also the second half kick. Returns the counters and whether some
-    /// particle's state or force is not finite.
-    fn evaluate<O: ContactObserver>(
-        &mut self,
-        velocities: Velocities,
-        observer: &mut O,
-    ) -> (KernelStats, bool) {
-        let n = self.particles.len();
-        if velocities == Velocities::Current {
-            for (buf, v) in self.half.iter_mut().zip([
-                &self.particles.vx,
-                &self.particles.vy,
-                &self.particles.omega,
-            ]) {
-                buf.clear();
-                buf.extend_from_slice(v);
-            }
+    fn resize_predicted(&mut self) {
+        let n = if self.params.integrator == Integrator::PredictedVelocity {
+            self.particles.len()
+        } else {
+            0
+        };
+        for v in &mut self.predicted {
+            v.resize(n, 0.0);
         }
-        let ranges = if O::ENABLED { 1 } else { self.ranges_wanted() };
+    }
+
+    /// One force pass over the particles (see [`Pass`]). Returns the kernel counters and what
+    /// the kicks found.
+    fn pass<O: ContactObserver>(
+        &mut self,
+        pass: Pass,
+        observer: &mut O,
+    ) -> (KernelStats, KickReport) {
+        let n = self.particles.len();
+        let ranges = match pass {
+            Pass::Evaluate if O::ENABLED => 1,
+            Pass::Evaluate => self.ranges_wanted(),
+            Pass::Forces(r) => r,
+            Pass::Fused => self.partition.threads,
+        };
         let version = self.neighbors.rebuilds();
         let p = &self.partition;
         if p.threads != ranges || p.list_version != version || p.particle_bounds.last() != Some(&n)
@@ -473,73 +453,66 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
                 self.neighbors.wall_candidates(),
             );
         }
-        let Particles {
-            x,
-            y,
-            vx,
-            vy,
-            omega,
-            fx,
-            fy,
-            torque,
-            radius,
-            mass,
-            inv_mass,
-            inertia,
-            inv_inertia,
-            species,
-            fixed,
-            ..
-        } = &mut self.particles;
-        let [hx, hy, hw] = &self.half;
-        let [px, py, pw] = &self.predicted;
-        let (fvx, fvy, fw) = if velocities == Velocities::Predicted {
-            (px, py, pw)
-        } else {
-            (hx, hy, hw)
-        };
-        let ctx = ForceContext {
+        self.resize_predicted();
+        let (mut state, consts, fixed_data) = split_particles(
+            &mut self.particles,
+            &mut self.predicted,
+            &self.neighbors,
+            &self.params,
+        );
+        if pass == Pass::Evaluate {
+            // the current velocities, not last step's predicted ones
+            state.predicted = None;
+        }
+        let part = &self.partition;
+        let pairs = self.neighbors.pair_input();
+        // Phase 1 (serial, whole store): zone drift, then the cross pairs into a buffer.
+        let mut stats = KernelStats::default();
+        if pass == Pass::Fused {
+            for &k in &part.zone {
+                drift_one(&mut state, &consts, k as usize);
+            }
+        }
+        if !part.cross.is_empty() {
+            let inp = kernel_input(
+                0,
+                (state.x, state.y),
+                (state.vx, state.vy, state.omega),
+                &state.predicted,
+                &fixed_data,
+            );
+            pair_forces_selected(
+                &self.law,
+                &inp,
+                &pairs,
+                &part.cross,
+                &mut self.cross_forces,
+                &mut stats,
+            );
+        }
+        // Phase 2 (one job per range, own particles only).
+        let shared = RangeJob {
             law: &self.law,
-            inp: KernelInput {
-                x,
-                y,
-                vx: fvx,
-                vy: fvy,
-                omega: fw,
-                radius,
-                inv_mass,
-                species,
-            },
-            pairs: self.neighbors.pair_input(),
-            partition: &self.partition,
+            consts,
+            fixed_data,
+            pairs,
             walls: &self.walls,
             wall_candidates: self.neighbors.wall_candidates(),
-            mass,
-            inertia,
-            inv_inertia,
-            fixed,
-            gravity: self.params.gravity,
-            drag: self.params.drag_rate,
-            half_dt: 0.5 * self.params.dt,
-            half: [hx, hy, hw],
+            partition: part,
+            cross_forces: &self.cross_forces,
+            pass,
+            tile: if O::ENABLED { usize::MAX } else { TILE },
         };
-        let forces = [&mut fx[..], &mut fy[..], &mut torque[..]];
-        let v = (velocities != Velocities::Current)
-            .then_some([&mut vx[..], &mut vy[..], &mut omega[..]]);
-        let result = if O::ENABLED {
-            ctx.range(0, (forces, v), observer)
+        let (range_stats, report) = if ranges == 1 {
+            shared.run(0, state, observer)
         } else {
-            let job = |t: usize, parts: ForceParts<'_>| ctx.range(t, parts, &mut NoObserver);
-            for_each_range(
-                (forces, v),
-                &self.partition.particle_bounds,
-                0,
-                &job,
-                &merge_results,
-            )
+            let job = |t: usize, s: RangeState<'_>| shared.run(t, s, &mut NoObserver);
+            for_each_range(state, &part.particle_bounds, 0, &job, &|a, b| {
+                (KernelStats::merge(a.0, b.0), a.1.merge(b.1))
+            })
         };
         self.forces_valid = true;
-        result
+        (stats.merge(range_stats), report)
     }
 
     fn check_state(&mut self, stats: &StepStats, non_finite: bool) -> Result<(), DemError> {
@@ -582,6 +555,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         if extreme.ratio > self.params.max_overlap_ratio {
             if extreme.j.is_none() {
                 let input = KernelInput {
+                    offset: 0,
                     x: &p.x,
                     y: &p.y,
                     vx: &p.vx,
@@ -592,7 +566,14 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
                     species: &p.species,
                 };
                 let pairs = self.neighbors.pair_input();
-                if let Some(found) = locate_extreme(&self.law, &input, &pairs, extreme.ratio) {
+                if let Some(found) = locate_extreme(
+                    &self.law,
+                    &input,
+                    &pairs,
+                    &self.walls,
+                    self.neighbors.wall_candidates(),
+                    extreme.ratio,
+                ) {
                     extreme = found;
                 }
             }
@@ -614,161 +595,270 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     }
 }
 
-/// Which velocities a force evaluation uses.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Velocities {
-    /// The full-step velocities as they are (first evaluation, observation); no kick.
-    Current,
-    /// Half-step velocities (half-step Verlet), then the second half kick.
-    HalfStep,
-    /// Predicted velocities (predicted-velocity Verlet), then the second half kick.
-    Predicted,
+/// What a force pass does.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Pass {
+    /// Forces of the current state (velocities as they are); no drift, no kick.
+    Evaluate,
+    /// Forces of already drifted particles (cut into this many ranges), then the kicks.
+    Forces(usize),
+    /// Drift, forces and kick, tile by tile (the list is known to stay valid).
+    Fused,
 }
 
-/// Mutable outputs of the drift pass for one range: positions, half-step and predicted
-/// velocities.
-type DriftParts<'a> = (
-    [&'a mut [f64]; 2],
-    [&'a mut [f64]; 3],
-    Option<[&'a mut [f64]; 3]>,
-);
-
-/// Mutable outputs of the force pass for one range: forces, and velocities when it kicks.
-type ForceParts<'a> = ([&'a mut [f64]; 3], Option<[&'a mut [f64]; 3]>);
-
-fn merge_results(a: (KernelStats, bool), b: (KernelStats, bool)) -> (KernelStats, bool) {
-    (a.0.merge(b.0), a.1 || b.1)
+/// Per-particle data that does not change during a step (whole-store slices).
+#[derive(Clone, Copy)]
+struct FixedData<'a> {
+    radius: &'a [f64],
+    inv_mass: &'a [f64],
+    species: &'a [u16],
 }
 
-/// Everything the force pass reads (shared by all threads).
-struct ForceContext<'a, L> {
+/// Splits the store into the mutable state and the constant data a pass needs.
+fn split_particles<'a, B: BroadPhase>(
+    p: &'a mut Particles,
+    predicted: &'a mut [Vec<f64>; 3],
+    neighbors: &'a VerletList<B>,
+    params: &SimParams,
+) -> (RangeState<'a>, RangeConst<'a>, FixedData<'a>) {
+    let Particles {
+        x,
+        y,
+        vx,
+        vy,
+        omega,
+        fx,
+        fy,
+        torque,
+        radius,
+        mass,
+        inv_mass,
+        inertia,
+        inv_inertia,
+        species,
+        fixed,
+        ..
+    } = p;
+    let (rx, ry) = neighbors.reference_positions();
+    let n = x.len();
+    let [px, py, pw] = predicted;
+    let state = RangeState {
+        x,
+        y,
+        vx,
+        vy,
+        omega,
+        fx,
+        fy,
+        torque,
+        predicted: (px.len() == n && params.integrator == Integrator::PredictedVelocity)
+            .then_some([&mut px[..], &mut py[..], &mut pw[..]]),
+    };
+    let have_reference = rx.len() == n;
+    let consts = RangeConst {
+        mass,
+        inv_mass,
+        inertia,
+        inv_inertia,
+        fixed,
+        reference_x: if have_reference { rx } else { &[] },
+        reference_y: if have_reference { ry } else { &[] },
+        limit_sq: neighbors.rebuild_displacement_sq(),
+        dt: params.dt,
+        gravity: params.gravity,
+        drag: params.drag_rate,
+    };
+    let fixed_data = FixedData {
+        radius,
+        inv_mass,
+        species,
+    };
+    (state, consts, fixed_data)
+}
+
+/// The kernel's view of a range: positions and the velocities the forces use (the
+/// predicted ones when present). Takes the fields apart so the forces can be borrowed
+/// mutably beside it.
+fn kernel_input<'a>(
+    offset: usize,
+    (x, y): (&'a [f64], &'a [f64]),
+    (vx, vy, omega): (&'a [f64], &'a [f64], &'a [f64]),
+    predicted: &'a Option<[&mut [f64]; 3]>,
+    d: &FixedData<'a>,
+) -> KernelInput<'a> {
+    let n = x.len();
+    let (vx, vy, omega): (&[f64], &[f64], &[f64]) = match predicted {
+        Some([px, py, pw]) => (px, py, pw),
+        None => (vx, vy, omega),
+    };
+    KernelInput {
+        offset,
+        x,
+        y,
+        vx,
+        vy,
+        omega,
+        radius: &d.radius[offset..offset + n],
+        inv_mass: &d.inv_mass[offset..offset + n],
+        species: &d.species[offset..offset + n],
+    }
+}
+
+impl SplitAt for RangeState<'_> {
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (x0, x1) = self.x.split_at_mut(mid);
+        let (y0, y1) = self.y.split_at_mut(mid);
+        let (vx0, vx1) = self.vx.split_at_mut(mid);
+        let (vy0, vy1) = self.vy.split_at_mut(mid);
+        let (w0, w1) = self.omega.split_at_mut(mid);
+        let (fx0, fx1) = self.fx.split_at_mut(mid);
+        let (fy0, fy1) = self.fy.split_at_mut(mid);
+        let (t0, t1) = self.torque.split_at_mut(mid);
+        let (p0, p1) = self.predicted.split_at(mid);
+        (
+            RangeState {
+                x: x0,
+                y: y0,
+                vx: vx0,
+                vy: vy0,
+                omega: w0,
+                fx: fx0,
+                fy: fy0,
+                torque: t0,
+                predicted: p0,
+            },
+            RangeState {
+                x: x1,
+                y: y1,
+                vx: vx1,
+                vy: vy1,
+                omega: w1,
+                fx: fx1,
+                fy: fy1,
+                torque: t1,
+                predicted: p1,
+            },
+        )
+    }
+}
+
+/// Everything the per-range job of a pass reads (shared by all threads).
+struct RangeJob<'a, L> {
     law: &'a L,
-    inp: KernelInput<'a>,
+    consts: RangeConst<'a>,
+    fixed_data: FixedData<'a>,
     pairs: PairInput<'a>,
-    partition: &'a Partition,
     walls: &'a [Wall],
     wall_candidates: &'a [WallCandidate],
-    mass: &'a [f64],
-    inertia: &'a [f64],
-    inv_inertia: &'a [f64],
-    fixed: &'a [bool],
-    gravity: Vector2<f64>,
-    drag: f64,
-    half_dt: f64,
-    half: [&'a [f64]; 3],
+    partition: &'a Partition,
+    cross_forces: &'a [PairForce],
+    pass: Pass,
+    tile: usize,
 }
 
-impl<L: ContactLaw> ForceContext<'_, L> {
-    /// Forces on the particles of range `t` (gravity, drag, foreign pairs, own pairs, walls),
-    /// then, if velocities are given, their second half kick. Returns the counters and
-    /// whether a state or force of the range is not finite.
-    fn range<O: ContactObserver>(
+impl<L: ContactLaw> RangeJob<'_, L> {
+    /// The pass over range `t`, whose particles `s` holds.
+    fn run<O: ContactObserver>(
         &self,
         t: usize,
-        (forces, velocities): ForceParts<'_>,
+        mut s: RangeState<'_>,
         observer: &mut O,
-    ) -> (KernelStats, bool) {
+    ) -> (KernelStats, KickReport) {
         let part = self.partition;
-        let start = part.particle_bounds[t];
-        let [fx, fy, torque] = forces;
-        let len = fx.len();
-        let end = start + len;
-        let (fy, torque) = (&mut fy[..len], &mut torque[..len]);
-        let (mass, inertia) = (&self.mass[start..end], &self.inertia[start..end]);
-        let (g, drag) = (self.gravity, self.drag);
-        for k in 0..len {
-            fx[k] = mass[k] * g.x;
-            fy[k] = mass[k] * g.y;
-            torque[k] = 0.0;
+        let (start, end) = (part.particle_bounds[t], part.particle_bounds[t + 1]);
+        let len = end - start;
+        let c = self.consts.slice(start, end);
+        let drift = self.pass == Pass::Fused;
+        let kick = self.pass != Pass::Evaluate;
+        if self.pass == Pass::Evaluate {
+            start_forces(&mut s, &c);
         }
-        if drag > 0.0 {
-            let (vx, vy, w) = (
-                &self.inp.vx[start..end],
-                &self.inp.vy[start..end],
-                &self.inp.omega[start..end],
-            );
-            for k in 0..len {
-                fx[k] -= drag * mass[k] * vx[k];
-                fy[k] -= drag * mass[k] * vy[k];
-                torque[k] -= drag * inertia[k] * w[k];
+        if drift {
+            for &k in &part.far[part.far_bounds[t]..part.far_bounds[t + 1]] {
+                drift_one(&mut s, &c, k as usize - start);
             }
         }
-        let mut out = KernelOutput {
-            offset: start,
-            fx,
-            fy,
-            torque,
-        };
-        let mut stats = KernelStats::default();
-        let foreign = &part.foreign[part.foreign_bounds[t]..part.foreign_bounds[t + 1]];
-        if !foreign.is_empty() {
-            pair_forces_blocked(
-                self.law,
-                &self.inp,
-                &mut out,
-                &self.pairs,
-                Some(foreign),
-                Sides::JOnly,
-                &mut stats,
-            );
-        }
-        let (p0, p1) = (part.pair_bounds[t], part.pair_bounds[t + 1]);
-        let own = PairInput {
-            pairs: &self.pairs.pairs[p0..p1],
-            reduced_mass: &self.pairs.reduced_mass[p0..p1],
-            inv_min_radius: &self.pairs.inv_min_radius[p0..p1],
-        };
-        if O::ENABLED {
-            pair_forces(self.law, &self.inp, &mut out, &own, observer, &mut stats);
-        } else {
-            pair_forces_blocked(
-                self.law,
-                &self.inp,
-                &mut out,
-                &own,
-                None,
-                Sides::Own,
-                &mut stats,
-            );
-        }
-        let (w0, w1) = (part.wall_bounds[t], part.wall_bounds[t + 1]);
-        wall_forces(
-            self.law,
-            &self.inp,
-            &mut out,
-            self.walls,
-            &self.wall_candidates[w0..w1],
-            observer,
-            &mut stats,
-        );
-        let KernelOutput {
-            fx, fy, torque, ..
-        } = out;
-        let mut non_finite = false;
-        if let Some([vx, vy, w]) = velocities {
-            kick_range(
-                self.half_dt,
+        // incoming cross pairs first: their i comes before every particle of this range
+        let incoming = &part.cross_in[part.cross_in_bounds[t]..part.cross_in_bounds[t + 1]];
+        if !incoming.is_empty() {
+            let mut out = KernelOutput {
+                fx: s.fx,
+                fy: s.fy,
+                torque: s.torque,
+            };
+            add_j_sides(
                 start,
-                self.half,
-                [&*fx, &*fy, &*torque],
-                self.inp.inv_mass,
-                self.inv_inertia,
-                self.fixed,
-                [&mut *vx, &mut *vy, &mut *w],
+                &mut out,
+                incoming
+                    .iter()
+                    .map(|&pos| self.pairs.pairs[part.cross[pos as usize] as usize][1] as usize),
+                incoming.iter().map(|&pos| self.cross_forces[pos as usize]),
             );
-            non_finite = [
-                &self.inp.x[start..end],
-                &self.inp.y[start..end],
-                &*vx,
-                &*vy,
-                &*w,
-                &*fx,
-                &*fy,
-                &*torque,
-            ]
-            .into_iter()
-            .any(any_non_finite);
+            (s.fx, s.fy, s.torque) = (out.fx, out.fy, out.torque);
         }
-        (stats, non_finite)
+        let early = &part.early_drift[start..end];
+        let mut cross = &self.cross_forces[part.cross_out_bounds[t]..part.cross_out_bounds[t + 1]];
+        let (p_lo, p_hi) = (part.pair_bounds[t], part.pair_bounds[t + 1]);
+        let (w_lo, w_hi) = (part.wall_bounds[t], part.wall_bounds[t + 1]);
+        let own_pairs = &self.pairs.pairs[p_lo..p_hi];
+        let own_walls = &self.wall_candidates[w_lo..w_hi];
+        let tile = self.tile.min(len.max(1));
+        let mut stats = KernelStats::default();
+        let mut report = KickReport::default();
+        if drift {
+            drift_span(&mut s, &c, 0, tile.min(len), Some(early));
+        }
+        let mut a = 0;
+        while a < len {
+            let b = (a + tile).min(len);
+            if drift && b < len {
+                drift_span(&mut s, &c, b, (b + tile).min(len), Some(early));
+            }
+            let pr = own_pairs.partition_point(|p| (p[0] as usize) < start + a)
+                ..own_pairs.partition_point(|p| (p[0] as usize) < start + b);
+            let wr = own_walls.partition_point(|w| (w.particle as usize) < start + a)
+                ..own_walls.partition_point(|w| (w.particle as usize) < start + b);
+            let tile_pairs = self.pairs.slice(p_lo + pr.start..p_lo + pr.end);
+            {
+                let inp = kernel_input(
+                    start,
+                    (s.x, s.y),
+                    (s.vx, s.vy, s.omega),
+                    &s.predicted,
+                    &self.fixed_data,
+                );
+                let mut out = KernelOutput {
+                    fx: s.fx,
+                    fy: s.fy,
+                    torque: s.torque,
+                };
+                if O::ENABLED {
+                    pair_forces(self.law, &inp, &mut out, &tile_pairs, observer, &mut stats);
+                } else {
+                    pair_forces_blocked(
+                        self.law,
+                        &inp,
+                        &mut out,
+                        &tile_pairs,
+                        &mut cross,
+                        &mut stats,
+                    );
+                }
+                wall_forces(
+                    self.law,
+                    &inp,
+                    &mut out,
+                    self.walls,
+                    &own_walls[wr],
+                    observer,
+                    &mut stats,
+                );
+            }
+            if kick {
+                report = report.merge(kick_span(&mut s, &c, a, b));
+            }
+            a = b;
+        }
+        (stats, report)
     }
 }
