@@ -88,3 +88,39 @@ impl LawArgs {
         }
     }
 }
+
+/// Largest thread count accepted by `--threads`.
+pub const MAX_THREADS: usize = 1024;
+
+/// A thread count in 1..=[`MAX_THREADS`].
+pub fn thread_count(s: &str) -> Result<usize, String> {
+    let v: usize = s
+        .parse()
+        .map_err(|_| format!("'{s}' is not a whole number of threads"))?;
+    if (1..=MAX_THREADS).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is out of range: must be 1 ..= {MAX_THREADS}"))
+    }
+}
+
+/// Threads shared by the commands that step a scene.
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct ThreadArgs {
+    /// Worker threads (default: all cores). Results are bit-identical for any count.
+    #[arg(long, value_parser = thread_count, value_name = "T")]
+    pub threads: Option<usize>,
+}
+
+impl ThreadArgs {
+    /// Sets up the global rayon pool with the requested threads; returns the count in use.
+    pub fn install(&self) -> anyhow::Result<usize> {
+        let mut builder = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = self.threads {
+            builder = builder.num_threads(t);
+        }
+        // a pool already built (e.g. by a test harness) is kept
+        let _ = builder.build_global();
+        Ok(rayon::current_num_threads())
+    }
+}

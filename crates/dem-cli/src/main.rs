@@ -24,6 +24,8 @@ enum Command {
     Drop(commands::drop::DropArgs),
     /// Run a scene described in a TOML file.
     Run(commands::run::RunArgs),
+    /// Time N steps of a bed: particle-steps per second.
+    Bench(commands::bench::BenchArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -33,6 +35,7 @@ fn main() -> std::process::ExitCode {
         Command::Bed(a) => commands::bed::run(a),
         Command::Drop(a) => commands::drop::run(a),
         Command::Run(a) => commands::run::run(a),
+        Command::Bench(a) => commands::bench::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

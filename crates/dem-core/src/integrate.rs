@@ -198,7 +198,7 @@ pub(crate) fn drift_span(
     for k in 0..len {
         let (dx, dy) = (x[k] - rx[k], y[k] - ry[k]);
         // NaN counts as exceeded (the guard reports it after the step)
-        exceeded |= !(dx * dx + dy * dy <= c.limit_sq);
+        exceeded |= beyond(dx * dx + dy * dy, c.limit_sq);
     }
     exceeded
 }
@@ -230,11 +230,9 @@ fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool>(
     let x = &mut x[..len];
     let mut scratch = [[0.0; 0]; 3];
     let [px, py, pw] = match s.predicted.as_mut() {
-        Some([a, b, d]) if PREDICTED => [
-            &mut a[start..end],
-            &mut b[start..end],
-            &mut d[start..end],
-        ],
+        Some([a, b, d]) if PREDICTED => {
+            [&mut a[start..end], &mut b[start..end], &mut d[start..end]]
+        }
         _ => {
             let [a, b, d] = &mut scratch;
             [&mut a[..], &mut b[..], &mut d[..]]
@@ -334,6 +332,12 @@ pub(crate) fn start_forces(s: &mut RangeState<'_>, c: &RangeConst<'_>) {
     }
 }
 
+/// A squared displacement beyond the rebuild limit; NaN counts as beyond.
+#[inline(always)]
+fn beyond(d2: f64, limit_sq: f64) -> bool {
+    d2 > limit_sq || d2.is_nan()
+}
+
 /// What a kick found.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(crate) struct KickReport {
@@ -370,11 +374,7 @@ pub(crate) fn kick_span(
         &mut s.vy[start..end],
         &mut s.omega[start..end],
     );
-    let (fx, fy, tq) = (
-        &s.fx[start..end],
-        &s.fy[start..end],
-        &s.torque[start..end],
-    );
+    let (fx, fy, tq) = (&s.fx[start..end], &s.fy[start..end], &s.torque[start..end]);
     let have_reference = c.reference_x.len() == len;
     let (rx, ry) = if have_reference {
         (&c.reference_x[..len], &c.reference_y[..len])
@@ -382,11 +382,8 @@ pub(crate) fn kick_span(
         (&x[..len], &y[..len])
     };
     let (rx, ry) = (&rx[..len], &ry[..len]);
-    let (fixed, inv_mass, inv_inertia) = (
-        &c.fixed[..len],
-        &c.inv_mass[..len],
-        &c.inv_inertia[..len],
-    );
+    let (fixed, inv_mass, inv_inertia) =
+        (&c.fixed[..len], &c.inv_mass[..len], &c.inv_inertia[..len]);
     let (vy, w, fx, fy, tq, x, y) = (
         &mut vy[..len],
         &mut w[..len],
@@ -400,9 +397,21 @@ pub(crate) fn kick_span(
     for k in 0..len {
         let moving = !fixed[k];
         let (im, ii) = (inv_mass[k], inv_inertia[k]);
-        let ux = if moving { vx[k] + half * fx[k] * im } else { vx[k] };
-        let uy = if moving { vy[k] + half * fy[k] * im } else { vy[k] };
-        let uw = if moving { w[k] + half * tq[k] * ii } else { w[k] };
+        let ux = if moving {
+            vx[k] + half * fx[k] * im
+        } else {
+            vx[k]
+        };
+        let uy = if moving {
+            vy[k] + half * fy[k] * im
+        } else {
+            vy[k]
+        };
+        let uw = if moving {
+            w[k] + half * tq[k] * ii
+        } else {
+            w[k]
+        };
         (vx[k], vy[k], w[k]) = (ux, uy, uw);
         bad |= non_finite(ux)
             | non_finite(uy)
@@ -422,7 +431,7 @@ pub(crate) fn kick_span(
             y[k]
         };
         let (dx, dy) = (nx - rx[k], ny - ry[k]);
-        exceeds |= !(dx * dx + dy * dy <= c.limit_sq);
+        exceeds |= beyond(dx * dx + dy * dy, c.limit_sq);
     }
     KickReport {
         next_exceeds: exceeds || !have_reference,

@@ -10,13 +10,12 @@ use crate::contact_kernel::{
 use crate::error::DemError;
 use crate::guard::{TimeStepGuard, TimeStepReport};
 use crate::integrate::{
-    drift_one, drift_span, kick_span, start_forces, Integrator, KickReport, RangeConst,
-    RangeState,
+    drift_one, drift_span, kick_span, start_forces, Integrator, KickReport, RangeConst, RangeState,
 };
 use crate::law::ContactLaw;
 use crate::neighbors::{BroadPhase, CellList, VerletList, WallCandidate};
-use crate::parallel::{for_each_range, Partition, SplitAt, MIN_PARTICLES_PER_THREAD, TILE};
 use crate::observe::{Body, ContactObserver, NoObserver};
+use crate::parallel::{for_each_range, Partition, SplitAt, MIN_PARTICLES_PER_THREAD, TILE};
 use crate::particles::Particles;
 use crate::snapshot::Snapshot;
 use crate::walls::Wall;

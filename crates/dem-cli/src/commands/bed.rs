@@ -10,7 +10,7 @@ use dem_scenarios::bed_file::save_bed;
 use dem_scenarios::bed_metrics::{bed_metrics, BedMetrics};
 use serde::Serialize;
 
-use crate::args::positive;
+use crate::args::{positive, ThreadArgs};
 use crate::plots::force_chain_picture;
 use crate::progress::Bar;
 
@@ -35,6 +35,8 @@ pub struct BedArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    threads: ThreadArgs,
 }
 
 #[derive(Serialize)]
@@ -85,6 +87,7 @@ fn discrepancy_note(config: &BedConfig, m: &BedMetrics) -> String {
 
 /// Runs the command.
 pub fn run(a: BedArgs) -> Result<()> {
+    a.threads.install()?;
     let config = match (a.width_d1, a.height_d1) {
         (Some(w), Some(h)) => BedConfig {
             settle_dt_s: a.settle_dt,

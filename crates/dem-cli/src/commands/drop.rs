@@ -8,7 +8,7 @@ use dem_scenarios::drop::{DropConfig, DropRun};
 use dem_scenarios::drop_summary::summarize;
 use dem_scenarios::ScenarioError;
 
-use crate::args::{non_negative, positive, DampingArg, IntegratorArg};
+use crate::args::{non_negative, positive, DampingArg, IntegratorArg, ThreadArgs};
 use crate::output::{write_data, write_plots};
 use crate::progress::Bar;
 
@@ -51,10 +51,13 @@ pub struct DropArgs {
     /// Print the JSON summary instead of text.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    threads: ThreadArgs,
 }
 
 /// Runs the command.
 pub fn run(a: DropArgs) -> Result<()> {
+    a.threads.install()?;
     let (world, source) =
         load_bed(&a.bed, a.width).with_context(|| format!("loading bed {}", a.bed.display()))?;
     let config = DropConfig {

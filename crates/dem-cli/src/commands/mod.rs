@@ -1,5 +1,6 @@
 //! One module per subcommand.
 pub mod bed;
+pub mod bench;
 pub mod contact;
 pub mod drop;
 pub mod run;

@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use crate::args::ThreadArgs;
 use anyhow::{Context, Result};
 use dem_scenarios::progress::{Control, ProgressInfo, ProgressSink};
 use dem_scenarios::scene_file::SceneFile;
@@ -22,6 +23,8 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    threads: ThreadArgs,
 }
 
 struct FrameData {
@@ -37,6 +40,7 @@ struct FrameData {
 
 /// Runs the command.
 pub fn run(a: RunArgs) -> Result<()> {
+    a.threads.install()?;
     let text = std::fs::read_to_string(&a.scene)
         .with_context(|| format!("reading {}", a.scene.display()))?;
     let scene = SceneFile::from_toml(&text, &a.scene.display().to_string())?;

@@ -146,8 +146,7 @@ impl<B: BroadPhase> VerletList<B> {
             let (i, j) = (i as usize, j as usize);
             self.reduced_mass
                 .push(1.0 / (p.inv_mass[i] + p.inv_mass[j]));
-            self.inv_min_radius
-                .push(1.0 / p.radius[i].min(p.radius[j]));
+            self.inv_min_radius.push(1.0 / p.radius[i].min(p.radius[j]));
         }
         self.wall_candidates.clear();
         for i in 0..p.len() {
