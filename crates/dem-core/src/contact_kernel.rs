@@ -201,6 +201,22 @@ struct PairContact {
     force: ContactForce,
 }
 
+impl PairContact {
+    /// The observer's view of this contact between particles `a` and `b` (indices).
+    fn record(&self, s: &PairState, a: u32, b: u32) -> ContactRecord {
+        ContactRecord {
+            i: a,
+            j: Body::Particle(b),
+            point: [s.xi - self.li * self.nx, s.yi - self.li * self.ny],
+            normal: [self.nx, self.ny],
+            overlap: self.overlap,
+            normal_velocity: self.normal_velocity,
+            tangential_velocity: self.tangential_velocity,
+            force: self.force,
+        }
+    }
+}
+
 /// The state of the two particles of a pair, as the kernel reads it.
 #[derive(Clone, Copy)]
 struct PairState {
@@ -321,16 +337,7 @@ pub fn pair_forces<L: ContactLaw, O: ContactObserver>(
         stats.pair_contacts += 1;
         stats.note_ratio(c.overlap * pairs.inv_min_radius[k]);
         if O::ENABLED {
-            observer.contact(&ContactRecord {
-                i: a,
-                j: Body::Particle(b),
-                point: [s.xi - c.li * c.nx, s.yi - c.li * c.ny],
-                normal: [c.nx, c.ny],
-                overlap: c.overlap,
-                normal_velocity: c.normal_velocity,
-                tangential_velocity: c.tangential_velocity,
-                force: f,
-            });
+            observer.contact(&c.record(&s, a, b));
         }
     }
 }
@@ -514,6 +521,88 @@ pub fn add_j_sides(
     }
 }
 
+/// Reports to `observer` the touching contacts among the pairs `selection` (indices into
+/// `pairs`), computed exactly as the kernels compute them, without adding any force. `inp`
+/// must hold both particles of each pair.
+pub fn observe_pairs<L: ContactLaw, O: ContactObserver>(
+    law: &L,
+    inp: &KernelInput<'_>,
+    pairs: &PairInput<'_>,
+    selection: &[u32],
+    observer: &mut O,
+) {
+    let inp = inp.exact();
+    for &q in selection {
+        let q = q as usize;
+        let [a, b] = pairs.pairs[q];
+        let (i, j) = (a as usize - inp.offset, b as usize - inp.offset);
+        let s = PairState::gather(&inp, i, j, pairs.reduced_mass[q]);
+        let c = pair_contact(law, &s);
+        if c.touching {
+            observer.contact(&c.record(&s, a, b));
+        }
+    }
+}
+
+/// Reports to `observer` the touching wall contacts of `candidates`, computed exactly as
+/// [`wall_forces`] computes them, without adding any force.
+pub fn observe_walls<L: ContactLaw, O: ContactObserver>(
+    law: &L,
+    inp: &KernelInput<'_>,
+    walls: &[Wall],
+    candidates: &[WallCandidate],
+    observer: &mut O,
+) {
+    for c in candidates {
+        if let Some(record) = wall_contact(law, inp, walls, c) {
+            observer.contact(&record.0);
+        }
+    }
+}
+
+/// The contact of a wall candidate, if touching: its record and the lever arm ℓᵢ.
+#[inline(always)]
+fn wall_contact<L: ContactLaw>(
+    law: &L,
+    inp: &KernelInput<'_>,
+    walls: &[Wall],
+    c: &WallCandidate,
+) -> Option<(ContactRecord, f64)> {
+    let i = c.particle as usize - inp.offset;
+    let wall = &walls[c.wall as usize];
+    let ri = inp.radius[i];
+    let overlap = ri - wall.signed_distance(inp.x[i], inp.y[i]);
+    if overlap <= 0.0 {
+        return None;
+    }
+    let (nx, ny) = (wall.normal.x, wall.normal.y);
+    let li = ri - 0.5 * overlap;
+    let normal_velocity = inp.vx[i] * nx + inp.vy[i] * ny;
+    let tangential_velocity = -inp.vx[i] * ny + inp.vy[i] * nx - li * inp.omega[i];
+    let kin = ContactKinematics {
+        overlap,
+        normal_velocity,
+        tangential_velocity,
+        reduced_mass: 1.0 / inp.inv_mass[i],
+        species_i: inp.species[i],
+        species_j: u16::MAX,
+    };
+    let force = law.force(&kin);
+    Some((
+        ContactRecord {
+            i: c.particle,
+            j: Body::Wall(c.wall),
+            point: [inp.x[i] - li * nx, inp.y[i] - li * ny],
+            normal: [nx, ny],
+            overlap,
+            normal_velocity,
+            tangential_velocity,
+            force,
+        },
+        li,
+    ))
+}
+
 /// Finds the contact whose overlap ratio equals `ratio` (the maximum an evaluation reported),
 /// with the same arithmetic: the first touching pair in list order, else the first wall
 /// candidate. `inp` must hold every particle. For error messages.
@@ -564,44 +653,19 @@ pub fn wall_forces<L: ContactLaw, O: ContactObserver>(
     observer: &mut O,
     stats: &mut KernelStats,
 ) {
-    let lo = inp.offset;
     for c in candidates {
-        let i = c.particle as usize - lo;
-        let wall = &walls[c.wall as usize];
-        let ri = inp.radius[i];
-        let overlap = ri - wall.signed_distance(inp.x[i], inp.y[i]);
-        if overlap <= 0.0 {
+        let Some((record, li)) = wall_contact(law, inp, walls, c) else {
             continue;
-        }
-        let (nx, ny) = (wall.normal.x, wall.normal.y);
-        let li = ri - 0.5 * overlap;
-        let normal_velocity = inp.vx[i] * nx + inp.vy[i] * ny;
-        let tangential_velocity = -inp.vx[i] * ny + inp.vy[i] * nx - li * inp.omega[i];
-        let kin = ContactKinematics {
-            overlap,
-            normal_velocity,
-            tangential_velocity,
-            reduced_mass: 1.0 / inp.inv_mass[i],
-            species_i: inp.species[i],
-            species_j: u16::MAX,
         };
-        let f = law.force(&kin);
-        out.fx[i] += f.normal * nx - f.tangential * ny;
-        out.fy[i] += f.normal * ny + f.tangential * nx;
-        out.torque[i] -= li * f.tangential;
+        let i = c.particle as usize - inp.offset;
+        let [fx, fy] = record.force_on_i();
+        out.fx[i] += fx;
+        out.fy[i] += fy;
+        out.torque[i] -= li * record.force.tangential;
         stats.wall_contacts += 1;
-        stats.note_ratio(overlap / ri);
+        stats.note_ratio(record.overlap / inp.radius[i]);
         if O::ENABLED {
-            observer.contact(&ContactRecord {
-                i: c.particle,
-                j: Body::Wall(c.wall),
-                point: [inp.x[i] - li * nx, inp.y[i] - li * ny],
-                normal: [nx, ny],
-                overlap,
-                normal_velocity,
-                tangential_velocity,
-                force: f,
-            });
+            observer.contact(&record);
         }
     }
 }

@@ -52,6 +52,29 @@ pub trait ContactObserver {
     const ENABLED: bool = true;
     /// Called once per touching contact.
     fn contact(&mut self, record: &ContactRecord);
+    /// `Some(k)`: only the contacts of particle index `k` are wanted. The step then runs on
+    /// the fast, threaded path and only `k`'s contacts are evaluated for the observer (with
+    /// the same arithmetic, so the records are those a full observation would give).
+    fn only_particle(&self) -> Option<u32> {
+        None
+    }
+}
+
+/// Observes the contacts of one particle (by index) with a closure.
+pub struct ParticleObserver<F> {
+    /// Index of the observed particle.
+    pub particle: u32,
+    /// Called for each of its touching contacts.
+    pub on_contact: F,
+}
+
+impl<F: FnMut(&ContactRecord)> ContactObserver for ParticleObserver<F> {
+    fn contact(&mut self, record: &ContactRecord) {
+        (self.on_contact)(record)
+    }
+    fn only_particle(&self) -> Option<u32> {
+        Some(self.particle)
+    }
 }
 
 /// The observer that observes nothing, at no cost.

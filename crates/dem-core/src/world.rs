@@ -4,8 +4,9 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::contact_kernel::{
-    add_j_sides, locate_extreme, pair_forces, pair_forces_blocked, pair_forces_selected,
-    wall_forces, KernelInput, KernelOutput, KernelStats, PairForce, PairInput,
+    add_j_sides, locate_extreme, observe_pairs, observe_walls, pair_forces, pair_forces_blocked,
+    pair_forces_selected, wall_forces, KernelInput, KernelOutput, KernelStats, PairForce,
+    PairInput,
 };
 use crate::error::DemError;
 use crate::guard::{TimeStepGuard, TimeStepReport};
@@ -125,6 +126,8 @@ pub struct World<L: ContactLaw, B: BroadPhase = CellList> {
     next_rebuild: Option<bool>,
     /// Thread cut of the stand-alone drift pass.
     drift_bounds: Vec<usize>,
+    /// Pairs of an observed particle: ((list version, particle), pair indices).
+    observed_pairs: (Option<(u64, u32)>, Vec<u32>),
     report: TimeStepReport,
     warnings: Vec<String>,
     overlap_warned: bool,
@@ -171,6 +174,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             cross_forces: Vec::new(),
             next_rebuild: None,
             drift_bounds: Vec::new(),
+            observed_pairs: (None, Vec::new()),
             report,
             warnings,
             overlap_warned: false,
@@ -343,7 +347,17 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             self.pass(Pass::Evaluate, &mut NoObserver);
             self.next_rebuild = None;
         }
-        let ranges = if O::ENABLED { 1 } else { self.ranges_wanted() };
+        let only = if O::ENABLED {
+            observer.only_particle()
+        } else {
+            None
+        };
+        let full_observation = O::ENABLED && only.is_none();
+        let ranges = if full_observation {
+            1
+        } else {
+            self.ranges_wanted()
+        };
         // The last kick predicted this drift exactly: if no particle leaves the list's limit,
         // drift, forces and kick go tile by tile in one pass.
         let fused = !O::ENABLED
@@ -352,13 +366,20 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             && self.partition.list_version == self.neighbors.rebuilds();
         let mut rebuilt = false;
         let (kernel, report) = if fused {
-            self.pass(Pass::Fused, observer)
+            self.pass(Pass::Fused, &mut NoObserver)
         } else {
             if self.drift_all(ranges) {
                 self.neighbors.rebuild(&self.particles, &self.walls);
                 rebuilt = true;
             }
-            self.pass(Pass::Forces(ranges), observer)
+            match only {
+                Some(k) => {
+                    // everything is drifted: k's contacts see the forces' exact inputs
+                    self.observe_particle(k, observer);
+                    self.pass(Pass::Forces(ranges), &mut NoObserver)
+                }
+                None => self.pass(Pass::Forces(ranges), observer),
+            }
         };
         self.next_rebuild = Some(report.next_exceeds);
         let stats = StepStats { kernel, rebuilt };
@@ -384,6 +405,50 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         (self.particles.fx, self.particles.fy, self.particles.torque) = saved;
         self.forces_valid = was_valid;
         StepStats { kernel, rebuilt }
+    }
+
+    /// Reports the touching contacts of particle `k` (pairs in list order, then walls) from the
+    /// drifted state, with the velocities the forces will use.
+    fn observe_particle<O: ContactObserver>(&mut self, k: u32, observer: &mut O) {
+        let n = self.particles.len();
+        if k as usize >= n {
+            return;
+        }
+        let version = self.neighbors.rebuilds();
+        if self.observed_pairs.0 != Some((version, k)) {
+            let pairs = self.neighbors.pairs();
+            self.observed_pairs = (
+                Some((version, k)),
+                (0..pairs.len() as u32)
+                    .filter(|&q| pairs[q as usize].contains(&k))
+                    .collect(),
+            );
+        }
+        self.resize_predicted();
+        let (state, _, fixed_data) = split_particles(
+            &mut self.particles,
+            &mut self.predicted,
+            &self.neighbors,
+            &self.params,
+        );
+        let inp = kernel_input(
+            0,
+            (state.x, state.y),
+            (state.vx, state.vy, state.omega),
+            &state.predicted,
+            &fixed_data,
+        );
+        let walls = self.neighbors.wall_candidates();
+        let own_walls = &walls
+            [walls.partition_point(|c| c.particle < k)..walls.partition_point(|c| c.particle <= k)];
+        observe_pairs(
+            &self.law,
+            &inp,
+            &self.neighbors.pair_input(),
+            &self.observed_pairs.1,
+            observer,
+        );
+        observe_walls(&self.law, &inp, &self.walls, own_walls, observer);
     }
 
     /// Threads (ranges) a step is cut into.

@@ -6,7 +6,7 @@ use std::time::Instant;
 use dem_core::integrate::Integrator;
 use dem_core::law::{NormalDamping, Pc04Law};
 use dem_core::nalgebra::Vector2;
-use dem_core::observe::{Body, ContactRecord};
+use dem_core::observe::{Body, ContactRecord, ParticleObserver};
 use dem_core::particles::ParticleSpec;
 use dem_core::world::{SimParams, World};
 use serde::{Deserialize, Serialize};
@@ -523,7 +523,16 @@ impl DropRun {
                 grain_contacts.push((c.point, c.force.normal, c.force.normal_elastic));
             }
         };
-        self.world.step_observed(&mut observer)?;
+        if pdf.is_none() && !picture {
+            // only the projectile's contacts: the step stays on the fast, threaded path
+            let mut only = ParticleObserver {
+                particle: proj,
+                on_contact: &mut observer,
+            };
+            self.world.step_observed(&mut only)?;
+        } else {
+            self.world.step_observed(&mut observer)?;
+        }
         let depth = self.depth();
         for (g, f) in on_projectile {
             self.record.projectile_contacts.push(ProjectileContact {
