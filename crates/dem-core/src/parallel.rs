@@ -19,6 +19,12 @@
 
 use crate::neighbors::WallCandidate;
 
+/// Threads a step run from here would use: those of the current rayon pool (choose them with
+/// `rayon::ThreadPoolBuilder` or `ThreadPool::install`).
+pub fn current_threads() -> usize {
+    rayon::current_num_threads()
+}
+
 /// Particles below which a range is not worth a thread.
 pub const MIN_PARTICLES_PER_THREAD: usize = 1024;
 

@@ -79,6 +79,10 @@ pub struct DropSummary {
     pub particle_steps_per_s: f64,
     /// Particles including the projectile.
     pub particles: usize,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Neighbour-list rebuilds during the run (relaxation, approach and drop).
+    pub neighbor_rebuilds: u64,
     /// Time step, s.
     pub dt_s: f64,
     /// Contact law.
@@ -184,6 +188,8 @@ pub fn summarize(run: &DropRun, status: &str) -> DropSummary {
         wall_time_s: run.wall_time_s(),
         particle_steps_per_s: run.particle_steps_per_s(),
         particles: world.particles().len(),
+        threads: dem_core::parallel::current_threads(),
+        neighbor_rebuilds: world.neighbors().rebuilds(),
         dt_s: cfg.dt_s,
         law: dem_core::law::ContactLaw::name(world.law()),
         status: status.to_string(),

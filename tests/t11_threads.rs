@@ -1,0 +1,74 @@
+//! T11 over threads: a drop window on the committed 4 184-grain bed, run with 1, 2 and 3
+//! threads, gives the same bits everywhere — final positions, velocities and forces of every
+//! body, and every recorded sample (time series, Fig. 4 per-contact forces from the fast
+//! one-particle observation, Fig. 5 snapshots and a Fig. 1 picture from full observation) —
+//! for both integrators. The window includes the impact, so neighbour lists are rebuilt and
+//! both the fused and the unfused step paths are taken.
+
+use dem_core::prelude::*;
+use dem_scenarios::bed_file::load_bed;
+use dem_scenarios::drop::{DropConfig, DropRun};
+use dem_scenarios::progress::Silent;
+
+fn bed() -> World<Pc04Law> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/bed_w75_h60_seed1.snap");
+    load_bed(&path, None).expect("committed bed loads").0
+}
+
+/// Runs the window on `threads` threads; returns every bit it produced.
+fn window(threads: usize, integrator: Integrator) -> (Vec<u64>, String, u64) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        assert_eq!(rayon::current_num_threads(), threads);
+        let config = DropConfig {
+            duration_s: 3e-3,
+            integrator,
+            pdf_times_s: vec![2e-3],
+            pdf_half_window_s: 2e-4,
+            pdf_every_s: 1e-4,
+            contact_window_s: [5e-4, 1.5e-3],
+            picture_times_s: vec![1e-3],
+            ..DropConfig::default()
+        };
+        let mut run = DropRun::new(bed(), config).unwrap();
+        run.run(&mut Silent).unwrap();
+        let p = run.world().particles();
+        let bits = [&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque]
+            .iter()
+            .flat_map(|v| v.iter().map(|x| x.to_bits()))
+            .collect();
+        // serde_json writes the shortest representation that reads back to the same f64
+        let record = serde_json::to_string(run.record()).unwrap();
+        (bits, record, run.world().neighbors().rebuilds())
+    })
+}
+
+#[test]
+fn drop_window_is_bit_identical_for_1_2_and_3_threads() {
+    for integrator in [Integrator::HalfStepVelocity, Integrator::PredictedVelocity] {
+        let (bits1, record1, rebuilds) = window(1, integrator);
+        assert!(rebuilds > 2, "the window must rebuild the list ({rebuilds})");
+        assert!(record1.contains("grain_id"), "Fig. 4 contacts were recorded");
+        for threads in [2, 3] {
+            let (bits, record, _) = window(threads, integrator);
+            assert!(
+                bits == bits1,
+                "{integrator:?}: state differs between 1 and {threads} threads"
+            );
+            assert!(
+                record == record1,
+                "{integrator:?}: record differs between 1 and {threads} threads"
+            );
+        }
+    }
+}
+
+#[test]
+fn threads_really_split_the_committed_bed() {
+    // the test above would be vacuous if the bed were too small to be cut
+    let n = bed().particles().len();
+    assert!(n / dem_core::parallel::MIN_PARTICLES_PER_THREAD >= 3, "{n} particles");
+}
