@@ -124,3 +124,33 @@ impl ThreadArgs {
         Ok(rayon::current_num_threads())
     }
 }
+
+/// Far-field sleeping, a model reduction (off unless `--sleep`).
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct SleepArgs {
+    /// Put far-field grains to sleep while nothing near them moves (a model reduction that
+    /// changes results; see docs/performance.md for its measured cost).
+    #[arg(long)]
+    pub sleep: bool,
+    /// A grain is quiet below this speed (|v| and |ω|R), m/s.
+    #[arg(long, value_parser = positive, default_value_t = 1e-3, requires = "sleep", value_name = "M_PER_S")]
+    pub sleep_speed: f64,
+    /// A sleeping grain wakes when an awake grain touching it moves faster, m/s.
+    #[arg(long, value_parser = positive, default_value_t = 5e-3, requires = "sleep", value_name = "M_PER_S")]
+    pub wake_speed: f64,
+    /// A grain sleeps after it and its contacts stayed quiet this long, s.
+    #[arg(long, value_parser = positive, default_value_t = 2e-3, requires = "sleep", value_name = "S")]
+    pub sleep_quiet_time: f64,
+}
+
+impl SleepArgs {
+    /// The sleeping parameters, if `--sleep` was given.
+    pub fn params(&self) -> Option<dem_core::sleep::SleepParams> {
+        self.sleep.then(|| dem_core::sleep::SleepParams {
+            sleep_speed: self.sleep_speed,
+            wake_speed: self.wake_speed,
+            quiet_time: self.sleep_quiet_time,
+            ..Default::default()
+        })
+    }
+}

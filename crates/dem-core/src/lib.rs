@@ -22,6 +22,7 @@ pub mod neighbors;
 pub mod observe;
 pub mod parallel;
 pub mod particles;
+pub mod sleep;
 pub mod snapshot;
 pub mod walls;
 pub mod world;
@@ -41,6 +42,7 @@ pub mod prelude {
     pub use crate::neighbors::{BroadPhase, BruteForce, CellList, ParryBvh, VerletList};
     pub use crate::observe::{Body, ContactObserver, ContactRecord, NoObserver};
     pub use crate::particles::{solid_disk_inertia, ParticleSpec, Particles};
+    pub use crate::sleep::SleepParams;
     pub use crate::snapshot::Snapshot;
     pub use crate::walls::{open_box, Wall};
     pub use crate::world::{SimParams, StepStats, World};

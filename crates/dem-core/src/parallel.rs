@@ -38,8 +38,8 @@ pub const TILE: usize = 1024;
 pub(crate) struct Partition {
     /// Threads it was made for.
     pub threads: usize,
-    /// Rebuild counter of the neighbour list it was made for.
-    pub list_version: u64,
+    /// Pair set it was made for: (neighbour-list rebuilds, sleep version).
+    pub list_version: (u64, u64),
     /// Particle range boundaries, `ranges + 1` entries from 0 to n.
     pub particle_bounds: Vec<usize>,
     /// Pair range boundaries (pairs whose i is in range t are `pair_bounds[t]..pair_bounds[t+1]`).
@@ -75,7 +75,7 @@ impl Partition {
     /// particle) into at most `threads` ranges.
     pub fn build(
         threads: usize,
-        list_version: u64,
+        list_version: (u64, u64),
         n: usize,
         pairs: &[[u32; 2]],
         walls: &[WallCandidate],
@@ -291,7 +291,7 @@ mod tests {
             .map(|particle| WallCandidate { particle, wall: 0 })
             .collect();
         for threads in [1, 2, 3, 4] {
-            let p = Partition::build(threads, 0, n, &pairs, &walls);
+            let p = Partition::build(threads, (0, 0), n, &pairs, &walls);
             assert_eq!(p.ranges(), threads);
             assert_eq!(p.particle_bounds[0], 0);
             assert_eq!(*p.particle_bounds.last().unwrap(), n);

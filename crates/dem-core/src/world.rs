@@ -18,6 +18,7 @@ use crate::neighbors::{BroadPhase, CellList, VerletList, WallCandidate};
 use crate::observe::{Body, ContactObserver, NoObserver};
 use crate::parallel::{for_each_range, Partition, SplitAt, MIN_PARTICLES_PER_THREAD, TILE};
 use crate::particles::Particles;
+use crate::sleep::{Sleep, SleepParams};
 use crate::snapshot::Snapshot;
 use crate::walls::Wall;
 
@@ -126,6 +127,8 @@ pub struct World<L: ContactLaw, B: BroadPhase = CellList> {
     next_rebuild: Option<bool>,
     /// Thread cut of the stand-alone drift pass.
     drift_bounds: Vec<usize>,
+    /// Far-field sleeping, when enabled (a model reduction).
+    sleep: Option<Sleep>,
     /// Pairs of an observed particle: ((list version, particle), pair indices).
     observed_pairs: (Option<(u64, u32)>, Vec<u32>),
     report: TimeStepReport,
@@ -175,6 +178,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             next_rebuild: None,
             drift_bounds: Vec::new(),
             observed_pairs: (None, Vec::new()),
+            sleep: None,
             report,
             warnings,
             overlap_warned: false,
@@ -225,11 +229,44 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         edit: impl FnOnce(&mut Particles) -> R,
     ) -> Result<R, DemError> {
         let r = edit(&mut self.particles);
+        if let Some(sleep) = &mut self.sleep {
+            sleep.stale = true;
+        }
         self.forces_valid = false;
         self.next_rebuild = None;
         self.neighbors.invalidate();
         self.refresh_report()?;
         Ok(r)
+    }
+
+    /// Turns far-field sleeping on (`Some`) or off (`None`); see [`crate::sleep`]. A model
+    /// reduction: off by default. Everyone is awake after this call. The sleep state is not
+    /// part of snapshots.
+    pub fn set_sleep(&mut self, params: Option<SleepParams>) -> Result<(), DemError> {
+        if let Some(p) = &params {
+            p.validate()?;
+        }
+        self.sleep = params.map(Sleep::new);
+        self.forces_valid = false;
+        self.next_rebuild = None;
+        Ok(())
+    }
+
+    /// The sleeping parameters, if sleeping is on.
+    pub fn sleep_params(&self) -> Option<&SleepParams> {
+        self.sleep.as_ref().map(|s| &s.params)
+    }
+
+    /// Grains asleep now (0 when sleeping is off).
+    pub fn sleeping(&self) -> usize {
+        self.sleep.as_ref().map_or(0, |s| s.sleeping)
+    }
+
+    /// Whether particle `i` (index) is asleep.
+    pub fn is_asleep(&self, i: usize) -> bool {
+        self.sleep
+            .as_ref()
+            .is_some_and(|s| s.asleep.get(i).copied().unwrap_or(false))
     }
 
     /// The walls.
@@ -347,6 +384,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             self.pass(Pass::Evaluate, &mut NoObserver);
             self.next_rebuild = None;
         }
+        self.refresh_sleep();
         let only = if O::ENABLED {
             observer.only_particle()
         } else {
@@ -363,7 +401,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         let fused = !O::ENABLED
             && self.next_rebuild == Some(false)
             && self.partition.threads == ranges
-            && self.partition.list_version == self.neighbors.rebuilds();
+            && self.partition.list_version == self.topology();
         let mut rebuilt = false;
         let (kernel, report) = if fused {
             self.pass(Pass::Fused, &mut NoObserver)
@@ -387,6 +425,9 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         self.time += dt;
         self.last_stats = stats;
         self.check_state(&stats, report.non_finite)?;
+        if let Some(sleep) = &mut self.sleep {
+            sleep.update(&mut self.particles, &self.neighbors.pair_input(), dt);
+        }
         Ok(stats)
     }
 
@@ -405,6 +446,22 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         (self.particles.fx, self.particles.fy, self.particles.torque) = saved;
         self.forces_valid = was_valid;
         StepStats { kernel, rebuilt }
+    }
+
+    /// Identifies the pair set a partition is made from: (list rebuilds, sleep version).
+    fn topology(&self) -> (u64, u64) {
+        (
+            self.neighbors.rebuilds(),
+            self.sleep.as_ref().map_or(0, |s| s.version),
+        )
+    }
+
+    /// Brings the sleep state up to date with the store and the neighbour list.
+    fn refresh_sleep(&mut self) {
+        if let Some(sleep) = &mut self.sleep {
+            sleep.fit(&self.particles);
+            sleep.refresh(&self.neighbors.pair_input(), self.neighbors.rebuilds());
+        }
     }
 
     /// Reports the touching contacts of particle `k` (pairs in list order, then walls) from the
@@ -466,12 +523,15 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             self.drift_bounds = (0..=ranges).map(|t| t * n / ranges).collect();
         }
         self.resize_predicted();
-        let (state, consts, _) = split_particles(
+        let (state, mut consts, _) = split_particles(
             &mut self.particles,
             &mut self.predicted,
             &self.neighbors,
             &self.params,
         );
+        if let Some(sleep) = &self.sleep {
+            consts.fixed = &sleep.frozen;
+        }
         let bounds = &self.drift_bounds;
         let job = |t: usize, mut s: RangeState<'_>| {
             let c = consts.slice(bounds[t], bounds[t + 1]);
@@ -505,31 +565,42 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             Pass::Forces(r) => r,
             Pass::Fused => self.partition.threads,
         };
-        let version = self.neighbors.rebuilds();
+        self.refresh_sleep();
+        let version = self.topology();
         let p = &self.partition;
         if p.threads != ranges || p.list_version != version || p.particle_bounds.last() != Some(&n)
         {
+            let pairs = match &self.sleep {
+                Some(s) => s.pair_input(),
+                None => self.neighbors.pair_input(),
+            };
             self.partition = Partition::build(
                 ranges,
                 version,
                 n,
-                self.neighbors.pairs(),
+                pairs.pairs,
                 self.neighbors.wall_candidates(),
             );
         }
         self.resize_predicted();
-        let (mut state, consts, fixed_data) = split_particles(
+        let (mut state, mut consts, fixed_data) = split_particles(
             &mut self.particles,
             &mut self.predicted,
             &self.neighbors,
             &self.params,
         );
+        if let Some(sleep) = &self.sleep {
+            consts.fixed = &sleep.frozen;
+        }
         if pass == Pass::Evaluate {
             // the current velocities, not last step's predicted ones
             state.predicted = None;
         }
         let part = &self.partition;
-        let pairs = self.neighbors.pair_input();
+        let pairs = match &self.sleep {
+            Some(s) => s.pair_input(),
+            None => self.neighbors.pair_input(),
+        };
         // Phase 1 (serial, whole store): zone drift, then the cross pairs into a buffer.
         let mut stats = KernelStats::default();
         if pass == Pass::Fused {
@@ -629,7 +700,10 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
                     inv_mass: &p.inv_mass,
                     species: &p.species,
                 };
-                let pairs = self.neighbors.pair_input();
+                let pairs = match &self.sleep {
+                    Some(s) => s.pair_input(),
+                    None => self.neighbors.pair_input(),
+                };
                 if let Some(found) = locate_extreme(
                     &self.law,
                     &input,

@@ -7,6 +7,7 @@ use dem_core::integrate::Integrator;
 use dem_core::law::{NormalDamping, Pc04Law};
 use dem_core::nalgebra::Vector2;
 use dem_core::observe::{Body, ContactRecord, ParticleObserver};
+use dem_core::sleep::SleepParams;
 use dem_core::particles::ParticleSpec;
 use dem_core::world::{SimParams, World};
 use serde::{Deserialize, Serialize};
@@ -51,6 +52,9 @@ pub struct DropConfig {
     pub contact_window_s: [f64; 2],
     /// Times of the force-chain pictures (Fig. 1), s.
     pub picture_times_s: Vec<f64>,
+    /// Far-field sleeping (a model reduction; `None`, the default, is the full model). The
+    /// projectile never sleeps.
+    pub sleep: Option<SleepParams>,
 }
 
 impl Default for DropConfig {
@@ -71,6 +75,7 @@ impl Default for DropConfig {
             pdf_every_s: 2e-4,
             contact_window_s: [0.100, 0.108],
             picture_times_s: vec![0.01, 0.05, 0.2],
+            sleep: None,
         }
     }
 }
@@ -87,6 +92,9 @@ impl DropConfig {
         pos("projectile.mass", self.projectile.mass)?;
         pos("dt_s", self.dt_s)?;
         pos("pdf_every_s", self.pdf_every_s)?;
+        if let Some(sleep) = &self.sleep {
+            sleep.validate()?;
+        }
         if !(self.relax_s.is_finite() && self.relax_s >= 0.0) {
             return Err(ScenarioError::invalid(
                 "drop.relax_s",
@@ -301,6 +309,10 @@ impl DropRun {
         let projectile = bed.edit_particles(|p| p.push(spec))??;
         bed.edit_particles(|p| p.id[projectile] = p.id.iter().copied().max().unwrap_or(0) + 1)?;
         let ids = bed.particles().id.clone();
+        if let Some(mut sleep) = config.sleep.clone() {
+            sleep.keep_awake.push(ids[projectile]);
+            bed.set_sleep(Some(sleep))?;
+        }
         Ok(Self {
             world: bed,
             config,

@@ -83,6 +83,10 @@ pub struct DropSummary {
     pub threads: usize,
     /// Neighbour-list rebuilds during the run (relaxation, approach and drop).
     pub neighbor_rebuilds: u64,
+    /// Far-field sleeping parameters, if that model reduction was on (`null`: full model).
+    pub sleep: Option<dem_core::sleep::SleepParams>,
+    /// Grains asleep at the end of the run.
+    pub sleeping_grains_final: usize,
     /// Time step, s.
     pub dt_s: f64,
     /// Contact law.
@@ -190,6 +194,8 @@ pub fn summarize(run: &DropRun, status: &str) -> DropSummary {
         particles: world.particles().len(),
         threads: dem_core::parallel::current_threads(),
         neighbor_rebuilds: world.neighbors().rebuilds(),
+        sleep: world.sleep_params().cloned(),
+        sleeping_grains_final: world.sleeping(),
         dt_s: cfg.dt_s,
         law: dem_core::law::ContactLaw::name(world.law()),
         status: status.to_string(),

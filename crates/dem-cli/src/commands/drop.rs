@@ -8,7 +8,7 @@ use dem_scenarios::drop::{DropConfig, DropRun};
 use dem_scenarios::drop_summary::summarize;
 use dem_scenarios::ScenarioError;
 
-use crate::args::{non_negative, positive, DampingArg, IntegratorArg, ThreadArgs};
+use crate::args::{non_negative, positive, DampingArg, IntegratorArg, SleepArgs, ThreadArgs};
 use crate::output::{write_data, write_plots};
 use crate::progress::Bar;
 
@@ -52,6 +52,8 @@ pub struct DropArgs {
     #[arg(long)]
     json: bool,
     #[command(flatten)]
+    sleep: SleepArgs,
+    #[command(flatten)]
     threads: ThreadArgs,
 }
 
@@ -70,6 +72,7 @@ pub fn run(a: DropArgs) -> Result<()> {
         relax_s: a
             .relax
             .unwrap_or(if source == BedSource::Csv { 0.02 } else { 0.0 }),
+        sleep: a.sleep.params(),
         ..DropConfig::default()
     };
     let mut drop = DropRun::new(world, config)?;
