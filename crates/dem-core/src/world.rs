@@ -162,7 +162,8 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     ) -> Result<Self, DemError> {
         params.validate()?;
         let report = TimeStepReport::new(&law, &particles, &walls);
-        let warnings = report.check(params.dt, params.time_step_guard)?;
+        let mut warnings = report.check(params.dt, params.time_step_guard)?;
+        warnings.extend(integrator_warning(&params, &report));
         Ok(Self {
             neighbors: VerletList::new(broad_phase, params.skin),
             particles,
@@ -302,6 +303,8 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         params.validate()?;
         let mut warnings = self.report.check(params.dt, params.time_step_guard)?;
         self.warnings.append(&mut warnings);
+        self.warnings
+            .extend(integrator_warning(&params, &self.report));
         if params.skin != self.params.skin {
             self.neighbors.set_skin(params.skin);
         }
@@ -352,6 +355,8 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             .report
             .check(self.params.dt, self.params.time_step_guard)?;
         self.warnings.append(&mut warnings);
+        self.warnings
+            .extend(integrator_warning(&self.params, &self.report));
         Ok(())
     }
 
@@ -731,6 +736,24 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         }
         Ok(())
     }
+}
+
+/// Fraction of the binary stability limit above which predicted-velocity Verlet was seen to
+/// fail in a dense bed (settled PC04 bed: clean at 60 µs, fails at 70 µs = 0.84 × 83 µs).
+pub const PREDICTED_VELOCITY_DENSE_FRACTION: f64 = 0.7;
+
+/// A warning when the predicted-velocity integrator runs close to its (lower) dense-packing
+/// limit, which the binary-collision guard does not see.
+fn integrator_warning(params: &SimParams, report: &TimeStepReport) -> Option<String> {
+    let limit = PREDICTED_VELOCITY_DENSE_FRACTION * report.critical_time_step_s;
+    (params.integrator == Integrator::PredictedVelocity && params.dt > limit).then(|| {
+        format!(
+            "dt = {:.3e} s: predicted-velocity integration becomes unstable in dense packings \
+             below the binary limit {:.3e} s (a settled bed failed at 0.84 x that limit); \
+             stay below {limit:.3e} s",
+            params.dt, report.critical_time_step_s
+        )
+    })
 }
 
 /// What a force pass does.
