@@ -125,22 +125,30 @@ fn sleeping_grains_wake_when_the_projectile_meets_them() {
     result.expect("the drop runs");
     let w = run.world();
     let n = w.particles().len();
-    assert!(w.sleeping() > n / 2, "most of the bed sleeps ({})", w.sleeping());
+    assert!(
+        w.sleeping() > n / 2,
+        "most of the bed sleeps ({})",
+        w.sleeping()
+    );
     // every grain touching the projectile now is awake
     let k = run.projectile_index();
     let p = w.particles();
     let touching: Vec<usize> = (0..n)
-        .filter(|&i| {
-            i != k
-                && (p.position(i) - p.position(k)).norm() < p.radius[i] + p.radius[k]
-        })
+        .filter(|&i| i != k && (p.position(i) - p.position(k)).norm() < p.radius[i] + p.radius[k])
         .collect();
     assert!(!touching.is_empty());
     assert!(touching.iter().all(|&i| !w.is_asleep(i)));
     // it decelerates in grains that move: no passing through, no wall of frozen grains
     let last = run.record().samples.last().unwrap();
-    assert!(last.velocity_m_per_s > 0.3 && last.velocity_m_per_s < 2.3, "{last:?}");
-    assert!(w.max_overlap_ratio_seen() < 0.5, "{}", w.max_overlap_ratio_seen());
+    assert!(
+        last.velocity_m_per_s > 0.3 && last.velocity_m_per_s < 2.3,
+        "{last:?}"
+    );
+    assert!(
+        w.max_overlap_ratio_seen() < 0.5,
+        "{}",
+        w.max_overlap_ratio_seen()
+    );
 }
 
 #[test]
@@ -149,6 +157,9 @@ fn sleeping_past_its_validity_stops_the_run_instead_of_passing_through() {
     let (run, result) = sleepy_drop(100.0);
     let err = result.expect_err("the run must stop");
     let msg = err.to_string();
-    assert!(msg.contains("overlap") && msg.contains("particle id"), "{msg}");
+    assert!(
+        msg.contains("overlap") && msg.contains("particle id"),
+        "{msg}"
+    );
     assert!(all_finite(run.world().particles()));
 }

@@ -50,8 +50,14 @@ fn window(threads: usize, integrator: Integrator) -> (Vec<u64>, String, u64) {
 fn drop_window_is_bit_identical_for_1_2_and_3_threads() {
     for integrator in [Integrator::HalfStepVelocity, Integrator::PredictedVelocity] {
         let (bits1, record1, rebuilds) = window(1, integrator);
-        assert!(rebuilds > 2, "the window must rebuild the list ({rebuilds})");
-        assert!(record1.contains("grain_id"), "Fig. 4 contacts were recorded");
+        assert!(
+            rebuilds > 2,
+            "the window must rebuild the list ({rebuilds})"
+        );
+        assert!(
+            record1.contains("grain_id"),
+            "Fig. 4 contacts were recorded"
+        );
         for threads in [2, 3] {
             let (bits, record, _) = window(threads, integrator);
             assert!(
@@ -70,5 +76,8 @@ fn drop_window_is_bit_identical_for_1_2_and_3_threads() {
 fn threads_really_split_the_committed_bed() {
     // the test above would be vacuous if the bed were too small to be cut
     let n = bed().particles().len();
-    assert!(n / dem_core::parallel::MIN_PARTICLES_PER_THREAD >= 3, "{n} particles");
+    assert!(
+        n / dem_core::parallel::MIN_PARTICLES_PER_THREAD >= 3,
+        "{n} particles"
+    );
 }

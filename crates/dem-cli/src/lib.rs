@@ -8,4 +8,5 @@ pub mod commands;
 pub mod output;
 pub mod plots;
 pub mod progress;
+pub mod speed_accuracy_plot;
 pub mod vtk;

@@ -26,6 +26,12 @@ enum Command {
     Run(commands::run::RunArgs),
     /// Time N steps of a bed: particle-steps per second.
     Bench(commands::bench::BenchArgs),
+    /// Charts (the speed–accuracy chart).
+    Chart {
+        /// Which chart.
+        #[command(subcommand)]
+        chart: commands::chart::ChartCommand,
+    },
 }
 
 fn main() -> std::process::ExitCode {
@@ -36,6 +42,7 @@ fn main() -> std::process::ExitCode {
         Command::Drop(a) => commands::drop::run(a),
         Command::Run(a) => commands::run::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Chart { chart } => commands::chart::run(chart),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 static FONT: Once = Once::new();
 
-fn ensure_font() {
+pub(crate) fn ensure_font() {
     FONT.call_once(|| {
         // The font is compiled in; registering it cannot fail for a valid TTF.
         let _ = plotters::style::register_font(

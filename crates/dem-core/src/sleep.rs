@@ -185,9 +185,7 @@ impl Sleep {
             let [i, j] = self.pairs[b as usize];
             let (i, j) = (i as usize, j as usize);
             let (sleeper, other) = if self.asleep[i] { (i, j) } else { (j, i) };
-            if self.asleep[sleeper]
-                && Self::touching(p, i, j)
-                && Self::speed_sq(p, other) > wake_sq
+            if self.asleep[sleeper] && Self::touching(p, i, j) && Self::speed_sq(p, other) > wake_sq
             {
                 self.asleep[sleeper] = false;
                 self.quiet[sleeper] = 0.0;
@@ -207,13 +205,9 @@ impl Sleep {
             quiet_now.resize(n, false);
             restless.clear();
             restless.resize(n, false);
-            for i in 0..n {
-                quiet_now[i] = self.asleep[i] || Self::speed_sq(p, i) < sleep_sq;
-                self.quiet[i] = if quiet_now[i] {
-                    self.quiet[i] + elapsed
-                } else {
-                    0.0
-                };
+            for (i, (q, time)) in quiet_now.iter_mut().zip(&mut self.quiet).enumerate() {
+                *q = self.asleep[i] || Self::speed_sq(p, i) < sleep_sq;
+                *time = if *q { *time + elapsed } else { 0.0 };
             }
             // a grain with a touching neighbour that is not quiet may not sleep
             for &[i, j] in all.pairs {
@@ -223,11 +217,11 @@ impl Sleep {
                     restless[j] = true;
                 }
             }
-            for i in 0..n {
+            for (i, &unsettled) in restless.iter().enumerate() {
                 if !self.asleep[i]
                     && !p.fixed[i]
                     && !self.keep_awake[i]
-                    && !restless[i]
+                    && !unsettled
                     && self.quiet[i] >= self.params.quiet_time
                 {
                     self.asleep[i] = true;

@@ -3,12 +3,13 @@
 
 use std::time::Instant;
 
+use dem_core::guard::TimeStepGuard;
 use dem_core::integrate::Integrator;
 use dem_core::law::{NormalDamping, Pc04Law};
 use dem_core::nalgebra::Vector2;
 use dem_core::observe::{Body, ContactRecord, ParticleObserver};
-use dem_core::sleep::SleepParams;
 use dem_core::particles::ParticleSpec;
+use dem_core::sleep::SleepParams;
 use dem_core::world::{SimParams, World};
 use serde::{Deserialize, Serialize};
 
@@ -55,6 +56,8 @@ pub struct DropConfig {
     /// Far-field sleeping (a model reduction; `None`, the default, is the full model). The
     /// projectile never sleeps.
     pub sleep: Option<SleepParams>,
+    /// Whether a dt above the stability limit is refused (override only for stability studies).
+    pub time_step_guard: TimeStepGuard,
 }
 
 impl Default for DropConfig {
@@ -76,6 +79,7 @@ impl Default for DropConfig {
             contact_window_s: [0.100, 0.108],
             picture_times_s: vec![0.01, 0.05, 0.2],
             sleep: None,
+            time_step_guard: TimeStepGuard::Enforce,
         }
     }
 }
@@ -240,6 +244,7 @@ impl DropRun {
             dt: config.dt_s,
             integrator: config.integrator,
             drag_rate: 0.0,
+            time_step_guard: config.time_step_guard,
             ..*bed.params()
         })?;
         if config.relax_s > 0.0 {

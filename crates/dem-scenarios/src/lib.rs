@@ -15,6 +15,7 @@ pub mod grains;
 pub mod import;
 pub mod progress;
 pub mod scene_file;
+pub mod speed_accuracy;
 
 pub use error::ScenarioError;
 pub mod analysis;
