@@ -109,6 +109,7 @@ fn sleepy_drop(wake_speed: f64) -> (DropRun, Result<(), dem_scenarios::ScenarioE
             sleep_speed: 0.05,
             quiet_time: 4e-5,
             check_interval: 2e-5,
+            wake_interval: 1e-5,
             wake_speed,
             keep_awake: vec![],
         }),

@@ -27,6 +27,11 @@ gzip -dc "$bed" | awk -F, '
   }' > "$work/bed.data"
 deck="$PWD/benches/lammps/in.bench"
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)   cpus: $(nproc)   steps: $steps   repeats: $repeats"
+# CPU time the hypervisor took from this VM while a command ran, % of busy + stolen time
+cpu_ticks() { awk '/^cpu /{print $2+$3+$4, $9}' /proc/stat; }
+steal_pct() { # "before" "after" -> percent
+  echo "$1 $2" | awk '{b=$3-$1; s=$4-$2; printf "%.0f", (b+s > 0) ? 100*s/(b+s) : 0}'
+}
 lammps_run() { # ranks -> particle-steps/s
   local pre=""; [ "$1" -gt 1 ] && pre="mpirun --allow-run-as-root --oversubscribe -np $1"
   ( cd "$work" && $pre lmp -in "$deck" -var data bed.data -var nsteps "$steps" -log log.lammps -screen none >/dev/null )
@@ -40,10 +45,11 @@ median() { sort -g | awk '{a[NR]=$1} END {print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a
 for t in "${counts[@]}"; do
   : > "$work/lammps_$t"; : > "$work/dem_$t"; : > "$work/ratio_$t"
   for r in $(seq "$repeats"); do
-    l=$(lammps_run "$t"); d=$(dem_run "$t")
+    c0=$(cpu_ticks); l=$(lammps_run "$t"); c1=$(cpu_ticks); d=$(dem_run "$t"); c2=$(cpu_ticks)
     echo "$l" >> "$work/lammps_$t"; echo "$d" >> "$work/dem_$t"
     awk -v d="$d" -v l="$l" 'BEGIN{print d/l}' >> "$work/ratio_$t"
-    printf "T=%s run %s: lammps %.4g   pc04-dem %.4g particle-steps/s   ratio %.2f\n" "$t" "$r" "$l" "$d" "$(tail -1 "$work/ratio_$t")"
+    printf "T=%s run %s: lammps %.4g   pc04-dem %.4g particle-steps/s   ratio %.2f   (steal %s %% / %s %%)\n" \
+      "$t" "$r" "$l" "$d" "$(tail -1 "$work/ratio_$t")" "$(steal_pct "$c0" "$c1")" "$(steal_pct "$c1" "$c2")"
   done
 done
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"

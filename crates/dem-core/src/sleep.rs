@@ -27,20 +27,26 @@ pub struct SleepParams {
     pub quiet_time: f64,
     /// A sleeping grain wakes when an awake grain touching it moves faster than this, m/s.
     pub wake_speed: f64,
-    /// How often grains are considered for sleep, s (waking is checked every step).
+    /// How often grains are considered for sleep, s.
     pub check_interval: f64,
+    /// How often sleeping grains are woken, s: a grain touched by a fast one waits at most
+    /// this long (meanwhile it pushes back like a wall; the contact is evaluated). Batching the
+    /// wake-ups keeps the active pair set from changing every step.
+    pub wake_interval: f64,
     /// Stable ids of particles that never sleep (e.g. the projectile).
     pub keep_awake: Vec<u32>,
 }
 
 impl Default for SleepParams {
-    /// 1 mm/s to sleep, 5 mm/s to wake, 2 ms of quiet, checked every 0.1 ms.
+    /// 1 mm/s to sleep, 5 mm/s to wake, 2 ms of quiet, checked every 0.1 ms, woken every
+    /// 10 µs.
     fn default() -> Self {
         Self {
             sleep_speed: 1e-3,
             quiet_time: 2e-3,
             wake_speed: 5e-3,
             check_interval: 1e-4,
+            wake_interval: 1e-5,
             keep_awake: Vec::new(),
         }
     }
@@ -54,6 +60,7 @@ impl SleepParams {
             ("sleep.quiet_time", self.quiet_time),
             ("sleep.wake_speed", self.wake_speed),
             ("sleep.check_interval", self.check_interval),
+            ("sleep.wake_interval", self.wake_interval),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(DemError::InvalidParameter {
@@ -91,6 +98,8 @@ pub(crate) struct Sleep {
     pub version: u64,
     /// Time since the last sleep check, s.
     pub since_check: f64,
+    /// Time since the last wake-up check, s.
+    pub since_wake: f64,
     /// Sleeping grains now.
     pub sleeping: usize,
     /// The per-particle state must be re-fitted to the store (set by edits).
@@ -175,13 +184,18 @@ impl Sleep {
         (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]).max(w * w)
     }
 
-    /// After a step of `dt` seconds: wakes grains touched by fast awake ones (every step) and,
-    /// every check interval, puts quiet grains to sleep. Returns whether anything changed
-    /// (the active pairs must then be rebuilt).
+    /// After a step of `dt` seconds: every wake interval, wakes grains touched by fast awake
+    /// ones and, every check interval, puts quiet grains to sleep. Returns whether anything
+    /// changed (the active pairs must then be rebuilt).
     pub fn update(&mut self, p: &mut Particles, all: &PairInput<'_>, dt: f64) -> bool {
         let mut changed = false;
         let wake_sq = self.params.wake_speed * self.params.wake_speed;
-        for &b in &self.boundary {
+        self.since_wake += dt;
+        let wake_now = self.since_wake >= self.params.wake_interval;
+        if wake_now {
+            self.since_wake = 0.0;
+        }
+        for &b in self.boundary.iter().filter(|_| wake_now) {
             let [i, j] = self.pairs[b as usize];
             let (i, j) = (i as usize, j as usize);
             let (sleeper, other) = if self.asleep[i] { (i, j) } else { (j, i) };
