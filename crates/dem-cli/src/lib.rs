@@ -8,5 +8,7 @@ pub mod commands;
 pub mod output;
 pub mod plots;
 pub mod progress;
+pub mod reproduce_plots;
+pub mod reproduce_report;
 pub mod speed_accuracy_plot;
 pub mod vtk;

@@ -26,6 +26,9 @@ enum Command {
     Run(commands::run::RunArgs),
     /// Time N steps of a bed: particle-steps per second.
     Bench(commands::bench::BenchArgs),
+    /// Reproduce PC04 from ensembles: every figure and the P1–P8 table (resumable; `plan`,
+    /// `member`, `collect` spread it over a Slurm job array).
+    Reproduce(commands::reproduce::ReproduceArgs),
     /// Charts (the speed–accuracy chart).
     Chart {
         /// Which chart.
@@ -43,6 +46,7 @@ fn main() -> std::process::ExitCode {
         Command::Run(a) => commands::run::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Chart { chart } => commands::chart::run(chart),
+        Command::Reproduce(a) => commands::reproduce::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

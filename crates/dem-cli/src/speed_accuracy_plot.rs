@@ -32,11 +32,14 @@ struct Panel {
     failures: Vec<Failure>,
     /// (cost, |error|) of the default configuration, if on this panel.
     default_point: Option<(f64, f64)>,
+    /// A second horizontal line: (level, label), e.g. the chaotic scatter of the reference.
+    band: Option<(f64, String)>,
 }
 
 const HS: RGBColor = RGBColor(20, 60, 200);
 const PV: RGBColor = RGBColor(200, 30, 30);
 const REDUCTION: RGBColor = RGBColor(0, 140, 0);
+const SPOT_CHECK: RGBColor = RGBColor(230, 130, 0);
 
 fn color(i: Integrator) -> RGBColor {
     match i {
@@ -127,6 +130,7 @@ fn panels(chart: &SpeedAccuracyChart) -> Vec<Panel> {
             curves,
             failures,
             default_point,
+            band: None,
         });
     }
     // (c) gas energy
@@ -169,6 +173,7 @@ fn panels(chart: &SpeedAccuracyChart) -> Vec<Panel> {
         curves,
         failures,
         default_point,
+        band: None,
     });
     // (d) paper level
     let mut curves = Vec::new();
@@ -186,7 +191,11 @@ fn panels(chart: &SpeedAccuracyChart) -> Vec<Panel> {
             .iter()
             .filter(|s| s.model == model && s.integrator == i)
             .collect();
-        let c = if model == "full" { color(i) } else { REDUCTION };
+        let c = match model.as_str() {
+            "full" => color(i),
+            "full-bed" => SPOT_CHECK,
+            _ => REDUCTION,
+        };
         for (name, dashed, pick) in [("A/g", false, 0), ("final depth", true, 1)] {
             let points: Vec<(f64, f64, f64)> = series
                 .iter()
@@ -222,11 +231,26 @@ fn panels(chart: &SpeedAccuracyChart) -> Vec<Panel> {
             });
         }
     }
+    // the standard error of the reference's mean A/g over its abscissae: differences below it
+    // are the chaos of single drops, not the time step
+    let band = chart
+        .drop_series
+        .iter()
+        .find(|s| s.accel_error == 0.0 && s.model == "full")
+        .filter(|s| s.accel_over_g_std.is_finite() && s.runs > 1)
+        .map(|s| {
+            let sem = s.accel_over_g_std / (s.runs as f64).sqrt() / s.accel_over_g_mean;
+            (
+                sem,
+                format!("scatter of the reference mean A/g (σ/√{})", s.runs),
+            )
+        });
     out.push(Panel {
         title: format!("(d) paper level, 238 cm/s, vs {}", chart.reference),
         curves,
         failures,
         default_point,
+        band,
     });
     out
 }
@@ -240,12 +264,15 @@ where
         .iter()
         .flat_map(|c| c.points.iter().map(|q| (q.0, q.1)))
         .chain(p.failures.iter().map(|f| (f.cost, 0.01)))
-        .filter(|(x, y)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
+        .chain(p.band.iter().map(|b| (f64::NAN, b.0)))
+        .filter(|(x, y)| (x.is_nan() || *x > 0.0) && y.is_finite() && *y > 0.0)
         .collect();
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, 1e-3f64, 2e-2f64);
     for (x, y) in &all {
-        x0 = x0.min(*x);
-        x1 = x1.max(*x);
+        if x.is_finite() {
+            x0 = x0.min(*x);
+            x1 = x1.max(*x);
+        }
         y0 = y0.min(*y);
         y1 = y1.max(*y);
     }
@@ -277,6 +304,18 @@ where
         ))?
         .label("1 %")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.5)));
+    if let Some((level, label)) = &p.band {
+        let style = RGBColor(120, 120, 120).stroke_width(2);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(x0, *level), (x1, *level)],
+                8,
+                6,
+                style,
+            ))?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    }
     for c in &p.curves {
         let pts: Vec<(f64, f64)> = c
             .points

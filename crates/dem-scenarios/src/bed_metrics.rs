@@ -41,10 +41,13 @@ pub fn area_fraction_profile(p: &Particles, x_lo: f64, x_hi: f64, bin: f64) -> V
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SurfaceHeights {
     /// (a) where φ(y) (bins of 0.1 d₁) drops to half its bulk value.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub half_bulk_m: f64,
     /// (b) mean over columns of width d₁ of the top (y + R) of the highest grain.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub column_top_m: f64,
     /// Bulk φ used for (a): mean of φ(y) over the middle half of the bed.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub bulk_area_fraction: f64,
 }
 

@@ -19,10 +19,12 @@ pub const PSD_SEGMENT: usize = 4096;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PdfSummary {
     /// Target time, s.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub t_s: f64,
     /// Pooled contacts.
     pub contacts: usize,
     /// Mean normal force, N.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub mean_force_n: f64,
     /// F* estimates, mN.
     pub crossover: CrossoverEstimate,
@@ -32,24 +34,33 @@ pub struct PdfSummary {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DropSummary {
     /// Requested speed at first contact, m/s.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub v0_m_per_s: f64,
     /// Measured speed at first contact, m/s.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub v_impact_m_per_s: f64,
     /// v_impact / v0 − 1 (spec I3: within 1e-3).
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub launch_relative_error: f64,
     /// A/g, parabola fit to z(t) on the penetration window.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub accel_over_g_parabola: f64,
     /// A/g, linear fit to v(t) on the same window.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub accel_over_g_linear: f64,
     /// v₀ / (t_stop g).
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub mean_accel_over_g: f64,
     /// PC04's law a = α v₀ g with α = 0.0064 s/cm, as A/g.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub pc04_accel_over_g: f64,
     /// Stopping time (v ≤ 0.05 v₀ after 0.01 s), s.
     pub t_stop_s: Option<f64>,
     /// Depth at the end of the run, m.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub depth_final_m: f64,
     /// Largest depth, m.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub depth_max_m: f64,
     /// Depth at 0.1 s, m.
     pub depth_at_0p1s_m: Option<f64>,
@@ -60,10 +71,13 @@ pub struct DropSummary {
     /// Surface under the impact point (both definitions), m.
     pub surface: SurfaceHeights,
     /// Impact abscissa, m.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub impact_x_m: f64,
     /// Largest overlap / smaller radius of the run.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub max_overlap_ratio: f64,
     /// Peak |F_y| on the projectile, N.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub peak_force_n: f64,
     /// Mean F_y on the projectile over the Fig. 4 window (0.100–0.108 s), N.
     pub mean_force_fig4_window_n: Option<f64>,
@@ -74,8 +88,10 @@ pub struct DropSummary {
     /// KS p-value of P(F) at the second vs the third requested time (stationarity).
     pub pdf_ks_p_value_t2_t3: Option<f64>,
     /// Wall-clock time of the stepping, s.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub wall_time_s: f64,
     /// Particle-steps per second of wall-clock time.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub particle_steps_per_s: f64,
     /// Particles including the projectile.
     pub particles: usize,
@@ -88,6 +104,7 @@ pub struct DropSummary {
     /// Grains asleep at the end of the run.
     pub sleeping_grains_final: usize,
     /// Time step, s.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub dt_s: f64,
     /// Contact law.
     pub law: String,

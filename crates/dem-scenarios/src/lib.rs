@@ -14,7 +14,9 @@ pub mod error;
 pub mod grains;
 pub mod import;
 pub mod progress;
+pub mod reproduce;
 pub mod scene_file;
+pub mod serde_nan;
 pub mod speed_accuracy;
 
 pub use error::ScenarioError;

@@ -376,6 +376,12 @@ pub struct DropSeries {
     /// Mean final depth, m.
     #[serde(deserialize_with = "nan_if_null")]
     pub depth_final_mean_m: f64,
+    /// Sample standard deviation of A/g over the abscissae (the chaotic scatter).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub accel_over_g_std: f64,
+    /// Sample standard deviation of the final depth over the abscissae, m.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub depth_final_std_m: f64,
     /// (mean A/g − reference)/reference.
     #[serde(deserialize_with = "nan_if_null")]
     pub accel_error: f64,
@@ -437,6 +443,14 @@ pub fn assemble(
                 ok.iter().map(|d| f(d)).sum::<f64>() / ok.len() as f64
             }
         };
+        let std = |f: &dyn Fn(&DropPoint) -> f64| {
+            let m = mean(f);
+            if ok.len() < 2 || !m.is_finite() {
+                f64::NAN
+            } else {
+                (ok.iter().map(|d| (f(d) - m).powi(2)).sum::<f64>() / (ok.len() - 1) as f64).sqrt()
+            }
+        };
         DropSeries {
             model: model.clone(),
             dt_s: f64::from_bits(*dt),
@@ -444,6 +458,8 @@ pub fn assemble(
             runs: ok.len(),
             accel_over_g_mean: mean(&|d| d.accel_over_g),
             depth_final_mean_m: mean(&|d| d.depth_final_m),
+            accel_over_g_std: std(&|d| d.accel_over_g),
+            depth_final_std_m: std(&|d| d.depth_final_m),
             accel_error: f64::NAN,
             depth_error: f64::NAN,
             wall_per_simulated_s: runs.iter().map(|d| d.wall_per_simulated_s()).sum::<f64>()

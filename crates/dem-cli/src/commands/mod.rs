@@ -4,4 +4,5 @@ pub mod bench;
 pub mod chart;
 pub mod contact;
 pub mod drop;
+pub mod reproduce;
 pub mod run;

@@ -20,22 +20,29 @@ pub const STOP_FRACTION: f64 = 0.05;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DropKinematics {
     /// v₀, m/s (speed at first contact).
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub v0_m_per_s: f64,
     /// A/g from a parabola fitted to z(t) over the penetration window.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub accel_over_g_parabola: f64,
     /// A/g from a line fitted to v(t) over the same window.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub accel_over_g_linear: f64,
     /// Mean deceleration over the whole stop, v₀/(t_stop g).
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub mean_accel_over_g: f64,
     /// Stopping time (first t > 0.01 s with v ≤ 0.05 v₀), s; `None` if it never stopped.
     pub t_stop_s: Option<f64>,
     /// Fit window used, s.
     pub window_s: [f64; 2],
     /// R² of the parabola fit.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub parabola_r_squared: f64,
     /// Depth at the last sample, m.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub depth_final_m: f64,
     /// Largest depth, m.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub depth_max_m: f64,
     /// Depth at t = 0.1 s, m (`None` if the record is shorter).
     pub depth_at_0p1s_m: Option<f64>,

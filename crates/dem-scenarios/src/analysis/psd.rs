@@ -94,10 +94,13 @@ pub fn welch(signal: &[f64], fs: f64, segment: usize) -> Result<Spectrum, Scenar
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PowerLawFit {
     /// Exponent α of P ∝ f^(−α).
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub exponent: f64,
     /// Lower edge of the fit band, Hz.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub f_min_hz: f64,
     /// Upper edge of the fit band, Hz.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub f_max_hz: f64,
     /// Bins that held at least one frequency.
     pub bins_used: usize,

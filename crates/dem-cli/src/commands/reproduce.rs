@@ -1,0 +1,409 @@
+//! `dem reproduce`: PC04's figures and P1–P8 table from ensembles of independent, seeded
+//! members — run locally, or planned as a Slurm job array and collected.
+//!
+//! Layout of `DIR`: `plan.json`, `reproduce.sbatch`, `beds/` (shared bed snapshots),
+//! `members/ID.json` (one atomic file per finished member), `summary.json`, `README.md` and
+//! the figures `figN_….png/.svg`.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use anyhow::{anyhow, bail, Context, Result};
+use dem_scenarios::reproduce::member::{ensure_member, write_atomic, CampaignDir, MemberResult};
+use dem_scenarios::reproduce::plan::{Plan, PlanSizes};
+use dem_scenarios::reproduce::table::{summarize_campaign, Provenance, ReproduceSummary};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::args::ThreadArgs;
+use crate::progress::Bar;
+use crate::reproduce_plots::write_figures;
+
+/// Arguments shared by the whole-campaign run and `plan`.
+#[derive(Debug, clap::Args)]
+pub struct CampaignArgs {
+    /// Campaign folder (created; a rerun resumes it).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// The same pipeline on a small scene (30 × 34 d₁ beds, 14 drops): a few minutes.
+    #[arg(long)]
+    quick: bool,
+    #[command(flatten)]
+    threads: ThreadArgs,
+}
+
+/// Reproduce PC04 (all steps locally, or one step of a cluster campaign).
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct ReproduceArgs {
+    #[command(subcommand)]
+    step: Option<Step>,
+    #[command(flatten)]
+    campaign: CampaignArgs,
+}
+
+/// One step of a campaign.
+#[derive(Debug, clap::Subcommand)]
+pub enum Step {
+    /// Write the member list (DIR/plan.json) and a ready Slurm array script
+    /// (DIR/reproduce.sbatch: `sbatch DIR/reproduce.sbatch` from any folder).
+    Plan(PlanArgs),
+    /// Run one member (skipped if its result is already there).
+    Member(MemberArgs),
+    /// Build the figures and the table from the finished members; list the missing ones.
+    Collect(CollectArgs),
+}
+
+/// Arguments of `dem reproduce plan`.
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    /// Campaign folder.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// The small pipeline-test campaign.
+    #[arg(long)]
+    quick: bool,
+    /// CPUs per Slurm task (the member's threads).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256), value_name = "N")]
+    cpus_per_task: Option<u32>,
+    /// Memory per Slurm task, MB.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(64..=1_000_000), value_name = "MB")]
+    mem_mb: Option<u32>,
+}
+
+/// Arguments of `dem reproduce member`.
+#[derive(Debug, clap::Args)]
+pub struct MemberArgs {
+    /// Campaign folder (with plan.json).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Member index (default: $SLURM_ARRAY_TASK_ID).
+    #[arg(long, value_name = "I")]
+    index: Option<usize>,
+    #[command(flatten)]
+    threads: ThreadArgs,
+}
+
+/// Arguments of `dem reproduce collect`.
+#[derive(Debug, clap::Args)]
+pub struct CollectArgs {
+    /// Campaign folder (with plan.json).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+/// Runs the command.
+pub fn run(a: ReproduceArgs) -> Result<()> {
+    match a.step {
+        Some(Step::Plan(p)) => plan(&p.out, p.quick, p.cpus_per_task, p.mem_mb).map(|_| ()),
+        Some(Step::Member(m)) => member(m),
+        Some(Step::Collect(c)) => collect(&c.out, &["dem reproduce collect".into()]).map(|_| ()),
+        None => {
+            let c = a.campaign;
+            let out = c
+                .out
+                .ok_or_else(|| anyhow!("--out DIR is required (the campaign folder)"))?;
+            c.threads.install()?;
+            local(&out, c.quick)
+        }
+    }
+}
+
+fn sizes(quick: bool) -> PlanSizes {
+    if quick {
+        PlanSizes::quick()
+    } else {
+        PlanSizes::full()
+    }
+}
+
+/// Writes plan.json (refusing to replace a different plan) and reproduce.sbatch.
+fn plan(out: &Path, quick: bool, cpus: Option<u32>, mem_mb: Option<u32>) -> Result<Plan> {
+    let dir = CampaignDir::new(out);
+    let plan = Plan::new(sizes(quick));
+    std::fs::create_dir_all(dir.members())
+        .with_context(|| format!("creating {}", dir.members().display()))?;
+    if dir.plan().exists() {
+        let old = dir.load_plan().context("reading the existing plan")?;
+        if old != plan {
+            bail!(
+                "{} holds a different campaign ({} mode, {} members): use another --out, or delete it to start over",
+                out.display(),
+                old.sizes.mode,
+                old.members.len()
+            );
+        }
+    } else {
+        write_atomic(&dir.plan(), serde_json::to_string_pretty(&plan)?.as_bytes())?;
+    }
+    let abs = std::fs::canonicalize(out).with_context(|| format!("resolving {}", out.display()))?;
+    let exe = std::env::current_exe().context("locating the dem binary")?;
+    let cpus = cpus.unwrap_or(if quick { 1 } else { 2 });
+    let mem = mem_mb.unwrap_or(if quick { 500 } else { 2000 });
+    let script = format!(
+        "#!/bin/bash\n\
+         # PC04 reproduction, {mode} mode: one array task per ensemble member ({n} members).\n\
+         # Submit from any folder: sbatch {dir}/reproduce.sbatch ; then: dem reproduce collect --out {dir}\n\
+         #SBATCH --job-name=pc04-reproduce\n\
+         #SBATCH --array=0-{last}\n\
+         #SBATCH --cpus-per-task={cpus}\n\
+         #SBATCH --mem={mem}M\n\
+         #SBATCH --chdir={dir}\n\
+         #SBATCH --output={dir}/slurm/%A_%a.out\n\
+         set -euo pipefail\n\
+         exec {exe} reproduce member --out {dir} --threads {cpus}\n",
+        mode = plan.sizes.mode,
+        n = plan.members.len(),
+        last = plan.members.len() - 1,
+        dir = abs.display(),
+        exe = exe.display(),
+    );
+    std::fs::create_dir_all(abs.join("slurm"))?;
+    write_atomic(&abs.join("reproduce.sbatch"), script.as_bytes())?;
+    eprintln!(
+        "planned {} members ({} mode) in {}; Slurm: sbatch {}",
+        plan.members.len(),
+        plan.sizes.mode,
+        abs.display(),
+        abs.join("reproduce.sbatch").display()
+    );
+    Ok(plan)
+}
+
+fn member(a: MemberArgs) -> Result<()> {
+    a.threads.install()?;
+    let dir = CampaignDir::new(&a.out);
+    let plan = dir.load_plan().context("run `dem reproduce plan` first")?;
+    let index = match a.index {
+        Some(i) => i,
+        None => {
+            let v = std::env::var("SLURM_ARRAY_TASK_ID").map_err(|_| {
+                anyhow!(
+                    "no --index given and SLURM_ARRAY_TASK_ID is not set (not a Slurm array task)"
+                )
+            })?;
+            v.trim()
+                .parse()
+                .map_err(|_| anyhow!("SLURM_ARRAY_TASK_ID = '{v}' is not a member index"))?
+        }
+    };
+    let m = plan.members.get(index).ok_or_else(|| {
+        anyhow!(
+            "member index {index} out of range: the plan has members 0..={}",
+            plan.members.len() - 1
+        )
+    })?;
+    let _lock = BedLock::acquire(&dir, m)?;
+    let mut bar = Bar::new(true);
+    let start = Instant::now();
+    let (r, ran) = ensure_member(&dir, m, &mut bar).with_context(|| format!("member {}", m.id))?;
+    println!(
+        "member {index} {}: {} (A/g {:.3}, t_stop {}, z_f {:.2} cm){}",
+        m.id,
+        if ran { "done" } else { "already done" },
+        r.summary.accel_over_g_parabola,
+        r.summary
+            .t_stop_s
+            .map_or("n/a".into(), |t| format!("{t:.3} s")),
+        100.0 * r.summary.depth_final_m,
+        if ran {
+            format!(" in {:.1} s", start.elapsed().as_secs_f64())
+        } else {
+            String::new()
+        }
+    );
+    Ok(())
+}
+
+/// While a member prepares a bed that is not there yet, other members of the same bed wait
+/// for it instead of preparing it too (`beds/KEY.lock`, created exclusively; a lock older
+/// than [`BedLock::STALE`] is taken over, e.g. after its holder was killed).
+struct BedLock {
+    path: Option<PathBuf>,
+}
+
+impl BedLock {
+    const STALE: Duration = Duration::from_secs(3600);
+
+    fn acquire(dir: &CampaignDir, m: &dem_scenarios::reproduce::plan::Member) -> Result<Self> {
+        let key = m.bed.key();
+        let snap = dir.beds().join(format!("{key}.snap"));
+        let lock = dir.beds().join(format!("{key}.lock"));
+        std::fs::create_dir_all(dir.beds())?;
+        loop {
+            if snap.exists() {
+                return Ok(Self { path: None });
+            }
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&lock)
+            {
+                Ok(mut f) => {
+                    let _ = writeln!(f, "{}", std::process::id());
+                    return Ok(Self { path: Some(lock) });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let age = std::fs::metadata(&lock)
+                        .and_then(|md| md.modified())
+                        .ok()
+                        .and_then(|t| t.elapsed().ok());
+                    if age.is_some_and(|a| a > Self::STALE) {
+                        let _ = std::fs::remove_file(&lock);
+                        continue;
+                    }
+                    std::thread::sleep(Duration::from_secs(2));
+                }
+                Err(e) => return Err(e).with_context(|| format!("creating {}", lock.display())),
+            }
+        }
+    }
+}
+
+impl Drop for BedLock {
+    fn drop(&mut self) {
+        if let Some(p) = &self.path {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+/// All three steps on this machine, with a progress bar and ETA over the campaign.
+fn local(out: &Path, quick: bool) -> Result<()> {
+    let plan = plan(out, quick, None, None)?;
+    let dir = CampaignDir::new(out);
+    let done_before = plan
+        .members
+        .iter()
+        .filter(|m| dir.finished(m).is_some())
+        .count();
+    let bar = ProgressBar::new(plan.members.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "reproduce [{elapsed_precise}] {bar:40} {pos}/{len} members, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_position(done_before as u64);
+    bar.reset_eta();
+    let mut sink = Bar::new(true);
+    let mut failed = Vec::new();
+    for m in &plan.members {
+        bar.set_message(m.id.clone());
+        match ensure_member(&dir, m, &mut sink) {
+            Ok(_) => {}
+            Err(dem_scenarios::ScenarioError::Interrupted { .. }) => {
+                bar.abandon();
+                bail!(
+                    "interrupted: finished members are kept in {}; rerun the same command to resume",
+                    dir.members().display()
+                );
+            }
+            Err(e) => {
+                bar.println(format!("member {} failed: {e}", m.id));
+                failed.push(m.id.clone());
+            }
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let command = format!(
+        "dem reproduce --out {}{}",
+        out.display(),
+        if quick { " --quick" } else { "" }
+    );
+    collect(out, &[command])?;
+    if !failed.is_empty() {
+        bail!("{} member(s) failed: {}", failed.len(), failed.join(", "));
+    }
+    Ok(())
+}
+
+fn iso_date(t: SystemTime) -> String {
+    let secs = t.duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs()) as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // civil from days (Howard Hinnant's algorithm)
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+fn machine() -> String {
+    let host = std::fs::read_to_string("/etc/hostname")
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|_| "unknown host".into());
+    let cpus = std::thread::available_parallelism().map_or(0, |n| n.get());
+    format!("{host}, {cpus} CPUs, {}", std::env::consts::ARCH)
+}
+
+/// Builds summary.json, README.md and the figures from the finished members.
+pub fn collect(out: &Path, commands: &[String]) -> Result<ReproduceSummary> {
+    let dir = CampaignDir::new(out);
+    let plan = dir
+        .load_plan()
+        .context("no campaign here: run `dem reproduce plan` or `dem reproduce` first")?;
+    let results: Vec<MemberResult> = plan
+        .members
+        .iter()
+        .filter_map(|m| dir.finished(m))
+        .collect();
+    if results.is_empty() {
+        bail!(
+            "no finished members in {}: run `dem reproduce member` (or sbatch {}) first",
+            dir.members().display(),
+            out.join("reproduce.sbatch").display()
+        );
+    }
+    let provenance = Provenance {
+        version: env!("CARGO_PKG_VERSION").into(),
+        commands: commands.to_vec(),
+        members_wall_time_s: results.iter().map(|r| r.summary.wall_time_s).sum(),
+        member_wall_times_s: results
+            .iter()
+            .map(|r| {
+                (
+                    r.member.id.clone(),
+                    (r.summary.wall_time_s, r.summary.threads),
+                )
+            })
+            .collect(),
+        machine: machine(),
+        date: iso_date(SystemTime::now()),
+    };
+    let summary = summarize_campaign(&plan, &results, provenance);
+    write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    let figures = write_figures(out, &plan, &results, &summary)?;
+    let readme = crate::reproduce_report::readme(&summary, &figures);
+    write_atomic(&out.join("README.md"), readme.as_bytes())?;
+    print!("{}", crate::reproduce_report::table(&summary));
+    if summary.missing.is_empty() {
+        eprintln!(
+            "collected all {} members into {}",
+            summary.members_done,
+            out.join("summary.json").display()
+        );
+    } else {
+        eprintln!(
+            "collected {} of {} members; missing: {}",
+            summary.members_done,
+            summary.members_planned,
+            summary.missing.join(", ")
+        );
+    }
+    Ok(summary)
+}

@@ -1,0 +1,708 @@
+//! The reproduction's figures, one small function per PC04 figure (PNG and SVG):
+//! Fig. 1 force chains in the three regimes, Fig. 2 trajectories and A/g(v₀), Fig. 3 the drag
+//! force and its spectrum, Fig. 4 per-contact forces, Fig. 5 P(F, t) and F*(v₀).
+
+use std::path::Path;
+
+use anyhow::Result;
+use dem_scenarios::analysis::fits::polyfit;
+use dem_scenarios::analysis::force_pdf::MIN_COUNT;
+use dem_scenarios::drop::ForcePicture;
+use dem_scenarios::reproduce::ensemble::{bins_from_counts, groups, Group};
+use dem_scenarios::reproduce::member::MemberResult;
+use dem_scenarios::reproduce::plan::{Plan, Variant, V112, V238};
+use dem_scenarios::reproduce::table::ReproduceSummary;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::plots::ensure_font;
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(80, 80, 80),
+];
+
+/// How a curve is drawn.
+enum Kind {
+    Solid,
+    Dashed,
+    Dots,
+    /// Dots with symmetric error bars (one half-width per point).
+    ErrorBars(Vec<f64>),
+}
+
+struct Curve {
+    label: String,
+    color: RGBColor,
+    kind: Kind,
+    points: Vec<(f64, f64)>,
+}
+
+struct Panel {
+    title: String,
+    x_label: String,
+    y_label: String,
+    curves: Vec<Curve>,
+    /// Vertical markers (x, label).
+    marks: Vec<(f64, String)>,
+    /// A line of text in the upper left.
+    note: Option<String>,
+}
+
+impl Panel {
+    fn new(title: &str, x_label: &str, y_label: &str) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            curves: Vec::new(),
+            marks: Vec::new(),
+            note: None,
+        }
+    }
+
+    fn curve(&mut self, label: impl Into<String>, k: usize, kind: Kind, points: Vec<(f64, f64)>) {
+        self.curves.push(Curve {
+            label: label.into(),
+            color: PALETTE[k % PALETTE.len()],
+            kind,
+            points,
+        });
+    }
+
+    fn bounds(&self) -> Option<(f64, f64, f64, f64)> {
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for c in &self.curves {
+            for (k, &(x, y)) in c.points.iter().enumerate() {
+                if !(x.is_finite() && y.is_finite()) {
+                    continue;
+                }
+                let e = match &c.kind {
+                    Kind::ErrorBars(e) => {
+                        e.get(k).copied().filter(|v| v.is_finite()).unwrap_or(0.0)
+                    }
+                    _ => 0.0,
+                };
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y - e);
+                y1 = y1.max(y + e);
+            }
+        }
+        if x0 > x1 {
+            return None;
+        }
+        let pad = |a: f64, b: f64| {
+            let d = if b > a {
+                0.05 * (b - a)
+            } else {
+                0.5 * a.abs().max(1e-9)
+            };
+            (a - d, b + d)
+        };
+        let (x0, x1) = pad(x0, x1);
+        let (y0, y1) = pad(y0, y1);
+        Some((x0, x1, y0, y1))
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let Some((x0, x1, y0, y1)) = p.bounds() else {
+        area.draw_text(
+            &format!("{}: no data yet", p.title),
+            &("sans-serif", 18).into_font().color(&BLACK),
+            (20, 20),
+        )?;
+        return Ok(());
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.title, ("sans-serif", 19))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(p.x_label.as_str())
+        .y_desc(p.y_label.as_str())
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    for (x, label) in &p.marks {
+        let style = RGBColor(120, 120, 120).stroke_width(1);
+        chart.draw_series(DashedLineSeries::new([(*x, y0), (*x, y1)], 6, 4, style))?;
+        chart.draw_series([Text::new(
+            label.clone(),
+            (*x, y1 - 0.04 * (y1 - y0)),
+            ("sans-serif", 13).into_font().color(&RGBColor(90, 90, 90)),
+        )])?;
+    }
+    for c in &p.curves {
+        let col = c.color;
+        let pts: Vec<(f64, f64)> = c
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        match &c.kind {
+            Kind::Solid => {
+                let style = col.stroke_width(2);
+                let a = chart.draw_series(LineSeries::new(pts, style))?;
+                if !c.label.is_empty() {
+                    a.label(c.label.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                }
+            }
+            Kind::Dashed => {
+                let style = col.stroke_width(2);
+                let a = chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?;
+                if !c.label.is_empty() {
+                    a.label(c.label.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                }
+            }
+            Kind::Dots => {
+                let a = chart.draw_series(pts.iter().map(|&q| Circle::new(q, 3, col.filled())))?;
+                if !c.label.is_empty() {
+                    a.label(c.label.clone())
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 4, col.filled()));
+                }
+            }
+            Kind::ErrorBars(err) => {
+                let bars: Vec<_> = c
+                    .points
+                    .iter()
+                    .zip(err)
+                    .filter(|((x, y), e)| x.is_finite() && y.is_finite() && e.is_finite())
+                    .map(|(&(x, y), &e)| {
+                        PathElement::new(vec![(x, y - e), (x, y + e)], col.stroke_width(2))
+                    })
+                    .collect();
+                chart.draw_series(bars)?;
+                chart
+                    .draw_series(pts.iter().map(|&q| Circle::new(q, 5, col.filled())))?
+                    .label(c.label.clone())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled()));
+            }
+        }
+    }
+    if let Some(n) = &p.note {
+        chart.draw_series([Text::new(
+            n.clone(),
+            (x0 + 0.03 * (x1 - x0), y1 - 0.1 * (y1 - y0)),
+            ("sans-serif", 15).into_font().color(&BLACK),
+        )])?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
+    Ok(())
+}
+
+fn draw_panels<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    grid: (usize, usize),
+    panels: &[Panel],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let (head, body) = root.split_vertically(36);
+    head.draw_text(
+        title,
+        &("sans-serif", 22).into_font().color(&BLACK),
+        (12, 6),
+    )?;
+    for (area, p) in body.split_evenly(grid).iter().zip(panels) {
+        draw_panel(area, p)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Writes `DIR/STEM.png` and `DIR/STEM.svg` from panels.
+fn save_panels(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    grid: (usize, usize),
+    size: (u32, u32),
+    panels: &[Panel],
+) -> Result<String> {
+    draw_panels(
+        BitMapBackend::new(&dir.join(format!("{stem}.png")), size).into_drawing_area(),
+        title,
+        grid,
+        panels,
+    )?;
+    draw_panels(
+        SVGBackend::new(&dir.join(format!("{stem}.svg")), size).into_drawing_area(),
+        title,
+        grid,
+        panels,
+    )?;
+    Ok(stem.to_string())
+}
+
+fn baseline(all: &[Group], v0: f64) -> Option<&Group> {
+    all.iter()
+        .find(|g| g.variant == Variant::Baseline && g.v0_m_per_s == v0)
+}
+
+fn figure_run(results: &[MemberResult], v0: f64) -> Option<&MemberResult> {
+    results.iter().find(|r| {
+        r.member.variant == Variant::Baseline && r.member.v0_m_per_s == v0 && r.figure.is_some()
+    })
+}
+
+/// Fig. 1: force chains at 10, 50 and 200 ms (impact, penetration, collapse) of the 238 cm/s
+/// figure run, grains shaded by their summed normal force.
+fn fig1<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, pictures: &[ForcePicture]) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let (head, body) = root.split_vertically(36);
+    head.draw_text(
+        "Fig. 1: force chains at 238 cm/s (grey: summed normal force, black >= 99th percentile; red: projectile)",
+        &("sans-serif", 20).into_font().color(&BLACK),
+        (12, 6),
+    )?;
+    let areas = body.split_evenly((1, pictures.len().max(1)));
+    let regime = |t: f64| {
+        if t < 0.02 {
+            "impact"
+        } else if t < 0.15 {
+            "penetration"
+        } else {
+            "collapse"
+        }
+    };
+    for (area, p) in areas.iter().zip(pictures) {
+        let n = p.x_m.len();
+        if n == 0 {
+            continue;
+        }
+        let big = (0..n)
+            .max_by(|&a, &b| p.radius_m[a].total_cmp(&p.radius_m[b]))
+            .unwrap_or(0);
+        let (mut x0, mut x1, mut y1) = (f64::MAX, f64::MIN, f64::MIN);
+        for q in pictures {
+            for i in 0..q.x_m.len() {
+                x0 = x0.min(q.x_m[i] - q.radius_m[i]);
+                x1 = x1.max(q.x_m[i] + q.radius_m[i]);
+                y1 = y1.max(q.y_m[i] + q.radius_m[i]);
+            }
+        }
+        // equal scales on both axes: widen the shorter range to the plot area's shape
+        let (w, h) = area.dim_in_pixel();
+        let (pw, ph) = (
+            f64::from(w.saturating_sub(80)),
+            f64::from(h.saturating_sub(90)),
+        );
+        let scale = (pw / (x1 - x0)).min(ph / y1);
+        let (xc, half_x) = (0.5 * (x0 + x1), 0.5 * pw / scale);
+        let (x0, x1, y0, y1) = (xc - half_x, xc + half_x, 0.0, ph / scale);
+        let mut f: Vec<f64> = p
+            .force_sum_n
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
+        f.sort_by(f64::total_cmp);
+        let top = f
+            .get((f.len() as f64 * 0.99) as usize)
+            .copied()
+            .unwrap_or(1.0)
+            .max(1e-12);
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                format!("t = {:.0} ms ({})", p.t_s * 1e3, regime(p.t_s)),
+                ("sans-serif", 18),
+            )
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(50)
+            .build_cartesian_2d(x0 * 100.0..x1 * 100.0, y0 * 100.0..y1 * 100.0)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (cm)")
+            .y_desc("y (cm)")
+            .label_style(("sans-serif", 13))
+            .draw()?;
+        let px_per_m = scale;
+        chart.draw_series((0..n).map(|i| {
+            let r = ((p.radius_m[i] * px_per_m) as i32).max(1);
+            let style = if i == big {
+                RED.filled()
+            } else {
+                let s = (255.0 * (1.0 - (p.force_sum_n[i] / top).clamp(0.0, 1.0))) as u8;
+                RGBColor(s, s, s).filled()
+            };
+            Circle::new((p.x_m[i] * 100.0, p.y_m[i] * 100.0), r, style)
+        }))?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn fig2(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
+    let mut z = Panel::new(
+        "depth z(t), ensemble means; dashed: parabola on the fit window",
+        "t (s)",
+        "z (cm)",
+    );
+    let mut v = Panel::new(
+        "speed v(t), ensemble means; dashed: line on the fit window",
+        "t (s)",
+        "v (cm/s)",
+    );
+    let base: Vec<&Group> = all
+        .iter()
+        .filter(|g| g.variant == Variant::Baseline)
+        .collect();
+    for (k, g) in base.iter().enumerate() {
+        let [t, zz, vv] = &g.mean_series;
+        let label = format!("{:.0} cm/s ({} runs)", g.v0_m_per_s * 100.0, g.runs);
+        z.curve(
+            label.clone(),
+            k,
+            Kind::Solid,
+            t.iter().zip(zz).map(|(a, b)| (*a, b * 100.0)).collect(),
+        );
+        v.curve(
+            label,
+            k,
+            Kind::Solid,
+            t.iter().zip(vv).map(|(a, b)| (*a, b * 100.0)).collect(),
+        );
+        let end = (g.t_stop_s.mean - 5e-3).min(0.15);
+        let end = if end.is_finite() { end } else { 0.15 };
+        let idx: Vec<usize> = (0..t.len())
+            .filter(|&i| t[i] >= 0.02 && t[i] <= end)
+            .collect();
+        let tw: Vec<f64> = idx.iter().map(|&i| t[i]).collect();
+        for (panel, y, deg) in [(&mut z, zz, 2), (&mut v, vv, 1)] {
+            let yw: Vec<f64> = idx.iter().map(|&i| y[i] * 100.0).collect();
+            if let Ok(fit) = polyfit(&tw, &yw, deg) {
+                panel.curve(
+                    "",
+                    k,
+                    Kind::Dashed,
+                    tw.iter().map(|&x| (x, fit.eval(x))).collect(),
+                );
+            }
+        }
+    }
+    for p in [&mut z, &mut v] {
+        p.marks = vec![(0.02, "0.02 s".into()), (0.15, "0.15 s".into())];
+        p.curves.retain(|c| !c.points.is_empty());
+    }
+    let mut a = Panel::new("A/g vs v0 (mean ± standard error)", "v0 (cm/s)", "A/g");
+    let pts: Vec<(f64, f64)> = summary
+        .speeds
+        .iter()
+        .map(|s| (s.v0_cm_per_s, s.accel_over_g.mean))
+        .collect();
+    let err: Vec<f64> = summary
+        .speeds
+        .iter()
+        .map(|s| s.accel_over_g.sem())
+        .collect();
+    a.curve("ours, parabola on the window", 0, Kind::ErrorBars(err), pts);
+    let vmax = summary
+        .speeds
+        .iter()
+        .map(|s| s.v0_cm_per_s)
+        .fold(0.0, f64::max);
+    let al = &summary.alpha;
+    a.curve(
+        format!(
+            "alpha through origin {:.5} ± {:.5} s/cm",
+            al.penetration_window_s_per_cm, al.penetration_window_s_per_cm_err
+        ),
+        0,
+        Kind::Dashed,
+        vec![(0.0, 0.0), (vmax, al.penetration_window_s_per_cm * vmax)],
+    );
+    if let Some(f) = al.penetration_window_free_intercept {
+        a.curve(
+            format!("free intercept {:.3} + {:.5} v0", f.intercept, f.slope),
+            2,
+            Kind::Dashed,
+            vec![(0.0, f.intercept), (vmax, f.intercept + f.slope * vmax)],
+        );
+    }
+    a.curve(
+        "PC04: 0.0064 v0",
+        1,
+        Kind::Solid,
+        vec![(0.0, 0.0), (vmax, 0.0064 * vmax)],
+    );
+    let stop: Vec<(f64, f64)> = summary
+        .speeds
+        .iter()
+        .map(|s| (s.v0_cm_per_s, s.mean_accel_over_g.mean))
+        .collect();
+    a.curve("ours, whole stop v0/(g t_stop)", 3, Kind::Dots, stop);
+    vec![z, v, a]
+}
+
+fn fig3(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
+    let mut f = Panel::new(
+        "F_y(t) on the projectile, one run at 238 cm/s",
+        "t (s)",
+        "F_y (N)",
+    );
+    if let Some(fig) = figure_run(results, V238).and_then(|r| r.figure.as_ref()) {
+        f.curve(
+            "10 us samples",
+            0,
+            Kind::Solid,
+            fig.force_t_s
+                .iter()
+                .copied()
+                .zip(fig.force_y_n.iter().copied())
+                .collect(),
+        );
+    }
+    f.marks = vec![
+        (0.0, "impact".into()),
+        (0.02, "penetration".into()),
+        (0.15, "collapse".into()),
+    ];
+    let mut s = Panel::new(
+        "PSD of F_y, 0.02-0.15 s, ensemble mean at 238 cm/s",
+        "log10 f (Hz)",
+        "log10 PSD (N^2/Hz)",
+    );
+    if let Some(g) = baseline(all, V238) {
+        let [fr, p] = &g.mean_spectrum;
+        let pts: Vec<(f64, f64)> = fr
+            .iter()
+            .zip(p)
+            .filter(|(a, b)| **a > 0.0 && **b > 0.0)
+            .map(|(a, b)| (a.log10(), b.log10()))
+            .collect();
+        // a line of the ensemble's mean exponent through the band's mean
+        let band: Vec<(f64, f64)> = pts
+            .iter()
+            .copied()
+            .filter(|(x, _)| *x >= 50f64.log10() && *x <= 2000f64.log10())
+            .collect();
+        s.curve(format!("{} runs", g.runs), 0, Kind::Solid, pts);
+        if !band.is_empty() && g.psd_exponent.mean.is_finite() {
+            let (mx, my) = (
+                band.iter().map(|q| q.0).sum::<f64>() / band.len() as f64,
+                band.iter().map(|q| q.1).sum::<f64>() / band.len() as f64,
+            );
+            let e = g.psd_exponent.mean;
+            let (a, b) = (50f64.log10(), 2000f64.log10());
+            s.curve(
+                format!(
+                    "f^-{:.2} (± {:.2}), 50 Hz - 2 kHz; PC04 2.1 ± 0.2",
+                    e, g.psd_exponent.std
+                ),
+                1,
+                Kind::Dashed,
+                vec![(a, my - e * (a - mx)), (b, my - e * (b - mx))],
+            );
+        }
+    }
+    vec![f, s]
+}
+
+fn fig4(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
+    let mut p = Panel::new(
+        "y-force of each grain contact on the projectile, 238 cm/s",
+        "t (s)",
+        "F_y (N)",
+    );
+    if let Some(fig) = figure_run(results, V238).and_then(|r| r.figure.as_ref()) {
+        let mut ids: Vec<u32> = fig.contacts.iter().map(|c| c.grain_id).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        for (k, id) in ids.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = fig
+                .contacts
+                .iter()
+                .filter(|c| c.grain_id == *id)
+                .map(|c| (c.t_s, c.force_y_n))
+                .collect();
+            // a legend row for the first few grains only
+            let label = if k < 8 {
+                format!("grain {id}")
+            } else {
+                String::new()
+            };
+            p.curve(
+                label,
+                k,
+                if pts.len() > 1 {
+                    Kind::Solid
+                } else {
+                    Kind::Dots
+                },
+                pts,
+            );
+        }
+    }
+    if let Some(g) = baseline(all, V238) {
+        let s = g.mean_force_fig4_window_n;
+        p.note = Some(format!(
+            "<F_y> over 0.100-0.108 s: ensemble {:.3} ± {:.3} N ({} runs); PC04 0.57 N (one run), law 0.80 N",
+            s.mean, s.std, s.n
+        ));
+    }
+    vec![p]
+}
+
+fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
+    let mut p = Panel::new(
+        "P(F, t) at 112 cm/s, pooled (bins with >= 10 counts)",
+        "F (mN)",
+        "ln P (1/mN)",
+    );
+    if let Some(g) = baseline(all, V112) {
+        for (k, pdf) in g.pdfs.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = bins_from_counts(&pdf.counts)
+                .iter()
+                .filter(|b| b.count >= MIN_COUNT)
+                .map(|b| (b.force_mn, b.density_per_mn.ln()))
+                .collect();
+            p.curve(
+                format!(
+                    "t = {:.2} s ({} contacts, F* {})",
+                    pdf.t_s,
+                    pdf.contacts,
+                    pdf.f_star_mn.map_or("n/a".into(), |f| format!("{f:.1} mN"))
+                ),
+                k,
+                Kind::Dots,
+                pts,
+            );
+        }
+        if let Some(f) = g.pdf_penetration.as_ref().and_then(|q| q.f_star_mn) {
+            p.marks.push((f, format!("F* = {f:.1} mN (t2+t3)")));
+        }
+        p.note = Some(format!(
+            "{} runs; KS p (t2 vs t3) = {}",
+            g.runs,
+            g.ks_p_value_t2_t3
+                .map_or("n/a".into(), |v| format!("{v:.3}"))
+        ));
+    }
+    let mut s = Panel::new(
+        "F* vs v0 (P(F) pooled over t2 and t3)",
+        "v0 (cm/s)",
+        "F* (mN)",
+    );
+    let pts: Vec<(f64, f64)> = summary
+        .speeds
+        .iter()
+        .filter_map(|r| r.f_star_mn.map(|f| (r.v0_cm_per_s, f)))
+        .collect();
+    let inf: Vec<(f64, f64)> = summary
+        .speeds
+        .iter()
+        .filter_map(|r| r.f_star_inflection_mn.map(|f| (r.v0_cm_per_s, f)))
+        .collect();
+    s.curve("breakpoint estimator", 0, Kind::Dots, pts.clone());
+    s.curve("inflection estimator", 3, Kind::Dots, inf);
+    let xs: Vec<f64> = pts.iter().map(|q| q.0).collect();
+    let ys: Vec<f64> = pts.iter().map(|q| q.1).collect();
+    if let Some(f) = dem_scenarios::reproduce::ensemble::line_fit(&xs, &ys) {
+        let (a, b) = (
+            xs.iter().copied().fold(f64::MAX, f64::min),
+            xs.iter().copied().fold(f64::MIN, f64::max),
+        );
+        s.curve(
+            format!(
+                "{:.1} mN + {:.4} (± {:.4}) mN s/cm v0; PC04 slope 0.047",
+                f.intercept, f.slope, f.slope_err
+            ),
+            1,
+            Kind::Dashed,
+            vec![
+                (a, f.intercept + f.slope * a),
+                (b, f.intercept + f.slope * b),
+            ],
+        );
+    }
+    vec![p, s]
+}
+
+/// Writes every figure into `dir`; returns the file stems written.
+pub fn write_figures(
+    dir: &Path,
+    _plan: &Plan,
+    results: &[MemberResult],
+    summary: &ReproduceSummary,
+) -> Result<Vec<String>> {
+    ensure_font();
+    let all = groups(results);
+    let mut out = Vec::new();
+    if let Some(fig) = figure_run(results, V238).and_then(|r| r.figure.as_ref()) {
+        if !fig.pictures.is_empty() {
+            let size = (600 * fig.pictures.len() as u32, 760);
+            fig1(
+                BitMapBackend::new(&dir.join("fig1_force_chains.png"), size).into_drawing_area(),
+                &fig.pictures,
+            )?;
+            fig1(
+                SVGBackend::new(&dir.join("fig1_force_chains.svg"), size).into_drawing_area(),
+                &fig.pictures,
+            )?;
+            out.push("fig1_force_chains".to_string());
+        }
+    }
+    out.push(save_panels(
+        dir,
+        "fig2_trajectories",
+        "Fig. 2: trajectories and mean deceleration",
+        (1, 3),
+        (2100, 700),
+        &fig2(&all, summary),
+    )?);
+    out.push(save_panels(
+        dir,
+        "fig3_drag_force_psd",
+        "Fig. 3: drag force at 238 cm/s and its power spectrum",
+        (1, 2),
+        (1800, 700),
+        &fig3(&all, results),
+    )?);
+    out.push(save_panels(
+        dir,
+        "fig4_contact_forces",
+        "Fig. 4: per-contact forces on the projectile, 0.100-0.108 s window",
+        (1, 1),
+        (1200, 750),
+        &fig4(&all, results),
+    )?);
+    out.push(save_panels(
+        dir,
+        "fig5_force_pdf",
+        "Fig. 5: normal-force distribution and its crossover F*",
+        (1, 2),
+        (1800, 700),
+        &fig5(&all, summary),
+    )?);
+    Ok(out)
+}

@@ -1,0 +1,164 @@
+//! The reproduction's README: the P1–P8 table, α both ways, the variant study, the bed, and
+//! the figure list, as Markdown.
+
+use std::fmt::Write as _;
+
+use dem_scenarios::reproduce::table::ReproduceSummary;
+
+fn num(x: Option<f64>) -> String {
+    match x {
+        Some(v) if v.is_finite() => {
+            if v != 0.0 && (v.abs() < 1e-2 || v.abs() >= 1e4) {
+                format!("{v:.3e}")
+            } else {
+                format!("{v:.4}")
+            }
+        }
+        _ => "n/a".into(),
+    }
+}
+
+/// The P1–P8 table as Markdown.
+pub fn table(s: &ReproduceSummary) -> String {
+    let mut t = String::from(
+        "| id | observable | PC04 | ours | uncertainty | band | pass | note |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in &s.rows {
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {} {} | {} | {}–{} | {} | {} |",
+            r.id,
+            r.observable,
+            r.pc04_text,
+            num(r.ours),
+            r.unit,
+            num(r.uncertainty),
+            r.band[0],
+            r.band[1],
+            if r.pass { "pass" } else { "**fail**" },
+            r.note
+        );
+    }
+    t
+}
+
+/// The whole README of a campaign folder.
+pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "# PC04 reproduction ({} mode)\n\n{} of {} members done{}. Made by: `{}`.\n",
+        s.mode,
+        s.members_done,
+        s.members_planned,
+        if s.missing.is_empty() {
+            String::new()
+        } else {
+            format!(" (missing: {})", s.missing.join(", "))
+        },
+        s.provenance.commands.join("`, `")
+    );
+    if s.mode == "quick" {
+        t.push_str(
+            "Quick mode runs the pipeline on a 30 × 34 d₁ bed with 2 runs per speed: its numbers \
+             test the pipeline, not the physics, and most rows fail for want of an ensemble.\n\n",
+        );
+    }
+    t.push_str("## P1–P8 (physics-spec §6)\n\n");
+    t.push_str(&table(s));
+    let a = &s.alpha;
+    let _ = writeln!(
+        t,
+        "\n## α two ways (s/cm; PC04 {:.4})\n\n| definition | α | error |\n|---|---|---|\n\
+         | penetration-window parabola, through the origin | {} | {} |\n\
+         | whole stop v₀/(g t_stop), through the origin | {} | {} |",
+        a.pc04_s_per_cm,
+        num(Some(a.penetration_window_s_per_cm)),
+        num(Some(a.penetration_window_s_per_cm_err)),
+        num(Some(a.whole_stop_s_per_cm)),
+        num(Some(a.whole_stop_s_per_cm_err)),
+    );
+    if let Some(f) = a.penetration_window_free_intercept {
+        let _ = writeln!(
+            t,
+            "| penetration window, free intercept: A/g = {:.3} (± {:.3}) + α v₀ | {} | {} |",
+            f.intercept,
+            f.intercept_err,
+            num(Some(f.slope)),
+            num(Some(f.slope_err))
+        );
+    }
+    t.push_str(
+        "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | α = (A/g)/v₀ (s/cm) | ± | vs baseline |\n|---|---|---|---|---|---|\n",
+    );
+    for v in &s.variants {
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {} | {} | {:+.1} % |",
+            v.name,
+            v.description,
+            v.runs,
+            num(Some(v.alpha_s_per_cm)),
+            num(Some(v.alpha_err)),
+            100.0 * v.change_vs_baseline
+        );
+    }
+    t.push_str(
+        "\n## Per speed (baseline)\n\n| v₀ (cm/s) | runs | A/g (parabola) | A/g (line to v) | v₀/(g t_stop) | t_stop (s) | z_f (cm) | F* (mN) | KD d (cm) | KD κ (N/m) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let pm = |st: dem_scenarios::reproduce::ensemble::Stat, scale: f64| {
+        if st.std.is_finite() {
+            format!("{:.3} ± {:.3}", st.mean * scale, st.std * scale)
+        } else {
+            format!("{:.3}", st.mean * scale)
+        }
+    };
+    for r in &s.speeds {
+        let kd = r.katsuragi_durian;
+        let _ = writeln!(
+            t,
+            "| {:.0} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.v0_cm_per_s,
+            r.runs,
+            pm(r.accel_over_g, 1.0),
+            pm(r.accel_over_g_linear, 1.0),
+            pm(r.mean_accel_over_g, 1.0),
+            pm(r.t_stop_s, 1.0),
+            pm(r.depth_final_m, 100.0),
+            num(r.f_star_mn),
+            num(kd.map(|k| 100.0 * k.drag_length_m)),
+            num(kd.map(|k| k.kappa_n_per_m)),
+        );
+    }
+    let _ = writeln!(
+        t,
+        "\nKatsuragi–Durian fit M dv/dt = Mg − M v²/d − κz to each ensemble-mean trajectory \
+         (0.02 s to min(0.15 s, t_stop − 5 ms)); relative spread over the speeds: d {:.0} %, κ {:.0} %.",
+        100.0 * s.katsuragi_durian_spread[0],
+        100.0 * s.katsuragi_durian_spread[1]
+    );
+    let b = &s.bed;
+    let _ = writeln!(
+        t,
+        "\n## The bed\n\n| | ours (baseline beds) | PC04 |\n|---|---|---|\n| grains | {} | 15 000 |\n\
+         | height (half-bulk) | {:.1} ± {:.1} d₁ | {} d₁ |\n| bulk area fraction | {:.3} ± {:.3} | {} |",
+        b.grains,
+        b.height_d1.mean,
+        if b.height_d1.std.is_finite() { b.height_d1.std } else { 0.0 },
+        b.pc04_height_d1,
+        b.area_fraction_bulk.mean,
+        if b.area_fraction_bulk.std.is_finite() { b.area_fraction_bulk.std } else { 0.0 },
+        b.pc04_area_fraction
+    );
+    t.push_str("\n## Figures\n\n");
+    for f in figures {
+        let _ = writeln!(t, "- [`{f}.png`]({f}.png) ([SVG]({f}.svg))");
+    }
+    let p = &s.provenance;
+    let _ = writeln!(
+        t,
+        "\n## Provenance\n\nversion {}, collected {} on {}; members' drop wall time {:.0} s in all.",
+        p.version, p.date, p.machine, p.members_wall_time_s
+    );
+    t
+}

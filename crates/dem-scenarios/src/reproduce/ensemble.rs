@@ -1,0 +1,479 @@
+//! Ensemble statistics over finished members: per-(variant, v₀) means with their errors,
+//! pooled P(F) histograms, the α fits, the mean spectrum and the Katsuragi–Durian fit.
+
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::fits::{polyfit, weighted_least_squares};
+use crate::analysis::force_pdf::{
+    crossover_breakpoint, crossover_inflection, ks_p_value, PdfBin, BIN_MN, MIN_COUNT,
+};
+use crate::analysis::kinematics::PENETRATION_START_S;
+use crate::grains::PROJECTILE;
+use crate::reproduce::member::MemberResult;
+use crate::reproduce::plan::Variant;
+
+/// Mean, sample standard deviation and count of the finite values of `xs`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stat {
+    /// Mean (NaN if no finite value).
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub mean: f64,
+    /// Sample standard deviation (NaN below two values).
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub std: f64,
+    /// Finite values counted.
+    pub n: usize,
+}
+
+impl Stat {
+    /// Statistics of the finite values of `xs`.
+    pub fn of(xs: impl IntoIterator<Item = f64>) -> Self {
+        let v: Vec<f64> = xs.into_iter().filter(|x| x.is_finite()).collect();
+        let n = v.len();
+        let mean = v.iter().sum::<f64>() / n as f64;
+        let std = if n >= 2 {
+            (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1) as f64).sqrt()
+        } else {
+            f64::NAN
+        };
+        Self {
+            mean: if n > 0 { mean } else { f64::NAN },
+            std,
+            n,
+        }
+    }
+
+    /// Standard error of the mean, σ/√n.
+    pub fn sem(&self) -> f64 {
+        self.std / (self.n as f64).sqrt()
+    }
+}
+
+/// A straight line y = intercept + slope·x with standard errors from the residuals.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LineFit {
+    /// Slope.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub slope: f64,
+    /// Its standard error.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub slope_err: f64,
+    /// Intercept.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub intercept: f64,
+    /// Its standard error.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub intercept_err: f64,
+    /// Coefficient of determination.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub r_squared: f64,
+}
+
+/// Least-squares line through (x, y); needs three points for errors, two for the line.
+pub fn line_fit(x: &[f64], y: &[f64]) -> Option<LineFit> {
+    let n = x.len();
+    if n < 2 || y.len() != n {
+        return None;
+    }
+    let mx = x.iter().sum::<f64>() / n as f64;
+    let my = y.iter().sum::<f64>() / n as f64;
+    let sxx: f64 = x.iter().map(|v| (v - mx) * (v - mx)).sum();
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let syy: f64 = y.iter().map(|v| (v - my) * (v - my)).sum();
+    if sxx <= 0.0 {
+        return None;
+    }
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let sse: f64 = x
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (b - intercept - slope * a).powi(2))
+        .sum();
+    let s2 = if n > 2 {
+        sse / (n - 2) as f64
+    } else {
+        f64::NAN
+    };
+    Some(LineFit {
+        slope,
+        slope_err: (s2 / sxx).sqrt(),
+        intercept,
+        intercept_err: (s2 * (1.0 / n as f64 + mx * mx / sxx)).sqrt(),
+        r_squared: if syy > 0.0 { 1.0 - sse / syy } else { 1.0 },
+    })
+}
+
+/// The line through the origin y = slope·x (spec §5.2: α = Σ v₀ (A/g) / Σ v₀²) and its error:
+/// the larger of the propagated standard errors `sem` of the points and the residual scatter.
+pub fn origin_fit(x: &[f64], y: &[f64], sem: &[f64]) -> (f64, f64) {
+    let sxx: f64 = x.iter().map(|v| v * v).sum();
+    let slope = x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() / sxx;
+    let propagated = x
+        .iter()
+        .zip(sem)
+        .map(|(a, s)| a * a * s * s)
+        .sum::<f64>()
+        .sqrt()
+        / sxx;
+    let k = x.len();
+    let scatter = if k >= 2 {
+        let sse: f64 = x.iter().zip(y).map(|(a, b)| (b - slope * a).powi(2)).sum();
+        (sse / (k - 1) as f64 / sxx).sqrt()
+    } else {
+        f64::NAN
+    };
+    let err = match (propagated.is_finite(), scatter.is_finite()) {
+        (true, true) => propagated.max(scatter),
+        (true, false) => propagated,
+        (false, true) => scatter,
+        _ => f64::NAN,
+    };
+    (slope, err)
+}
+
+/// Adds count histograms bin by bin.
+pub fn pool_counts<'a>(hists: impl IntoIterator<Item = &'a [u64]>) -> Vec<u64> {
+    let mut out: Vec<u64> = Vec::new();
+    for h in hists {
+        if h.len() > out.len() {
+            out.resize(h.len(), 0);
+        }
+        for (o, c) in out.iter_mut().zip(h) {
+            *o += c;
+        }
+    }
+    out
+}
+
+/// Densities (∫P dF = 1, 1/mN) of a count histogram with bins of 0.5 mN from 0.
+pub fn bins_from_counts(counts: &[u64]) -> Vec<PdfBin> {
+    let total: u64 = counts.iter().sum();
+    counts
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| PdfBin {
+            force_mn: (k as f64 + 0.5) * BIN_MN,
+            density_per_mn: c as f64 / (total.max(1) as f64 * BIN_MN),
+            count: c,
+        })
+        .collect()
+}
+
+/// Two-sample Kolmogorov–Smirnov p-value of two count histograms on the same bins (the CDFs
+/// compared at the bin edges: exact for samples binned at 0.5 mN).
+pub fn ks_counts(a: &[u64], b: &[u64]) -> Option<f64> {
+    let (na, nb) = (a.iter().sum::<u64>(), b.iter().sum::<u64>());
+    if na == 0 || nb == 0 {
+        return None;
+    }
+    let (mut ca, mut cb, mut d) = (0u64, 0u64, 0.0f64);
+    for k in 0..a.len().max(b.len()) {
+        ca += a.get(k).copied().unwrap_or(0);
+        cb += b.get(k).copied().unwrap_or(0);
+        d = d.max((ca as f64 / na as f64 - cb as f64 / nb as f64).abs());
+    }
+    Some(ks_p_value(d, na as usize, nb as usize))
+}
+
+/// A pooled P(F) and what is read off it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PooledPdf {
+    /// Target time, s (NaN for a pool over several times).
+    pub t_s: f64,
+    /// Contacts pooled.
+    pub contacts: u64,
+    /// Counts per 0.5 mN bin from 0.
+    pub counts: Vec<u64>,
+    /// F*, breakpoint estimator, mN.
+    pub f_star_mn: Option<f64>,
+    /// F*, inflection estimator, mN.
+    pub f_star_inflection_mn: Option<f64>,
+    /// R² of a line to ln P over the bins above F* with ≥ 10 counts (an exponential tail
+    /// gives ≈ 1).
+    pub tail_r_squared: Option<f64>,
+}
+
+impl PooledPdf {
+    /// Reads F* and the tail's straightness off `counts`.
+    pub fn new(t_s: f64, counts: Vec<u64>) -> Self {
+        let bins = bins_from_counts(&counts);
+        let f_star = crossover_breakpoint(&bins);
+        let tail_r_squared = f_star.and_then(|fs| {
+            let tail: Vec<&PdfBin> = bins
+                .iter()
+                .filter(|b| b.force_mn >= fs)
+                .take_while(|b| b.count >= MIN_COUNT)
+                .collect();
+            let x: Vec<f64> = tail.iter().map(|b| b.force_mn).collect();
+            let y: Vec<f64> = tail.iter().map(|b| b.density_per_mn.ln()).collect();
+            polyfit(&x, &y, 1).ok().map(|f| f.r_squared)
+        });
+        Self {
+            t_s,
+            contacts: counts.iter().sum(),
+            f_star_mn: f_star,
+            f_star_inflection_mn: crossover_inflection(&bins),
+            tail_r_squared,
+            counts,
+        }
+    }
+}
+
+/// The ensemble of one (variant, v₀).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Group {
+    /// Variant.
+    pub variant: Variant,
+    /// Impact speed, m/s.
+    pub v0_m_per_s: f64,
+    /// Members in the ensemble.
+    pub runs: usize,
+    /// A/g, parabola on the penetration window.
+    pub accel_over_g: Stat,
+    /// A/g, line to v(t) on the same window.
+    pub accel_over_g_linear: Stat,
+    /// v₀/(g t_stop).
+    pub mean_accel_over_g: Stat,
+    /// Stopping time, s.
+    pub t_stop_s: Stat,
+    /// Depth at the end of the run, m.
+    pub depth_final_m: Stat,
+    /// PSD exponent, 50 Hz–2 kHz.
+    pub psd_exponent: Stat,
+    /// ⟨F_y⟩ over 0.100–0.108 s, N.
+    pub mean_force_fig4_window_n: Stat,
+    /// Ensemble-mean trajectory: t (s), z (m), v (m/s), over the bins every member has.
+    pub mean_series: [Vec<f64>; 3],
+    /// Ensemble-mean PSD of F_y: frequency (Hz), power (N²/Hz).
+    pub mean_spectrum: [Vec<f64>; 2],
+    /// P(F) pooled over the members at each P(F) time.
+    pub pdfs: Vec<PooledPdf>,
+    /// P(F) pooled over the penetration times (the second and third), for F*(v₀).
+    pub pdf_penetration: Option<PooledPdf>,
+    /// KS p-value of the pooled P(F) at the second vs the third time.
+    pub ks_p_value_t2_t3: Option<f64>,
+}
+
+impl Group {
+    /// The statistics of `members` (all of one variant and v₀, in plan order).
+    pub fn new(members: &[&MemberResult]) -> Self {
+        let first = members[0];
+        let stat = |f: &dyn Fn(&MemberResult) -> f64| Stat::of(members.iter().map(|m| f(m)));
+        let len = members
+            .iter()
+            .map(|m| m.series.t_s.len())
+            .min()
+            .unwrap_or(0);
+        let n = members.len() as f64;
+        let avg = |f: &dyn Fn(&MemberResult) -> &Vec<f64>| -> Vec<f64> {
+            (0..len)
+                .map(|k| members.iter().map(|m| f(m)[k]).sum::<f64>() / n)
+                .collect()
+        };
+        let mean_series = [
+            first.series.t_s[..len].to_vec(),
+            avg(&|m| &m.series.depth_m),
+            avg(&|m| &m.series.velocity_m_per_s),
+        ];
+        let spectra: Vec<_> = members.iter().filter_map(|m| m.spectrum.as_ref()).collect();
+        let mean_spectrum = match spectra.first() {
+            Some(s0) => {
+                let k = spectra
+                    .iter()
+                    .map(|s| s.power.len())
+                    .min()
+                    .unwrap_or(0)
+                    .min(s0.frequency_hz.len());
+                let ns = spectra.len() as f64;
+                [
+                    s0.frequency_hz[..k].to_vec(),
+                    (0..k)
+                        .map(|j| spectra.iter().map(|s| s.power[j]).sum::<f64>() / ns)
+                        .collect(),
+                ]
+            }
+            None => [Vec::new(), Vec::new()],
+        };
+        let times: Vec<f64> = first.force_counts.iter().map(|c| c.t_s).collect();
+        let pooled: Vec<Vec<u64>> = (0..times.len())
+            .map(|k| {
+                pool_counts(
+                    members
+                        .iter()
+                        .filter_map(|m| m.force_counts.get(k).map(|c| c.counts.as_slice())),
+                )
+            })
+            .collect();
+        let ks = (pooled.len() >= 3)
+            .then(|| ks_counts(&pooled[1], &pooled[2]))
+            .flatten();
+        let pdf_penetration = (pooled.len() >= 3)
+            .then(|| PooledPdf::new(f64::NAN, pool_counts([&pooled[1][..], &pooled[2][..]])));
+        Self {
+            variant: first.member.variant,
+            v0_m_per_s: first.member.v0_m_per_s,
+            runs: members.len(),
+            accel_over_g: stat(&|m| m.summary.accel_over_g_parabola),
+            accel_over_g_linear: stat(&|m| m.summary.accel_over_g_linear),
+            mean_accel_over_g: stat(&|m| m.summary.mean_accel_over_g),
+            t_stop_s: stat(&|m| m.summary.t_stop_s.unwrap_or(f64::NAN)),
+            depth_final_m: stat(&|m| m.summary.depth_final_m),
+            psd_exponent: stat(&|m| m.summary.psd_fits.first().map_or(f64::NAN, |f| f.exponent)),
+            mean_force_fig4_window_n: stat(&|m| {
+                m.summary.mean_force_fig4_window_n.unwrap_or(f64::NAN)
+            }),
+            mean_series,
+            mean_spectrum,
+            pdfs: times
+                .iter()
+                .zip(pooled)
+                .map(|(&t, c)| PooledPdf::new(t, c))
+                .collect(),
+            pdf_penetration,
+            ks_p_value_t2_t3: ks,
+        }
+    }
+}
+
+/// Groups `results` by (variant, v₀), in the order of first appearance (plan order).
+pub fn groups(results: &[MemberResult]) -> Vec<Group> {
+    let mut keys: Vec<(Variant, f64)> = Vec::new();
+    for r in results {
+        let k = (r.member.variant, r.member.v0_m_per_s);
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    keys.iter()
+        .map(|&(v, v0)| {
+            let members: Vec<&MemberResult> = results
+                .iter()
+                .filter(|r| r.member.variant == v && r.member.v0_m_per_s == v0)
+                .collect();
+            Group::new(&members)
+        })
+        .collect()
+}
+
+/// Katsuragi–Durian fit of one ensemble-mean trajectory: M dv/dt = M g − M v²/d − κ z
+/// (z, v positive downward) over the penetration window.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KatsuragiDurian {
+    /// Impact speed, m/s.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub v0_m_per_s: f64,
+    /// Inertial drag length d, m.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub drag_length_m: f64,
+    /// Depth-proportional stiffness κ, N/m.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub kappa_n_per_m: f64,
+    /// R² of dv/dt explained by the two terms.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub r_squared: f64,
+    /// Window used, s.
+    pub window_s: [f64; 2],
+}
+
+/// Fits [`KatsuragiDurian`] to the ensemble-mean trajectory of `group` (central differences
+/// of the 0.5 ms mean speed), over [0.02 s, min(0.15 s, t_stop − 5 ms)].
+pub fn katsuragi_durian(group: &Group, g: f64) -> Option<KatsuragiDurian> {
+    let [t, z, v] = &group.mean_series;
+    let t_end = (group.t_stop_s.mean - 5e-3).min(0.15);
+    let t_end = if t_end.is_finite() { t_end } else { 0.15 };
+    let (mut rows, mut y) = (Vec::new(), Vec::new());
+    for k in 1..t.len().saturating_sub(1) {
+        if t[k] < PENETRATION_START_S || t[k] > t_end {
+            continue;
+        }
+        let a = (v[k + 1] - v[k - 1]) / (t[k + 1] - t[k - 1]);
+        rows.push(vec![v[k] * v[k], z[k]]);
+        y.push(g - a);
+    }
+    if rows.len() < 5 {
+        return None;
+    }
+    let (beta, sse) = weighted_least_squares(&rows, &y, &vec![1.0; y.len()]).ok()?;
+    let my = y.iter().sum::<f64>() / y.len() as f64;
+    let sst: f64 = y.iter().map(|q| (q - my) * (q - my)).sum();
+    Some(KatsuragiDurian {
+        v0_m_per_s: group.v0_m_per_s,
+        drag_length_m: 1.0 / beta[0],
+        kappa_n_per_m: beta[1] * PROJECTILE.mass,
+        r_squared: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
+        window_s: [PENETRATION_START_S, t_end],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_and_origin_fits_recover_exact_lines() {
+        let x = [1.0, 2.0, 3.0, 4.0];
+        let y: Vec<f64> = x.iter().map(|v| 0.5 + 2.0 * v).collect();
+        let f = line_fit(&x, &y).expect("fit");
+        assert!((f.slope - 2.0).abs() < 1e-12 && (f.intercept - 0.5).abs() < 1e-12);
+        assert!(f.slope_err < 1e-10 && (f.r_squared - 1.0).abs() < 1e-12);
+        let y0: Vec<f64> = x.iter().map(|v| 3.0 * v).collect();
+        let (s, e) = origin_fit(&x, &y0, &[0.1; 4]);
+        assert!((s - 3.0).abs() < 1e-12);
+        // propagated error: sqrt(Σ x² σ²)/Σ x² = 0.1/sqrt(30)
+        assert!((e - 0.1 / 30f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ks_of_counts_separates_shifted_histograms() {
+        let a: Vec<u64> = (0..40).map(|k| 100 + 10 * (k % 3)).collect();
+        assert!(ks_counts(&a, &a).expect("p") > 0.99);
+        let mut b = vec![0u64; 10];
+        b.extend(&a[..30]);
+        assert!(ks_counts(&a, &b).expect("p") < 1e-6);
+    }
+
+    #[test]
+    fn katsuragi_durian_recovers_its_constants() {
+        // integrate M dv/dt = M g − M v²/d − κ z exactly enough at 10 µs, then fit the
+        // 0.5 ms means as a member would
+        let (g, d, kappa) = (9.81, 0.05, 6.0);
+        let m = PROJECTILE.mass;
+        let (mut z, mut v, dt) = (0.0f64, 2.0f64, 1e-5);
+        let mut series = [Vec::new(), Vec::new(), Vec::new()];
+        for k in 0..16_000 {
+            let t = k as f64 * dt;
+            if k % 50 == 25 {
+                series[0].push(t);
+                series[1].push(z);
+                series[2].push(v);
+            }
+            let a = |z: f64, v: f64| g - v * v / d - kappa * z / m;
+            // RK2 midpoint
+            let (a1, v1) = (a(z, v), v);
+            let (zm, vm) = (z + 0.5 * dt * v1, v + 0.5 * dt * a1);
+            z += dt * vm;
+            v += dt * a(zm, vm);
+        }
+        let group = Group {
+            variant: Variant::Baseline,
+            v0_m_per_s: 2.0,
+            runs: 1,
+            accel_over_g: Stat::of([]),
+            accel_over_g_linear: Stat::of([]),
+            mean_accel_over_g: Stat::of([]),
+            t_stop_s: Stat::of([]),
+            depth_final_m: Stat::of([]),
+            psd_exponent: Stat::of([]),
+            mean_force_fig4_window_n: Stat::of([]),
+            mean_series: series,
+            mean_spectrum: [Vec::new(), Vec::new()],
+            pdfs: Vec::new(),
+            pdf_penetration: None,
+            ks_p_value_t2_t3: None,
+        };
+        let fit = katsuragi_durian(&group, g).expect("fit");
+        assert!((fit.drag_length_m / d - 1.0).abs() < 0.01, "{fit:?}");
+        assert!((fit.kappa_n_per_m / kappa - 1.0).abs() < 0.01, "{fit:?}");
+    }
+}

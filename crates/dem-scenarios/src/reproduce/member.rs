@@ -1,0 +1,354 @@
+//! One ensemble member: prepare (or reuse) its bed, drop, and keep a compact result that the
+//! collection step needs — nothing else, so that results of a whole campaign stay small.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::force_pdf::BIN_MN;
+use crate::analysis::psd::Spectrum;
+use crate::bed_file::load_bed;
+use crate::bed_metrics::bed_metrics;
+use crate::drop::{DropConfig, DropRun, ForcePicture, ProjectileContact};
+use crate::drop_summary::{force_spectrum, summarize, DropSummary};
+use crate::error::ScenarioError;
+use crate::grains::{PROJECTILE, SMALL_GRAIN};
+use crate::progress::ProgressSink;
+use crate::reproduce::plan::{Member, Plan};
+
+/// Cadence of the kept trajectories (block averages of the 10 µs record), s.
+pub const COARSE_INTERVAL_S: f64 = 5e-4;
+/// Highest kept frequency of a member's force spectrum, Hz.
+pub const SPECTRUM_MAX_HZ: f64 = 5_000.0;
+
+/// The trajectory at [`COARSE_INTERVAL_S`]: bin k averages the samples with
+/// t in [k Δ, (k+1) Δ).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CoarseSeries {
+    /// Bin centres, s after first contact.
+    pub t_s: Vec<f64>,
+    /// Depth below the surface, m.
+    pub depth_m: Vec<f64>,
+    /// Downward speed, m/s.
+    pub velocity_m_per_s: Vec<f64>,
+    /// Grain force on the projectile, y component, N.
+    pub force_y_n: Vec<f64>,
+}
+
+/// Counts of grain–grain normal forces in the P(F) region, pooled around one time, in bins of
+/// [`BIN_MN`] from 0 (spec §5.4), so that members add up exactly.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ForceCounts {
+    /// Target time, s.
+    pub t_s: f64,
+    /// `counts[k]`: forces in [k, k+1) × 0.5 mN.
+    pub counts: Vec<u64>,
+}
+
+/// Bed measurements a member saw (spec I1; PC04 states H = 65 d₁, φ = 0.81).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BedNumbers {
+    /// Height (half-bulk definition), d₁.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub height_over_d1: f64,
+    /// Bulk area fraction.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub area_fraction_bulk: f64,
+    /// Grains.
+    pub grains: usize,
+}
+
+/// What one figure run keeps beyond the ensemble numbers.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FigureData {
+    /// F_y at the record's full cadence (10 µs), t in s after first contact (Fig. 3).
+    pub force_t_s: Vec<f64>,
+    /// F_y, N.
+    pub force_y_n: Vec<f64>,
+    /// Every projectile contact in the Fig. 4 window.
+    pub contacts: Vec<ProjectileContact>,
+    /// Force-chain pictures (Fig. 1), cropped to ±3 D around the impact abscissa.
+    pub pictures: Vec<ForcePicture>,
+}
+
+/// The result of one member, written atomically to `DIR/members/ID.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MemberResult {
+    /// The member as planned.
+    pub member: Member,
+    /// The drop's summary (kinematics, PSD fits, Fig. 4/5 numbers; its wall time and thread
+    /// count are provenance, never used in the table).
+    pub summary: DropSummary,
+    /// The bed it dropped on.
+    pub bed: BedNumbers,
+    /// Trajectory at 0.5 ms.
+    pub series: CoarseSeries,
+    /// Welch PSD of F_y over the penetration window, up to 5 kHz.
+    pub spectrum: Option<Spectrum>,
+    /// P(F) counts at each of the drop's P(F) times.
+    pub force_counts: Vec<ForceCounts>,
+    /// Only for the member marked `figure_run`.
+    pub figure: Option<FigureData>,
+}
+
+/// Paths of a campaign folder.
+#[derive(Clone, Debug)]
+pub struct CampaignDir {
+    /// The folder.
+    pub root: PathBuf,
+}
+
+impl CampaignDir {
+    /// A campaign folder at `root`.
+    pub fn new(root: &Path) -> Self {
+        Self {
+            root: root.to_path_buf(),
+        }
+    }
+    /// `plan.json`.
+    pub fn plan(&self) -> PathBuf {
+        self.root.join("plan.json")
+    }
+    /// Member results.
+    pub fn members(&self) -> PathBuf {
+        self.root.join("members")
+    }
+    /// Bed snapshots shared by the members.
+    pub fn beds(&self) -> PathBuf {
+        self.root.join("beds")
+    }
+    /// Result file of `member`.
+    pub fn result(&self, member: &Member) -> PathBuf {
+        self.members().join(format!("{}.json", member.id))
+    }
+    /// Loads `plan.json`.
+    pub fn load_plan(&self) -> Result<Plan, ScenarioError> {
+        let path = self.plan();
+        let text = std::fs::read_to_string(&path).map_err(|e| ScenarioError::io(&path, e))?;
+        serde_json::from_str(&text).map_err(|e| ScenarioError::Parse {
+            path: path.display().to_string(),
+            line: e.line(),
+            reason: e.to_string(),
+        })
+    }
+    /// The finished result of `member`, if its file is complete and belongs to this member
+    /// (a half-written or foreign file counts as not done).
+    pub fn finished(&self, member: &Member) -> Option<MemberResult> {
+        let text = std::fs::read_to_string(self.result(member)).ok()?;
+        let r: MemberResult = serde_json::from_str(&text).ok()?;
+        (r.member == *member).then_some(r)
+    }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file unique to this process beside it,
+/// fsync, rename. Concurrent writers of the same content (two Slurm tasks preparing one bed)
+/// cannot corrupt each other.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ScenarioError> {
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).map_err(|e| ScenarioError::io(parent, e))?;
+    let name = path
+        .file_name()
+        .map_or("out".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(|e| ScenarioError::io(path, e))
+}
+
+/// Loads the member's bed from `DIR/beds/KEY.snap`, preparing and saving it first if no
+/// other member has (the preparation is seeded, so every preparer writes the same bytes).
+/// The bed is always the one read back from the file.
+pub fn member_bed(
+    dir: &CampaignDir,
+    member: &Member,
+    progress: &mut dyn ProgressSink,
+) -> Result<dem_core::world::World<dem_core::law::Pc04Law>, ScenarioError> {
+    let path = dir.beds().join(format!("{}.snap", member.bed.key()));
+    if path.exists() {
+        if let Ok((world, _)) = load_bed(&path, None) {
+            return Ok(world);
+        }
+    }
+    let config = member.bed.config();
+    config.validate()?;
+    let world = config.prepare(progress)?;
+    write_atomic(&path, &world.snapshot().to_bytes()?)?;
+    // every member starts from the saved bed, also the one that prepared it (counters such
+    // as the list rebuilds are not part of a snapshot)
+    Ok(load_bed(&path, None)?.0)
+}
+
+fn coarse(run: &DropRun) -> CoarseSeries {
+    let mut out = CoarseSeries::default();
+    let mut acc = [0.0; 4];
+    let mut n = 0usize;
+    let mut bin = 0usize;
+    let flush = |bin: usize, acc: &mut [f64; 4], n: &mut usize, out: &mut CoarseSeries| {
+        if *n > 0 {
+            let k = *n as f64;
+            out.t_s.push((bin as f64 + 0.5) * COARSE_INTERVAL_S);
+            out.depth_m.push(acc[1] / k);
+            out.velocity_m_per_s.push(acc[2] / k);
+            out.force_y_n.push(acc[3] / k);
+        }
+        *acc = [0.0; 4];
+        *n = 0;
+    };
+    for s in run.record().samples.iter().filter(|s| s.t_s >= 0.0) {
+        let b = (s.t_s / COARSE_INTERVAL_S) as usize;
+        if b != bin {
+            flush(bin, &mut acc, &mut n, &mut out);
+            bin = b;
+        }
+        acc[0] += s.t_s;
+        acc[1] += s.depth_m;
+        acc[2] += s.velocity_m_per_s;
+        acc[3] += s.force_y_n;
+        n += 1;
+    }
+    flush(bin, &mut acc, &mut n, &mut out);
+    out
+}
+
+/// Counts of `forces` (N) in bins of 0.5 mN from 0.
+pub fn force_counts(forces_n: &[f64]) -> Vec<u64> {
+    let mut counts: Vec<u64> = Vec::new();
+    for &f in forces_n {
+        if !(f.is_finite() && f >= 0.0) {
+            continue;
+        }
+        let b = (f * 1e3 / BIN_MN) as usize;
+        if b >= counts.len() {
+            counts.resize(b + 1, 0);
+        }
+        counts[b] += 1;
+    }
+    counts
+}
+
+fn crop(p: &ForcePicture, x_c: f64) -> ForcePicture {
+    let half = 3.0 * PROJECTILE.diameter;
+    let keep: Vec<usize> = (0..p.x_m.len())
+        .filter(|&i| (p.x_m[i] - x_c).abs() <= half)
+        .collect();
+    let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    ForcePicture {
+        t_s: p.t_s,
+        x_m: pick(&p.x_m),
+        y_m: pick(&p.y_m),
+        radius_m: pick(&p.radius_m),
+        species: keep.iter().map(|&i| p.species[i]).collect(),
+        force_sum_n: pick(&p.force_sum_n),
+    }
+}
+
+/// The drop configuration of `member` on a bed of width `width_m`.
+pub fn drop_config(member: &Member, width_m: f64) -> DropConfig {
+    DropConfig {
+        v0_m_per_s: member.v0_m_per_s,
+        impact_x_m: Some(0.5 * width_m + member.impact_offset_m),
+        duration_s: member.duration_s,
+        dt_s: member.dt_s,
+        normal_damping: Some(member.normal_damping),
+        picture_times_s: if member.figure_run {
+            vec![0.01, 0.05, 0.2]
+        } else {
+            Vec::new()
+        },
+        ..DropConfig::default()
+    }
+}
+
+/// Runs `member` (its bed first if needed) and returns its result and the finished drop.
+/// Does not write the result: see [`CampaignDir::result`] and [`write_atomic`].
+pub fn run_member(
+    dir: &CampaignDir,
+    member: &Member,
+    progress: &mut dyn ProgressSink,
+) -> Result<(MemberResult, DropRun), ScenarioError> {
+    let bed = member_bed(dir, member, progress)?;
+    let width = member.bed.width_d1 * SMALL_GRAIN.diameter;
+    let metrics = bed_metrics(bed.particles(), width, 0.0);
+    let bed_numbers = BedNumbers {
+        height_over_d1: metrics.height_over_d1_half_bulk,
+        area_fraction_bulk: metrics.area_fraction_bulk,
+        grains: bed.particles().len(),
+    };
+    let config = drop_config(member, width);
+    config.validate()?;
+    let mut run = DropRun::new(bed, config)?;
+    run.run(progress)?;
+    let summary = summarize(&run, "completed");
+    let rec = run.record();
+    let spectrum = force_spectrum(&run).map(|s| {
+        let keep = s
+            .frequency_hz
+            .iter()
+            .take_while(|&&f| f <= SPECTRUM_MAX_HZ)
+            .count();
+        Spectrum {
+            frequency_hz: s.frequency_hz[..keep].to_vec(),
+            power: s.power[..keep].to_vec(),
+        }
+    });
+    let force_counts = run
+        .config()
+        .pdf_times_s
+        .iter()
+        .map(|&t| ForceCounts {
+            t_s: t,
+            counts: force_counts(&rec.pooled_normal_forces(t)),
+        })
+        .collect();
+    let figure = member.figure_run.then(|| {
+        let after: Vec<_> = rec.samples.iter().filter(|s| s.t_s >= 0.0).collect();
+        FigureData {
+            force_t_s: after.iter().map(|s| s.t_s).collect(),
+            force_y_n: after.iter().map(|s| s.force_y_n).collect(),
+            contacts: rec.projectile_contacts.clone(),
+            pictures: rec
+                .pictures
+                .iter()
+                .map(|p| crop(p, run.impact_x()))
+                .collect(),
+        }
+    });
+    let result = MemberResult {
+        member: member.clone(),
+        summary,
+        bed: bed_numbers,
+        series: coarse(&run),
+        spectrum,
+        force_counts,
+        figure,
+    };
+    Ok((result, run))
+}
+
+/// Runs `member` unless its result is already there, and writes the result atomically.
+/// Returns the result and whether it was computed now.
+pub fn ensure_member(
+    dir: &CampaignDir,
+    member: &Member,
+    progress: &mut dyn ProgressSink,
+) -> Result<(MemberResult, bool), ScenarioError> {
+    if let Some(r) = dir.finished(member) {
+        return Ok((r, false));
+    }
+    let (result, _) = run_member(dir, member, progress)?;
+    let json = serde_json::to_vec(&result)
+        .map_err(|e| ScenarioError::Analysis(format!("serialising {}: {e}", member.id)))?;
+    write_atomic(&dir.result(member), &json)?;
+    Ok((result, true))
+}

@@ -1,0 +1,369 @@
+//! The campaign's member list. Every member (bed, impact abscissa, v₀, variant) is an
+//! independent seeded job: the same plan gives the same members, and a member gives the same
+//! numbers wherever and with however many threads it runs.
+
+use serde::{Deserialize, Serialize};
+
+use dem_core::law::NormalDamping;
+
+use crate::bed::BedConfig;
+use crate::grains::{PROJECTILE, SMALL_GRAIN};
+
+/// PC04's impact speeds, m/s (Fig. 2).
+pub const PC04_SPEEDS_M_PER_S: [f64; 7] = [1.12, 1.50, 2.00, 2.38, 3.00, 3.63, 4.00];
+/// Impact speed of Figs. 3–4 and of the variant study, m/s.
+pub const V238: f64 = 2.38;
+/// Impact speed of Fig. 5, m/s.
+pub const V112: f64 = 1.12;
+
+/// A variant of the model or of the bed (issue 7, item 5). `Baseline` is the spec's model on
+/// beds of PC04's N and W.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Variant {
+    /// PC04's law (loading-only normal damping), N = 15 000, W = 225 d₁, dt of the plan.
+    Baseline,
+    /// Two-sided normal damping (LAMMPS `gran/hooke`'s reading).
+    TwoSided,
+    /// A bed 65 d₁ high, as PC04 states (fewer grains than N = 15 000).
+    #[serde(rename = "height-65d1")]
+    Height65,
+    /// Half the plan's time step (0.5 µs in full mode; spec P8).
+    HalfDt,
+}
+
+impl Variant {
+    /// Every variant, baseline first.
+    pub const ALL: [Variant; 4] = [
+        Variant::Baseline,
+        Variant::TwoSided,
+        Variant::Height65,
+        Variant::HalfDt,
+    ];
+
+    /// The name used in file names and in `summary.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Baseline => "baseline",
+            Variant::TwoSided => "two-sided",
+            Variant::Height65 => "height-65d1",
+            Variant::HalfDt => "half-dt",
+        }
+    }
+
+    /// One line that says what changes.
+    pub fn description(self) -> &'static str {
+        match self {
+            Variant::Baseline => "PC04 law (loading-only damping), bed of N = 15 000 grains (72 d1 high), dt of the plan",
+            Variant::TwoSided => "two-sided normal damping (LAMMPS gran/hooke)",
+            Variant::Height65 => "bed 65 d1 high as PC04 states (about 13 600 grains at the same width)",
+            Variant::HalfDt => "half the plan's time step (0.5 us in full mode)",
+        }
+    }
+}
+
+/// The bed a member drops on: a seeded preparation, identified by its parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BedSpec {
+    /// Fill seed.
+    pub seed: u64,
+    /// Box width in small diameters d₁.
+    pub width_d1: f64,
+    /// Height in d₁ for a scaled bed; `None`: PC04's grain numbers (12 600 + 2 400).
+    pub height_d1: Option<f64>,
+}
+
+impl BedSpec {
+    /// The bed's preparation.
+    pub fn config(&self) -> BedConfig {
+        match self.height_d1 {
+            None => BedConfig::pc04(self.seed),
+            Some(h) => BedConfig::scaled(self.seed, self.width_d1, h),
+        }
+    }
+
+    /// File stem of the bed's snapshot, unique per preparation.
+    pub fn key(&self) -> String {
+        match self.height_d1 {
+            None => format!("pc04_seed{}", self.seed),
+            Some(h) => format!("w{}_h{}_seed{}", self.width_d1, h, self.seed),
+        }
+    }
+}
+
+/// One ensemble member: one drop.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Member {
+    /// Position in the plan (the Slurm array index).
+    pub index: usize,
+    /// Unique name, also the result's file stem.
+    pub id: String,
+    /// Variant of the model or bed.
+    pub variant: Variant,
+    /// Impact speed, m/s.
+    pub v0_m_per_s: f64,
+    /// Bed.
+    pub bed: BedSpec,
+    /// Impact abscissa relative to the box's middle, m.
+    pub impact_offset_m: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Simulated time after first contact, s.
+    pub duration_s: f64,
+    /// Normal damping of the drop.
+    pub normal_damping: NormalDamping,
+    /// Whether this member also keeps what only one run needs (Fig. 1 pictures, Fig. 3's
+    /// full-rate force, Fig. 4's per-contact forces): the first baseline run at 238 cm/s.
+    pub figure_run: bool,
+}
+
+/// Sizes of a campaign.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlanSizes {
+    /// "full" or "quick".
+    pub mode: String,
+    /// Impact speeds of the v₀ scan, m/s.
+    pub speeds_m_per_s: Vec<f64>,
+    /// Bed seeds at 112 cm/s (Fig. 5).
+    pub seeds_112: u64,
+    /// Impact abscissae per bed at 112 cm/s.
+    pub abscissae_112: usize,
+    /// Bed seeds at every other speed and per variant.
+    pub seeds_other: u64,
+    /// Impact abscissae per bed at the other speeds and per variant.
+    pub abscissae_other: usize,
+    /// Spacing of the impact abscissae, m.
+    pub abscissa_spacing_m: f64,
+    /// Box width, d₁.
+    pub width_d1: f64,
+    /// Bed height of the baseline, d₁ (`None`: PC04's N).
+    pub height_d1: Option<f64>,
+    /// Bed height of the `height-65d1` variant, d₁.
+    pub low_height_d1: f64,
+    /// Time step of the baseline, s.
+    pub dt_s: f64,
+    /// Simulated time after first contact, s.
+    pub duration_s: f64,
+}
+
+impl PlanSizes {
+    /// The paper's campaign: 7 speeds; 10 beds × 5 abscissae 2D apart at 112 cm/s (50 runs);
+    /// 5 beds at every other speed and for each variant at 238 cm/s.
+    pub fn full() -> Self {
+        Self {
+            mode: "full".into(),
+            speeds_m_per_s: PC04_SPEEDS_M_PER_S.to_vec(),
+            seeds_112: 10,
+            abscissae_112: 5,
+            seeds_other: 5,
+            abscissae_other: 1,
+            abscissa_spacing_m: 2.0 * PROJECTILE.diameter,
+            width_d1: 225.0,
+            height_d1: None,
+            low_height_d1: 65.0,
+            dt_s: 1e-6,
+            duration_s: 0.25,
+        }
+    }
+
+    /// The same pipeline on a small scene (a 30 d₁ × 34 d₁ bed of ≈ 1 200 grains, four
+    /// speeds, two abscissae, dt = 2 µs, 0.13 s after impact): about a minute on two cores.
+    /// Its numbers test the pipeline, not the physics.
+    pub fn quick() -> Self {
+        Self {
+            mode: "quick".into(),
+            speeds_m_per_s: vec![1.12, 1.50, 2.00, 2.38],
+            seeds_112: 1,
+            abscissae_112: 2,
+            seeds_other: 1,
+            abscissae_other: 2,
+            abscissa_spacing_m: 0.5 * SMALL_GRAIN.diameter,
+            width_d1: 30.0,
+            height_d1: Some(34.0),
+            low_height_d1: 29.0,
+            dt_s: 2e-6,
+            duration_s: 0.13,
+        }
+    }
+}
+
+/// A campaign: its sizes and every member in index order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// Sizes the members were made from.
+    pub sizes: PlanSizes,
+    /// Members, `members[i].index == i`.
+    pub members: Vec<Member>,
+}
+
+/// Offsets of `n` abscissae `spacing` apart, centred on 0 (n = 5: −2, −1, 0, 1, 2 spacings).
+fn offsets(n: usize, spacing: f64) -> Vec<f64> {
+    (0..n)
+        .map(|k| (k as f64 - (n as f64 - 1.0) / 2.0) * spacing)
+        .collect()
+}
+
+impl Plan {
+    /// Builds the member list of `sizes`: the baseline's v₀ scan and each variant at
+    /// 238 cm/s (on the seeds and abscissae of the baseline there), interleaved round by
+    /// round — first one run of every ensemble, then a second, … — so that a campaign cut
+    /// short still covers every speed and variant.
+    pub fn new(sizes: PlanSizes) -> Self {
+        struct Draft {
+            variant: Variant,
+            v0: f64,
+            bed: BedSpec,
+            offset: f64,
+            figure_run: bool,
+        }
+        let bed = |seed: u64, height: Option<f64>| BedSpec {
+            seed,
+            width_d1: sizes.width_d1,
+            height_d1: height,
+        };
+        let mut ensembles: Vec<Vec<Draft>> = Vec::new();
+        for &v0 in &sizes.speeds_m_per_s {
+            let (seeds, n) = if v0 == V112 {
+                (sizes.seeds_112, sizes.abscissae_112)
+            } else {
+                (sizes.seeds_other, sizes.abscissae_other)
+            };
+            let mut e = Vec::new();
+            for seed in 1..=seeds {
+                for (k, &x) in offsets(n, sizes.abscissa_spacing_m).iter().enumerate() {
+                    e.push(Draft {
+                        variant: Variant::Baseline,
+                        v0,
+                        bed: bed(seed, sizes.height_d1),
+                        offset: x,
+                        figure_run: v0 == V238 && seed == 1 && k == n / 2,
+                    });
+                }
+            }
+            ensembles.push(e);
+        }
+        for variant in [Variant::TwoSided, Variant::Height65, Variant::HalfDt] {
+            let height = if variant == Variant::Height65 {
+                Some(sizes.low_height_d1)
+            } else {
+                sizes.height_d1
+            };
+            let mut e = Vec::new();
+            for seed in 1..=sizes.seeds_other {
+                for &x in &offsets(sizes.abscissae_other, sizes.abscissa_spacing_m) {
+                    e.push(Draft {
+                        variant,
+                        v0: V238,
+                        bed: bed(seed, height),
+                        offset: x,
+                        figure_run: false,
+                    });
+                }
+            }
+            ensembles.push(e);
+        }
+        let rounds = ensembles.iter().map(Vec::len).max().unwrap_or(0);
+        let mut members = Vec::new();
+        for r in 0..rounds {
+            for e in &ensembles {
+                let Some(d) = e.get(r) else { continue };
+                let index = members.len();
+                members.push(Member {
+                    index,
+                    id: format!(
+                        "{index:04}_{}_v{:.0}_{}_x{:+.0}mm",
+                        d.variant.name(),
+                        d.v0 * 100.0,
+                        d.bed.key(),
+                        d.offset * 1e3
+                    ),
+                    variant: d.variant,
+                    v0_m_per_s: d.v0,
+                    bed: d.bed.clone(),
+                    impact_offset_m: d.offset,
+                    dt_s: if d.variant == Variant::HalfDt {
+                        0.5 * sizes.dt_s
+                    } else {
+                        sizes.dt_s
+                    },
+                    duration_s: sizes.duration_s,
+                    normal_damping: if d.variant == Variant::TwoSided {
+                        NormalDamping::TwoSided
+                    } else {
+                        NormalDamping::Loading
+                    },
+                    figure_run: d.figure_run,
+                });
+            }
+        }
+        Plan { sizes, members }
+    }
+
+    /// The distinct beds of the plan, in first-use order.
+    pub fn beds(&self) -> Vec<BedSpec> {
+        let mut beds: Vec<BedSpec> = Vec::new();
+        for m in &self.members {
+            if !beds.contains(&m.bed) {
+                beds.push(m.bed.clone());
+            }
+        }
+        beds
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn full_plan_has_the_papers_ensembles() {
+        let plan = Plan::new(PlanSizes::full());
+        let count = |v: Variant, v0: f64| {
+            plan.members
+                .iter()
+                .filter(|m| m.variant == v && m.v0_m_per_s == v0)
+                .count()
+        };
+        assert_eq!(count(Variant::Baseline, V112), 50);
+        for v0 in PC04_SPEEDS_M_PER_S.iter().filter(|&&v| v != V112) {
+            assert_eq!(count(Variant::Baseline, *v0), 5);
+        }
+        for v in [Variant::TwoSided, Variant::Height65, Variant::HalfDt] {
+            assert_eq!(count(v, V238), 5);
+        }
+        // indices are positions, ids unique, half-dt halves dt
+        let mut ids: Vec<&str> = plan.members.iter().map(|m| m.id.as_str()).collect();
+        assert!(plan.members.iter().enumerate().all(|(i, m)| m.index == i));
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), plan.members.len());
+        assert!(plan
+            .members
+            .iter()
+            .filter(|m| m.variant == Variant::HalfDt)
+            .all(|m| m.dt_s == 0.5e-6));
+        // the first round holds one run of every ensemble
+        assert_eq!(plan.members.len(), 95);
+        let first: Vec<(Variant, f64)> = plan.members[..10]
+            .iter()
+            .map(|m| (m.variant, m.v0_m_per_s))
+            .collect();
+        for v0 in PC04_SPEEDS_M_PER_S {
+            assert!(first.contains(&(Variant::Baseline, v0)));
+        }
+        assert_eq!(plan.members.iter().filter(|m| m.figure_run).count(), 1);
+        // abscissae at 112 cm/s are 2D apart and centred (one per round)
+        let xs: Vec<f64> = plan
+            .members
+            .iter()
+            .filter(|m| m.v0_m_per_s == V112 && m.bed.seed == 1)
+            .map(|m| m.impact_offset_m)
+            .collect();
+        let d = PROJECTILE.diameter;
+        for (x, k) in xs.iter().zip([-2.0, -1.0, 0.0, 1.0, 2.0]) {
+            assert!((x - 2.0 * d * k).abs() < 1e-15);
+        }
+        // ten baseline beds plus five low ones
+        assert_eq!(plan.beds().len(), 15);
+    }
+}

@@ -1,0 +1,535 @@
+//! The reproduction's table (`summary.json`): P1–P8 of spec §6 with PC04's value, ours, its
+//! uncertainty, the band and the verdict; α both ways; the variant study; the bed beside
+//! PC04's. Everything that may differ between two runs of one campaign sits in `provenance`.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::reproduce::ensemble::{
+    groups, katsuragi_durian, line_fit, origin_fit, Group, KatsuragiDurian, LineFit, Stat,
+};
+use crate::reproduce::member::MemberResult;
+use crate::reproduce::plan::{Plan, Variant, V112, V238};
+
+/// Standard gravity of the scene, m/s².
+const G: f64 = 9.81;
+/// Runs per ensemble the spec asks for (P1, P4).
+const MIN_RUNS: usize = 5;
+
+/// One row of the P1–P8 table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// "P1" … "P8".
+    pub id: String,
+    /// What is compared.
+    pub observable: String,
+    /// PC04's value (`null` where PC04 gives a statement, see `pc04_text`).
+    pub pc04: Option<f64>,
+    /// PC04's value or statement as text.
+    pub pc04_text: String,
+    /// Our value.
+    pub ours: Option<f64>,
+    /// Its uncertainty (ensemble σ, standard error or fit error, see `note`).
+    pub uncertainty: Option<f64>,
+    /// Pass band [low, high] of spec §6.
+    pub band: [f64; 2],
+    /// In the band, with the ensemble the spec asks for.
+    pub pass: bool,
+    /// Unit of `pc04`, `ours`, `band`.
+    pub unit: String,
+    /// How the number was made, and what else the row's criterion needs.
+    pub note: String,
+}
+
+/// α (s/cm) both ways, each through the origin over the v₀ scan, with its error.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AlphaTable {
+    /// From A/g of the penetration-window parabola (spec §5.2).
+    pub penetration_window_s_per_cm: f64,
+    /// Its error.
+    pub penetration_window_s_per_cm_err: f64,
+    /// Free-intercept line A/g = a₀ + α v₀ to the same points.
+    pub penetration_window_free_intercept: Option<LineFit>,
+    /// From the mean deceleration over the whole stop, v₀/(g t_stop).
+    pub whole_stop_s_per_cm: f64,
+    /// Its error.
+    pub whole_stop_s_per_cm_err: f64,
+    /// PC04: 0.0064 ± 0.0001 s/cm.
+    pub pc04_s_per_cm: f64,
+}
+
+/// α at 238 cm/s for one variant: (A/g)/v₀.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VariantRow {
+    /// Variant name, e.g. "two-sided".
+    pub name: String,
+    /// What it changes.
+    pub description: String,
+    /// Members.
+    pub runs: usize,
+    /// α = (A/g)/v₀ at 238 cm/s, s/cm.
+    pub alpha_s_per_cm: f64,
+    /// Its standard error.
+    pub alpha_err: f64,
+    /// Change against the baseline at 238 cm/s.
+    pub change_vs_baseline: f64,
+    /// Ensemble means at 238 cm/s.
+    pub accel_over_g: Stat,
+    /// Final depth, m.
+    pub depth_final_m: Stat,
+    /// Stopping time, s.
+    pub t_stop_s: Stat,
+}
+
+/// Per-speed ensemble numbers of the baseline (Fig. 2 inset, Fig. 5 inset, P2, P3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpeedRow {
+    /// Impact speed, cm/s.
+    pub v0_cm_per_s: f64,
+    /// Members.
+    pub runs: usize,
+    /// A/g (parabola).
+    pub accel_over_g: Stat,
+    /// A/g (line to v).
+    pub accel_over_g_linear: Stat,
+    /// v₀/(g t_stop).
+    pub mean_accel_over_g: Stat,
+    /// Stopping time, s.
+    pub t_stop_s: Stat,
+    /// Final depth, m.
+    pub depth_final_m: Stat,
+    /// F* of P(F) pooled over the penetration times, breakpoint estimator, mN.
+    pub f_star_mn: Option<f64>,
+    /// F*, inflection estimator, mN.
+    pub f_star_inflection_mn: Option<f64>,
+    /// Katsuragi–Durian constants of the ensemble-mean trajectory.
+    pub katsuragi_durian: Option<KatsuragiDurian>,
+}
+
+/// The bed beside PC04's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BedTable {
+    /// Height (half-bulk), d₁, over the baseline beds.
+    pub height_d1: Stat,
+    /// Bulk area fraction over the baseline beds.
+    pub area_fraction_bulk: Stat,
+    /// Grains per baseline bed.
+    pub grains: usize,
+    /// PC04: 65 d₁.
+    pub pc04_height_d1: f64,
+    /// PC04: 0.81.
+    pub pc04_area_fraction: f64,
+}
+
+/// Where, when and how a campaign was run: the only part that may differ between two
+/// collections of one campaign.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// Engine version.
+    pub version: String,
+    /// Commands that made it.
+    pub commands: Vec<String>,
+    /// Sum of the members' drop wall times, s.
+    pub members_wall_time_s: f64,
+    /// Each member's wall time and thread count, by id.
+    pub member_wall_times_s: BTreeMap<String, (f64, usize)>,
+    /// Machine (host name, CPUs).
+    pub machine: String,
+    /// When it was collected (UTC, ISO 8601).
+    pub date: String,
+}
+
+/// `summary.json` of `dem reproduce`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReproduceSummary {
+    /// "full" or "quick".
+    pub mode: String,
+    /// P1–P8.
+    pub rows: Vec<Row>,
+    /// α both ways.
+    pub alpha: AlphaTable,
+    /// The variant study at 238 cm/s (baseline first).
+    pub variants: Vec<VariantRow>,
+    /// Baseline runs per v₀, keyed by v₀ in cm/s ("112": 50).
+    pub ensemble_runs: BTreeMap<String, usize>,
+    /// Per-speed numbers of the baseline.
+    pub speeds: Vec<SpeedRow>,
+    /// How well the Katsuragi–Durian constants hold across v₀: relative spread (σ/mean) of d
+    /// and κ over the speeds.
+    pub katsuragi_durian_spread: [f64; 2],
+    /// The bed.
+    pub bed: BedTable,
+    /// Members planned.
+    pub members_planned: usize,
+    /// Members done.
+    pub members_done: usize,
+    /// Ids of the members not done yet.
+    pub missing: Vec<String>,
+    /// Provenance (excluded from comparisons).
+    pub provenance: Provenance,
+}
+
+fn in_band(x: Option<f64>, band: [f64; 2]) -> bool {
+    x.is_some_and(|v| v >= band[0] && v <= band[1])
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+fn cm(v: f64) -> f64 {
+    (v * 100.0 * 1e6).round() / 1e6
+}
+
+/// Builds the summary from the finished members of `plan` (`results` in plan order).
+pub fn summarize_campaign(
+    plan: &Plan,
+    results: &[MemberResult],
+    provenance: Provenance,
+) -> ReproduceSummary {
+    let all = groups(results);
+    let base: Vec<&Group> = all
+        .iter()
+        .filter(|g| g.variant == Variant::Baseline)
+        .collect();
+    let at = |variant: Variant, v0: f64| {
+        all.iter()
+            .find(|g| g.variant == variant && g.v0_m_per_s == v0)
+    };
+    // α both ways over the v₀ scan
+    let v_cm: Vec<f64> = base.iter().map(|g| cm(g.v0_m_per_s)).collect();
+    let pick = |f: &dyn Fn(&Group) -> Stat| -> (Vec<f64>, Vec<f64>) {
+        base.iter().map(|g| (f(g).mean, f(g).sem())).unzip()
+    };
+    let (a_pen, a_pen_sem) = pick(&|g| g.accel_over_g);
+    let (a_stop, a_stop_sem) = pick(&|g| g.mean_accel_over_g);
+    let usable = |a: &[f64]| -> (Vec<f64>, Vec<f64>, Vec<usize>) {
+        let idx: Vec<usize> = (0..a.len()).filter(|&k| a[k].is_finite()).collect();
+        (
+            idx.iter().map(|&k| v_cm[k]).collect(),
+            idx.iter().map(|&k| a[k]).collect(),
+            idx,
+        )
+    };
+    let (xp, yp, ip) = usable(&a_pen);
+    let sem_p: Vec<f64> = ip.iter().map(|&k| a_pen_sem[k]).collect();
+    let (alpha_p, alpha_p_err) = if xp.is_empty() {
+        (f64::NAN, f64::NAN)
+    } else {
+        origin_fit(&xp, &yp, &sem_p)
+    };
+    let (xs, ys, is) = usable(&a_stop);
+    let sem_s: Vec<f64> = is.iter().map(|&k| a_stop_sem[k]).collect();
+    let (alpha_s, alpha_s_err) = if xs.is_empty() {
+        (f64::NAN, f64::NAN)
+    } else {
+        origin_fit(&xs, &ys, &sem_s)
+    };
+    let alpha = AlphaTable {
+        penetration_window_s_per_cm: alpha_p,
+        penetration_window_s_per_cm_err: alpha_p_err,
+        penetration_window_free_intercept: line_fit(&xp, &yp),
+        whole_stop_s_per_cm: alpha_s,
+        whole_stop_s_per_cm_err: alpha_s_err,
+        pc04_s_per_cm: 0.0064,
+    };
+    let min_runs = base.iter().map(|g| g.runs).min().unwrap_or(0);
+    let speeds: Vec<SpeedRow> = base
+        .iter()
+        .map(|g| {
+            let pen = g.pdf_penetration.as_ref();
+            SpeedRow {
+                v0_cm_per_s: cm(g.v0_m_per_s),
+                runs: g.runs,
+                accel_over_g: g.accel_over_g,
+                accel_over_g_linear: g.accel_over_g_linear,
+                mean_accel_over_g: g.mean_accel_over_g,
+                t_stop_s: g.t_stop_s,
+                depth_final_m: g.depth_final_m,
+                f_star_mn: pen.and_then(|p| p.f_star_mn),
+                f_star_inflection_mn: pen.and_then(|p| p.f_star_inflection_mn),
+                katsuragi_durian: katsuragi_durian(g, G),
+            }
+        })
+        .collect();
+    let mut rows = Vec::new();
+    // P1
+    let band = [0.0054, 0.0074];
+    let ours = finite(alpha_p);
+    rows.push(Row {
+        id: "P1".into(),
+        observable: "alpha from A/g vs v0 through the origin (penetration-window parabola)".into(),
+        pc04: Some(0.0064),
+        pc04_text: "0.0064 ± 0.0001 s/cm".into(),
+        ours,
+        uncertainty: finite(alpha_p_err),
+        band,
+        pass: in_band(ours, band) && xp.len() >= 4 && min_runs >= MIN_RUNS,
+        unit: "s/cm".into(),
+        note: format!(
+            "{} speeds, at least {min_runs} runs each (the criterion needs >= 4 and >= 5); free intercept: {}",
+            xp.len(),
+            alpha.penetration_window_free_intercept.map_or("n/a".into(), |f| format!(
+                "A/g = {:.3} + {:.5} s/cm x v0 (slope +- {:.5})",
+                f.intercept, f.slope, f.slope_err
+            ))
+        ),
+    });
+    // P2
+    let t_stops: Vec<f64> = base
+        .iter()
+        .map(|g| g.t_stop_s.mean)
+        .filter(|t| t.is_finite())
+        .collect();
+    let ts = Stat::of(t_stops.iter().copied());
+    let spread = if t_stops.is_empty() {
+        f64::NAN
+    } else {
+        (t_stops.iter().copied().fold(f64::MIN, f64::max)
+            - t_stops.iter().copied().fold(f64::MAX, f64::min))
+            / ts.mean
+    };
+    let band = [0.11, 0.20];
+    let ours = finite(ts.mean);
+    let stopped_everywhere = t_stops.len() == base.len() && !base.is_empty();
+    rows.push(Row {
+        id: "P2".into(),
+        observable: "stopping time t_stop (v <= 0.05 v0), mean over the speeds".into(),
+        pc04: Some(0.15),
+        pc04_text: "about 0.15 s (1/(alpha g) = 0.159 s), independent of v0".into(),
+        ours,
+        uncertainty: finite(ts.std),
+        band,
+        pass: in_band(ours, band) && spread <= 0.20 && stopped_everywhere,
+        unit: "s".into(),
+        note: format!(
+            "uncertainty: sigma over the speeds; spread (max - min)/mean = {:.1} % (criterion <= 20 %); {} of {} speeds stopped in every run's record",
+            100.0 * spread,
+            t_stops.len(),
+            base.len()
+        ),
+    });
+    // P3
+    let (xz, yz): (Vec<f64>, Vec<f64>) = base
+        .iter()
+        .map(|g| (cm(g.v0_m_per_s), g.depth_final_m.mean * 100.0))
+        .filter(|(_, z)| z.is_finite())
+        .unzip();
+    let zf = line_fit(&xz, &yz);
+    let band = [0.97, 1.0];
+    let ours = zf.map(|f| f.r_squared).and_then(finite);
+    rows.push(Row {
+        id: "P3".into(),
+        observable: "final depth z_f linear in v0: R^2 of a line".into(),
+        pc04: None,
+        pc04_text: "z_f proportional to v0".into(),
+        ours,
+        uncertainty: None,
+        band,
+        pass: in_band(ours, band) && xz.len() >= 4,
+        unit: "1".into(),
+        note: zf.map_or("fewer than two speeds".into(), |f| {
+            format!(
+                "z_f = {:.2} (+- {:.2}) cm + {:.4} (+- {:.4}) s x v0; {} speeds",
+                f.intercept,
+                f.intercept_err,
+                f.slope,
+                f.slope_err,
+                xz.len()
+            )
+        }),
+    });
+    // P4, P5 at 238 cm/s
+    let g238 = at(Variant::Baseline, V238);
+    let psd = g238.map(|g| g.psd_exponent);
+    let band = [1.7, 2.5];
+    let ours = psd.and_then(|s| finite(s.mean));
+    rows.push(Row {
+        id: "P4".into(),
+        observable: "PSD exponent of F_y, 50 Hz - 2 kHz, 238 cm/s, ensemble mean".into(),
+        pc04: Some(2.1),
+        pc04_text: "2.1 ± 0.2".into(),
+        ours,
+        uncertainty: psd.and_then(|s| finite(s.std)),
+        band,
+        pass: in_band(ours, band) && psd.is_some_and(|s| s.n >= MIN_RUNS),
+        unit: "1".into(),
+        note: format!(
+            "uncertainty: ensemble sigma over {} runs (criterion >= 5)",
+            psd.map_or(0, |s| s.n)
+        ),
+    });
+    let f4 = g238.map(|g| g.mean_force_fig4_window_n);
+    let band = [0.4, 1.0];
+    let ours = f4.and_then(|s| finite(s.mean));
+    rows.push(Row {
+        id: "P5".into(),
+        observable: "<F_y> over 0.100-0.108 s at 238 cm/s, ensemble mean".into(),
+        pc04: Some(0.57),
+        pc04_text: "0.57 N (one run); the law predicts M(g + A) = 0.80 N".into(),
+        ours,
+        uncertainty: f4.and_then(|s| finite(s.std)),
+        band,
+        pass: in_band(ours, band),
+        unit: "N".into(),
+        note: format!(
+            "uncertainty: ensemble sigma over {} runs (one 8 ms sample per run)",
+            f4.map_or(0, |s| s.n)
+        ),
+    });
+    // P6 at 112 cm/s
+    let g112 = at(Variant::Baseline, V112);
+    let ks = g112.and_then(|g| g.ks_p_value_t2_t3);
+    let tail = g112
+        .and_then(|g| g.pdf_penetration.as_ref())
+        .and_then(|p| p.tail_r_squared);
+    let band = [0.05, 1.0];
+    rows.push(Row {
+        id: "P6".into(),
+        observable: "P(F) stationary in penetration: KS p-value of pooled P(F) at t2 = 0.05 s vs t3 = 0.12 s, 112 cm/s".into(),
+        pc04: None,
+        pc04_text: "time invariant during penetration, exponential tail".into(),
+        ours: ks,
+        uncertainty: None,
+        band,
+        pass: ks.is_some_and(|p| p > 0.05) && tail.is_some_and(|r| r >= 0.95),
+        unit: "1".into(),
+        note: format!(
+            "also needs ln P linear above F* (R^2 >= 0.95): R^2 = {}; pooled over {} runs",
+            tail.map_or("n/a".into(), |r| format!("{r:.3}")),
+            g112.map_or(0, |g| g.runs)
+        ),
+    });
+    // P7: F*(v0)
+    let (xf, yf): (Vec<f64>, Vec<f64>) = speeds
+        .iter()
+        .filter_map(|s| s.f_star_mn.map(|f| (s.v0_cm_per_s, f)))
+        .unzip();
+    let fs = line_fit(&xf, &yf);
+    let band = [0.035, 0.059];
+    let ours = fs.map(|f| f.slope).and_then(finite);
+    rows.push(Row {
+        id: "P7".into(),
+        observable: "dF*/dv0 of P(F) pooled over t2 and t3 (breakpoint estimator)".into(),
+        pc04: Some(0.047),
+        pc04_text: "0.047 ± 0.004 mN s/cm".into(),
+        ours,
+        uncertainty: fs.map(|f| f.slope_err).and_then(finite),
+        band,
+        pass: in_band(ours, band) && xf.len() >= 4,
+        unit: "mN s/cm".into(),
+        note: fs.map_or("F* found at fewer than two speeds".into(), |f| {
+            format!(
+                "F* = {:.1} (+- {:.1}) mN + slope x v0 over {} speeds; uncertainty: fit error",
+                f.intercept,
+                f.intercept_err,
+                xf.len()
+            )
+        }),
+    });
+    // P8: dt independence
+    let half = at(Variant::HalfDt, V238);
+    let rel = |a: Stat, b: Stat| (a.mean / b.mean - 1.0).abs();
+    let rel_err =
+        |a: Stat, b: Stat| ((a.sem() / a.mean).powi(2) + (b.sem() / b.mean).powi(2)).sqrt();
+    let (p8, p8_err, p8_runs) = match (half, g238) {
+        (Some(h), Some(b)) => {
+            let da = rel(h.accel_over_g, b.accel_over_g);
+            let dz = rel(h.depth_final_m, b.depth_final_m);
+            let (ours, err) = if da >= dz {
+                (da, rel_err(h.accel_over_g, b.accel_over_g))
+            } else {
+                (dz, rel_err(h.depth_final_m, b.depth_final_m))
+            };
+            (finite(ours), finite(err), h.runs.min(b.runs))
+        }
+        _ => (None, None, 0),
+    };
+    let band = [0.0, 0.03];
+    rows.push(Row {
+        id: "P8".into(),
+        observable: "dt independence: largest relative change of the ensemble means of A/g and z_f at half dt, 238 cm/s".into(),
+        pc04: None,
+        pc04_text: "dt below 1 us did not change results".into(),
+        ours: p8,
+        uncertainty: p8_err,
+        band,
+        pass: in_band(p8, band) && p8_runs >= 3,
+        unit: "1".into(),
+        note: format!(
+            "dt {:.2} us vs {:.2} us, {p8_runs} runs each (criterion >= 3); uncertainty: combined standard errors",
+            0.5 * plan.sizes.dt_s * 1e6,
+            plan.sizes.dt_s * 1e6
+        ),
+    });
+    // variants at 238 cm/s
+    let base_alpha = g238.map_or(f64::NAN, |g| g.accel_over_g.mean / cm(V238));
+    let variants: Vec<VariantRow> = Variant::ALL
+        .iter()
+        .filter_map(|&v| at(v, V238).map(|g| (v, g)))
+        .map(|(v, g)| {
+            let a = g.accel_over_g.mean / cm(V238);
+            VariantRow {
+                name: v.name().into(),
+                description: v.description().into(),
+                runs: g.runs,
+                alpha_s_per_cm: a,
+                alpha_err: g.accel_over_g.sem() / cm(V238),
+                change_vs_baseline: a / base_alpha - 1.0,
+                accel_over_g: g.accel_over_g,
+                depth_final_m: g.depth_final_m,
+                t_stop_s: g.t_stop_s,
+            }
+        })
+        .collect();
+    let kd: Vec<KatsuragiDurian> = speeds.iter().filter_map(|s| s.katsuragi_durian).collect();
+    let cv = |f: &dyn Fn(&KatsuragiDurian) -> f64| {
+        let s = Stat::of(kd.iter().map(f));
+        s.std / s.mean.abs()
+    };
+    let kd_spread = [cv(&|k| k.drag_length_m), cv(&|k| k.kappa_n_per_m)];
+    let baseline: Vec<&MemberResult> = results
+        .iter()
+        .filter(|r| r.member.variant == Variant::Baseline)
+        .collect();
+    let mut seen = Vec::new();
+    let beds: Vec<&MemberResult> = baseline
+        .iter()
+        .copied()
+        .filter(|r| {
+            let new = !seen.contains(&r.member.bed.seed);
+            seen.push(r.member.bed.seed);
+            new
+        })
+        .collect();
+    let done: Vec<&str> = results.iter().map(|r| r.member.id.as_str()).collect();
+    ReproduceSummary {
+        mode: plan.sizes.mode.clone(),
+        rows,
+        alpha,
+        variants,
+        ensemble_runs: base
+            .iter()
+            .map(|g| (format!("{:.0}", cm(g.v0_m_per_s)), g.runs))
+            .collect(),
+        speeds,
+        katsuragi_durian_spread: kd_spread,
+        bed: BedTable {
+            height_d1: Stat::of(beds.iter().map(|r| r.bed.height_over_d1)),
+            area_fraction_bulk: Stat::of(beds.iter().map(|r| r.bed.area_fraction_bulk)),
+            grains: beds.first().map_or(0, |r| r.bed.grains),
+            pc04_height_d1: 65.0,
+            pc04_area_fraction: 0.81,
+        },
+        members_planned: plan.members.len(),
+        members_done: results.len(),
+        missing: plan
+            .members
+            .iter()
+            .filter(|m| !done.contains(&m.id.as_str()))
+            .map(|m| m.id.clone())
+            .collect(),
+        provenance,
+    }
+}
