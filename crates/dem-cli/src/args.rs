@@ -10,6 +10,19 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A time step, s: finite, from 1e-10 s (below it a run is billions of steps long and
+/// round-off swamps the motion) to 1 s.
+pub fn time_step(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && (1e-10..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{v} s is out of range: a time step must lie in [1e-10, 1] s"
+        ))
+    }
+}
+
 /// A finite number ≥ 0.
 pub fn non_negative(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;

@@ -6,6 +6,7 @@
 pub mod args;
 pub mod commands;
 pub mod output;
+pub mod output_paths;
 pub mod plots;
 pub mod progress;
 pub mod reproduce_plots;

@@ -105,7 +105,8 @@ fn bad_arguments_name_the_argument_and_range() {
         let out = dem(&args);
         assert!(!out.status.success(), "{arg} {bad} accepted");
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains(arg) && err.contains("> 0"), "{err}");
+        let range = if arg == "--dt" { "[1e-10, 1] s" } else { "> 0" };
+        assert!(err.contains(arg) && err.contains(range), "{err}");
     }
     // neither --mass-b nor --wall
     let out = dem(&[

@@ -220,48 +220,72 @@ fn run_scene_file() {
     assert!(dir.join("final.snap").exists() && dir.join("vtk/scene.pvd").exists());
 }
 
+/// SIGINT (Ctrl-C), SIGTERM and SIGHUP (what a batch scheduler sends at a time limit or on
+/// preemption) all stop a drop cleanly: exit non-zero, every output written, the summary
+/// says "interrupted". The signal is sent once the run has announced that it is stepping.
 #[test]
-fn ctrl_c_keeps_the_outputs() {
-    let dir = tmp("interrupt");
-    let bed = repo().join("data/bed_w75_h60_seed1.snap");
-    let child = Command::new(env!("CARGO_BIN_EXE_dem"))
-        .args([
-            "drop",
-            "--bed",
-            bed.to_str().unwrap(),
-            "--v0",
-            "2.38",
-            "--duration",
-            "5",
-            "--no-vtk",
-            "--out",
-            dir.to_str().unwrap(),
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_secs(3));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
-    let out = child.wait_with_output().unwrap();
-    assert!(!out.status.success(), "an interrupted run exits non-zero");
-    let s: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
-    assert!(
-        s["status"].as_str().unwrap().starts_with("interrupted"),
-        "{}",
-        s["status"]
-    );
-    let rows = std::fs::read_to_string(dir.join("timeseries.csv"))
-        .unwrap()
-        .lines()
-        .count();
-    assert!(
-        rows > 10,
-        "samples up to the interrupt are kept ({rows} lines)"
-    );
+fn signals_keep_the_outputs() {
+    use std::io::BufRead;
+    for signal in ["INT", "TERM", "HUP"] {
+        let dir = tmp(&format!("interrupt-{signal}"));
+        let bed = repo().join("data/bed_w75_h60_seed1.snap");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_dem"))
+            .args([
+                "drop",
+                "--bed",
+                bed.to_str().unwrap(),
+                "--v0",
+                "2.38",
+                "--duration",
+                "5",
+                "--no-vtk",
+                "--out",
+                dir.to_str().unwrap(),
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+        let mut line = String::new();
+        let started = std::time::Instant::now();
+        while !line.contains("dropping at") {
+            line.clear();
+            if stderr.read_line(&mut line).unwrap() == 0 {
+                panic!("dem drop ended before it started stepping");
+            }
+            assert!(started.elapsed().as_secs() < 120, "no start line");
+        }
+        // some samples after the approach (≈ 1 ms simulated) are needed to check they are kept
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        let killed = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let status = child.wait().unwrap();
+        assert!(
+            status.code().is_some_and(|c| c != 0),
+            "SIG{signal}: a clean, non-zero exit, not death by the signal ({status:?})"
+        );
+        let s: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+        assert!(
+            s["status"].as_str().unwrap().starts_with("interrupted"),
+            "SIG{signal}: {}",
+            s["status"]
+        );
+        let rows = std::fs::read_to_string(dir.join("timeseries.csv"))
+            .unwrap()
+            .lines()
+            .count();
+        assert!(
+            rows > 10,
+            "SIG{signal}: samples up to the interrupt are kept ({rows} lines)"
+        );
+        let manifest: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
+        let files = manifest["files"].as_array().unwrap();
+        assert!(files.iter().any(|f| f == "summary.json"), "{manifest}");
+    }
 }

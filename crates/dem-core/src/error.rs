@@ -16,6 +16,20 @@ pub enum DemError {
         /// Human-readable allowed range.
         allowed: &'static str,
     },
+    /// A stored particle (from a snapshot, a CSV or a hand-built store) is invalid.
+    #[error("invalid {field} = {value} of particle index {index} (id {id}): allowed {allowed}")]
+    InvalidParticle {
+        /// Index in the store.
+        index: usize,
+        /// Stable id.
+        id: u32,
+        /// Which field.
+        field: &'static str,
+        /// The value found.
+        value: f64,
+        /// Human-readable allowed range.
+        allowed: &'static str,
+    },
     /// The requested time step exceeds the stability limit of the stiffest pair present.
     #[error(
         "time step dt = {dt:.3e} s exceeds the stability limit {limit:.3e} s of the stiffest pair \

@@ -142,6 +142,82 @@ impl Particles {
         Ok(i)
     }
 
+    /// Checks a store that did not come through [`Particles::push`] (a snapshot, a CSV, a
+    /// hand-filled store): every column has one entry per particle, every value is finite,
+    /// radius and mass are > 0 (or the particle is fixed with mass > 0), and the derived
+    /// columns (1/m, I, 1/I) match the mass and radius. Errors name the particle and field.
+    pub fn validate(&self) -> Result<(), DemError> {
+        let n = self.x.len();
+        let lens = [
+            self.id.len(),
+            self.y.len(),
+            self.vx.len(),
+            self.vy.len(),
+            self.omega.len(),
+            self.fx.len(),
+            self.fy.len(),
+            self.torque.len(),
+            self.radius.len(),
+            self.mass.len(),
+            self.inv_mass.len(),
+            self.inertia.len(),
+            self.inv_inertia.len(),
+            self.species.len(),
+            self.fixed.len(),
+        ];
+        if let Some(&bad) = lens.iter().find(|&&l| l != n) {
+            return Err(DemError::InvalidParameter {
+                field: "particle store column length",
+                value: bad as f64,
+                allowed: "the same length for every column",
+            });
+        }
+        for i in 0..n {
+            let err = |field: &'static str, value: f64, allowed: &'static str| {
+                Err(DemError::InvalidParticle {
+                    index: i,
+                    id: self.id[i],
+                    field,
+                    value,
+                    allowed,
+                })
+            };
+            let positive = [("radius", self.radius[i]), ("mass", self.mass[i])];
+            for (field, v) in positive {
+                if !(v.is_finite() && v > 0.0) {
+                    return err(field, v, "finite and > 0");
+                }
+            }
+            let finite = [
+                ("x", self.x[i]),
+                ("y", self.y[i]),
+                ("vx", self.vx[i]),
+                ("vy", self.vy[i]),
+                ("omega", self.omega[i]),
+                ("fx", self.fx[i]),
+                ("fy", self.fy[i]),
+                ("torque", self.torque[i]),
+            ];
+            for (field, v) in finite {
+                if !v.is_finite() {
+                    return err(field, v, "finite");
+                }
+            }
+            let inertia = solid_disk_inertia(self.mass[i], self.radius[i]);
+            let derived = [
+                ("inv_mass", self.inv_mass[i], 1.0 / self.mass[i]),
+                ("inertia", self.inertia[i], inertia),
+                ("inv_inertia", self.inv_inertia[i], 1.0 / inertia),
+            ];
+            for (field, v, expected) in derived {
+                if !(v.is_finite() && (v - expected).abs() <= 1e-12 * expected.abs()) {
+                    return err(field, v, "consistent with the mass and radius");
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Position of particle `i`, m.
     pub fn position(&self, i: usize) -> Vector2<f64> {
         Vector2::new(self.x[i], self.y[i])

@@ -161,6 +161,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         broad_phase: B,
     ) -> Result<Self, DemError> {
         params.validate()?;
+        particles.validate()?;
         let report = TimeStepReport::new(&law, &particles, &walls);
         let mut warnings = report.check(params.dt, params.time_step_guard)?;
         warnings.extend(integrator_warning(&params, &report));

@@ -110,7 +110,10 @@ impl BedConfig {
         let d1 = base.small.diameter;
         let mean_area = 0.84 * std::f64::consts::PI / 4.0 * d1 * d1
             + 0.16 * std::f64::consts::PI / 4.0 * base.large.diameter * base.large.diameter;
-        let n = (0.84 * width_d1 * height_d1 * d1 * d1 / mean_area).round() as usize;
+        // saturating: an absurd size becomes a huge count that `validate` refuses with the cap
+        let n = (0.84 * width_d1 * height_d1 * d1 * d1 / mean_area)
+            .round()
+            .clamp(0.0, (usize::MAX / 4) as f64) as usize;
         let n_large = (0.16 * n as f64).round() as usize;
         Self {
             n_small: n - n_large,
@@ -125,6 +128,8 @@ impl BedConfig {
         let pos = |name: &str, v: f64| ScenarioError::require_positive(&format!("bed.{name}"), v);
         let nonneg =
             |name: &str, v: f64| ScenarioError::require_non_negative(&format!("bed.{name}"), v);
+        let total = self.n_small as f64 + self.n_large as f64;
+        crate::limits::particle_count("bed.n_small + bed.n_large (from the bed size)", total)?;
         if self.n_small + self.n_large == 0 {
             return Err(ScenarioError::invalid(
                 "bed.n_small + bed.n_large",
@@ -277,7 +282,7 @@ pub fn run_for<L: dem_core::law::ContactLaw>(
     world: &mut World<L>,
     duration: f64,
 ) -> Result<(), ScenarioError> {
-    let steps = (duration / world.params().dt).round() as u64;
+    let steps = crate::limits::step_count("phase duration", duration, world.params().dt)?;
     world.run(steps)?;
     Ok(())
 }

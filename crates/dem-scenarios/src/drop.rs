@@ -95,6 +95,7 @@ impl DropConfig {
         pos("projectile.diameter", self.projectile.diameter)?;
         pos("projectile.mass", self.projectile.mass)?;
         pos("dt_s", self.dt_s)?;
+        crate::limits::step_count("drop.duration_s", self.duration_s, self.dt_s)?;
         pos("pdf_every_s", self.pdf_every_s)?;
         if let Some(sleep) = &self.sleep {
             sleep.validate()?;

@@ -30,6 +30,7 @@ pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, Scen
         line,
         reason,
     };
+    let mut seen: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
     for (k, line) in reader.lines().enumerate() {
         let line_no = k + 1;
         let line = line.map_err(|e| err(line_no, format!("cannot read: {e}")))?;
@@ -82,6 +83,15 @@ pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, Scen
             mass,
             kind.saturating_sub(1),
         );
+        if let Some(first) = seen.insert(id, line_no) {
+            return Err(err(
+                line_no,
+                format!("id {id} appears twice (first on line {first}): ids must be unique"),
+            ));
+        }
+        let limit =
+            crate::limits::particle_count("CSV bed particles", (particles.len() + 1) as f64);
+        limit.map_err(|e| err(line_no, e.to_string()))?;
         let i = particles.push(spec)?;
         particles.id[i] = id;
     }

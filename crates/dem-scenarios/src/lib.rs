@@ -13,6 +13,7 @@ pub mod drop_summary;
 pub mod error;
 pub mod grains;
 pub mod import;
+pub mod limits;
 pub mod progress;
 pub mod reproduce;
 pub mod scene_file;

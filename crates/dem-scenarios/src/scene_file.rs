@@ -210,6 +210,14 @@ impl SceneFile {
                 ));
             }
         }
+        let mut total = self.particles.len() as f64;
+        for (k, l) in self.lattices.iter().enumerate() {
+            total += l.rows as f64 * l.columns as f64;
+            crate::limits::particle_count(
+                &format!("lattices[{k}].rows x columns (particles in all)"),
+                total,
+            )?;
+        }
         if self.particles.is_empty() && self.lattices.iter().all(|l| l.rows * l.columns == 0) {
             return Err(ScenarioError::invalid(
                 "particles",

@@ -10,7 +10,8 @@ use dem_scenarios::bed_file::save_bed;
 use dem_scenarios::bed_metrics::{bed_metrics, BedMetrics};
 use serde::Serialize;
 
-use crate::args::{positive, ThreadArgs};
+use crate::args::{positive, time_step, ThreadArgs};
+use crate::output_paths::check_outputs;
 use crate::plots::force_chain_picture;
 use crate::progress::Bar;
 
@@ -30,7 +31,7 @@ pub struct BedArgs {
     #[arg(long, value_parser = positive, requires = "width_d1", value_name = "D1")]
     height_d1: Option<f64>,
     /// Time step of the collapse and drag phases, s.
-    #[arg(long, value_parser = positive, default_value_t = 5e-6, value_name = "S")]
+    #[arg(long, value_parser = time_step, default_value_t = 5e-6, value_name = "S")]
     settle_dt: f64,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -99,10 +100,20 @@ pub fn run(a: BedArgs) -> Result<()> {
         },
     };
     config.validate()?;
-    if let Some(parent) = a.out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("creating {}", parent.display()))?;
-    }
+    // the side files are derived from --out: check all three before the preparation
+    let picture = a.out.with_extension("png");
+    let json_path = a.out.with_extension("json");
+    check_outputs(
+        &[
+            (&a.out, "--out (the bed snapshot)"),
+            (
+                &picture,
+                "the force-chain picture (--out with extension .png)",
+            ),
+            (&json_path, "the report (--out with extension .json)"),
+        ],
+        &[],
+    )?;
     let start = Instant::now();
     let mut bar = Bar::new(a.json);
     let (mut world, phases) = config.prepare_logged(&mut bar)?;
@@ -121,7 +132,6 @@ pub fn run(a: BedArgs) -> Result<()> {
         stats.kernel.max_overlap.ratio,
     );
     save_bed(&world, &a.out)?;
-    let picture = a.out.with_extension("png");
     let p = world.particles();
     force_chain_picture(
         &picture,
@@ -154,7 +164,6 @@ pub fn run(a: BedArgs) -> Result<()> {
         config,
     };
     let json = serde_json::to_string_pretty(&report)?;
-    let json_path = a.out.with_extension("json");
     std::fs::write(&json_path, &json)
         .with_context(|| format!("writing {}", json_path.display()))?;
     if !report.rest_criterion_met {

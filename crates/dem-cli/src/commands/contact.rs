@@ -5,7 +5,7 @@ use dem_core::collision::{Disk, HeadOnCollision};
 use dem_core::guard::TimeStepGuard;
 use serde::Serialize;
 
-use crate::args::{positive, IntegratorArg, LawArgs};
+use crate::args::{positive, time_step, IntegratorArg, LawArgs};
 
 /// Simulate one head-on collision of disk a (moving) with disk b (at rest) or a wall.
 #[derive(Debug, clap::Args)]
@@ -31,7 +31,7 @@ pub struct ContactArgs {
     #[arg(long, value_parser = positive, value_name = "M_PER_S")]
     speed: f64,
     /// Time step, s.
-    #[arg(long, value_parser = positive, value_name = "S")]
+    #[arg(long, value_parser = time_step, value_name = "S")]
     dt: f64,
     /// Integration scheme.
     #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]

@@ -8,8 +8,27 @@ use dem_scenarios::drop::{DropConfig, DropRun};
 use dem_scenarios::drop_summary::summarize;
 use dem_scenarios::ScenarioError;
 
-use crate::args::{non_negative, positive, DampingArg, IntegratorArg, SleepArgs, ThreadArgs};
+use crate::args::{
+    non_negative, positive, time_step, DampingArg, IntegratorArg, SleepArgs, ThreadArgs,
+};
 use crate::output::{write_data, write_plots};
+use crate::output_paths::{check_outputs, writable_dir, write_manifest};
+
+/// Fixed file names `dem drop` writes into its folder (besides `forces_t*.png` and `vtk/`).
+const DROP_OUTPUTS: [&str; 12] = [
+    "timeseries.csv",
+    "projectile_contacts.csv",
+    "force_samples.csv",
+    "psd.csv",
+    "summary.json",
+    "manifest.json",
+    "depth.png",
+    "velocity.png",
+    "force.png",
+    "psd.png",
+    "fig4_contacts.png",
+    "force_pdf.png",
+];
 use crate::progress::Bar;
 
 /// Drop the PC04 projectile (D = 44.6 mm, M = 32.2 g) into a bed and record it.
@@ -31,7 +50,7 @@ pub struct DropArgs {
     #[arg(long, value_parser = positive, default_value_t = 0.25, value_name = "S")]
     duration: f64,
     /// Time step, s.
-    #[arg(long, value_parser = positive, default_value_t = 1e-6, value_name = "S")]
+    #[arg(long, value_parser = time_step, default_value_t = 1e-6, value_name = "S")]
     dt: f64,
     /// Integration scheme.
     #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
@@ -60,6 +79,14 @@ pub struct DropArgs {
 /// Runs the command.
 pub fn run(a: DropArgs) -> Result<()> {
     a.threads.install()?;
+    // the output folder is checked before the run, and no output may replace the bed
+    writable_dir(&a.out, "--out")?;
+    let outputs: Vec<PathBuf> = DROP_OUTPUTS.iter().map(|n| a.out.join(n)).collect();
+    let named: Vec<(&std::path::Path, &str)> = outputs
+        .iter()
+        .map(|p| (p.as_path(), "an output of dem drop"))
+        .collect();
+    check_outputs(&named, &[&a.bed])?;
     let (world, source) =
         load_bed(&a.bed, a.width).with_context(|| format!("loading bed {}", a.bed.display()))?;
     let config = DropConfig {
@@ -77,6 +104,14 @@ pub fn run(a: DropArgs) -> Result<()> {
     };
     let mut drop = DropRun::new(world, config)?;
     let mut bar = Bar::new(a.json);
+    if !a.json {
+        eprintln!(
+            "dropping at {} m/s onto {} grains ({} s after impact); Ctrl-C, SIGTERM or SIGHUP stop it and keep the outputs",
+            a.v0,
+            drop.world().particles().len() - 1,
+            a.duration
+        );
+    }
     let result = drop.run(&mut bar);
     bar.finish();
     let status = match &result {
@@ -88,8 +123,12 @@ pub fn run(a: DropArgs) -> Result<()> {
     };
     let summary = summarize(&drop, &status);
     // data first: a failure in plotting must not lose it
-    write_data(&a.out, &drop, &summary)?;
+    let mut files = write_data(&a.out, &drop, &summary)?;
     let plots = write_plots(&a.out, &drop, &summary, !a.no_vtk);
+    if let Ok(p) = &plots {
+        files.extend(p.iter().cloned());
+    }
+    write_manifest(&a.out, &status, &files)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {

@@ -50,8 +50,9 @@ pub fn run(a: RunArgs) -> Result<()> {
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let dt = scene.dt_s;
-    let per_frame = ((scene.output.every_s / dt).round() as u64).max(1);
-    let total = (scene.duration_s / dt).round() as u64;
+    let per_frame =
+        dem_scenarios::limits::step_count("output.every_s", scene.output.every_s, dt)?.max(1);
+    let total = dem_scenarios::limits::step_count("duration_s", scene.duration_s, dt)?;
     let mut energy =
         String::from("t_s,kinetic_energy_j,pair_contacts,wall_contacts,max_overlap_ratio\n");
     let mut frames: Vec<FrameData> = Vec::new();

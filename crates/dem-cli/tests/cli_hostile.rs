@@ -1,0 +1,662 @@
+//! The `dem` binary against a corpus of hostile inputs (issue 8). For every case: no panic
+//! (exit code 101 or "panicked"), no death by signal, a non-zero exit with a message that
+//! names the input, bounded memory (each run under a 4 GiB address-space limit), and no
+//! input or earlier output overwritten. The corpus files are made by the test in a fresh
+//! folder (bad snapshots need a valid checksum over bad contents, so they are built with
+//! the library).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use dem_core::prelude::*;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+struct Case {
+    args: Vec<String>,
+    /// Substring the error message must contain (case-insensitive).
+    expect: &'static str,
+}
+
+fn case(args: &[&str], expect: &'static str) -> Case {
+    Case {
+        args: args.iter().map(|s| s.to_string()).collect(),
+        expect,
+    }
+}
+
+/// A tiny valid world saved as a snapshot, with `edit` applied to its particles first.
+fn snapshot_with(path: &Path, edit: impl FnOnce(&mut Particles)) {
+    let mut p = Particles::new();
+    for k in 0..4 {
+        p.push(ParticleSpec::at_rest(
+            Vector2::new(0.01 + 0.006 * k as f64, 0.003),
+            2.28e-3,
+            4.9e-5,
+            0,
+        ))
+        .unwrap();
+    }
+    let world = World::new(
+        p,
+        dem_core::walls::open_box(0.05),
+        Pc04Law::paper(),
+        SimParams::default(),
+    )
+    .unwrap();
+    let mut snap = world.snapshot();
+    edit(&mut snap.particles);
+    snap.save(path).unwrap();
+}
+
+fn corpus(dir: &Path) -> Vec<Case> {
+    let d = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    std::fs::copy(
+        repo().join("data/bed_w75_h60_seed1.snap"),
+        dir.join("bed.snap"),
+    )
+    .unwrap();
+    snapshot_with(&dir.join("nan_radius.snap"), |p| p.radius[1] = f64::NAN);
+    snapshot_with(&dir.join("neg_radius.snap"), |p| p.radius[2] = -1e-3);
+    snapshot_with(&dir.join("neg_mass.snap"), |p| p.mass[0] = -4.9e-5);
+    snapshot_with(&dir.join("bad_inertia.snap"), |p| p.inv_inertia[3] = 1.0);
+    snapshot_with(&dir.join("short_column.snap"), |p| {
+        p.vx.pop();
+    });
+    let good = std::fs::read(dir.join("bed.snap")).unwrap();
+    std::fs::write(dir.join("truncated.snap"), &good[..good.len() / 3]).unwrap();
+    let mut flipped = good.clone();
+    let mid = flipped.len() / 2;
+    flipped[mid] ^= 0xff;
+    std::fs::write(dir.join("flipped.snap"), &flipped).unwrap();
+    let header = "id,type,diameter_m,mass_kg,x_m,y_m\n";
+    let files: [(&str, String); 8] = [
+        (
+            "dup_ids.csv",
+            format!("{header}1,1,0.00456,4.9e-5,0.1,0.01\n1,1,0.00456,4.9e-5,0.2,0.01\n"),
+        ),
+        ("nan.csv", format!("{header}1,1,0.00456,4.9e-5,NaN,0.01\n")),
+        (
+            "neg_diameter.csv",
+            format!("{header}1,1,-0.00456,4.9e-5,0.1,0.01\n"),
+        ),
+        ("empty.csv", header.to_string()),
+        ("short_row.csv", format!("{header}1,1,0.00456,4.9e-5\n")),
+        ("bad_toml.toml", "dt_s = = 1e-6\n".to_string()),
+        (
+            "unknown_key.toml",
+            "dt_s = 1e-6\nduration_s = 0.1\nbogus = 3\n".to_string(),
+        ),
+        ("not_a_bed.txt", "hello\n".to_string()),
+    ];
+    for (name, text) in &files {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let scene = std::fs::read_to_string(repo().join("examples/scenes/pour_into_box.toml")).unwrap();
+    std::fs::write(
+        dir.join("long_scene.toml"),
+        scene.replace("duration_s = 0.1", "duration_s = 1e9"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("huge_lattice.toml"),
+        scene
+            .replace("columns = 15", "columns = 4294967296")
+            .replace("rows = 20", "rows = 4294967296"),
+    )
+    .unwrap();
+    std::fs::create_dir_all(dir.join("a_folder")).unwrap();
+    std::fs::write(dir.join("a_file"), "keep me\n").unwrap();
+    std::fs::create_dir_all(dir.join("out_with_bed")).unwrap();
+    std::fs::copy(dir.join("bed.snap"), dir.join("out_with_bed/summary.json")).unwrap();
+    std::fs::create_dir_all(dir.join("empty_campaign")).unwrap();
+
+    let bed = d("bed.snap");
+    let out = d("drop_out");
+    let drop = |extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = [
+            "drop", "--bed", &bed, "--v0", "2.38", "--out", &out, "--no-vtk",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let mut cases = vec![
+        // dem bed: sizes, side files, time steps, numbers
+        case(
+            &[
+                "bed",
+                "--width-d1",
+                "1e9",
+                "--height-d1",
+                "10",
+                "--out",
+                &d("b1.snap"),
+            ],
+            "DEM_MAX_PARTICLES",
+        ),
+        case(
+            &[
+                "bed",
+                "--width-d1",
+                "1e300",
+                "--height-d1",
+                "1e300",
+                "--out",
+                &d("b2.snap"),
+            ],
+            "DEM_MAX_PARTICLES",
+        ),
+        case(
+            &[
+                "bed",
+                "--width-d1",
+                "20",
+                "--height-d1",
+                "10",
+                "--out",
+                &d("bed.png"),
+            ],
+            "would both be written",
+        ),
+        case(
+            &[
+                "bed",
+                "--width-d1",
+                "20",
+                "--height-d1",
+                "10",
+                "--out",
+                &d("bed.json"),
+            ],
+            "would both be written",
+        ),
+        case(
+            &[
+                "bed",
+                "--width-d1",
+                "20",
+                "--height-d1",
+                "10",
+                "--out",
+                &d("a_folder"),
+            ],
+            "existing folder",
+        ),
+        case(
+            &[
+                "bed",
+                "--width-d1",
+                "20",
+                "--height-d1",
+                "10",
+                "--out",
+                "/proc/nope/bed.snap",
+            ],
+            "/proc/nope",
+        ),
+        case(
+            &["bed", "--settle-dt", "1e-22", "--out", &d("b3.snap")],
+            "time step",
+        ),
+        case(
+            &[
+                "bed",
+                "--width-d1",
+                "NaN",
+                "--height-d1",
+                "10",
+                "--out",
+                &d("b4.snap"),
+            ],
+            "NaN",
+        ),
+        case(
+            &[
+                "bed",
+                "--width-d1=-5",
+                "--height-d1",
+                "10",
+                "--out",
+                &d("b5.snap"),
+            ],
+            "out of range",
+        ),
+        case(
+            &[
+                "bed",
+                "--width-d1",
+                "inf",
+                "--height-d1",
+                "10",
+                "--out",
+                &d("b6.snap"),
+            ],
+            "inf",
+        ),
+        case(&["bed", "--seed", "abc", "--out", &d("b7.snap")], "abc"),
+        case(
+            &[
+                "bed",
+                "--width-d1",
+                "0.5",
+                "--height-d1",
+                "10",
+                "--out",
+                &d("b8.snap"),
+            ],
+            "width",
+        ),
+        // dem drop: damaged and invalid beds
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("missing.snap"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "missing.snap",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("truncated.snap"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "truncated.snap",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("flipped.snap"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "flipped.snap",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("nan_radius.snap"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "radius",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("neg_radius.snap"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "radius",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("neg_mass.snap"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "mass",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("bad_inertia.snap"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "inv_inertia",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("short_column.snap"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "column",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("dup_ids.csv"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "appears twice",
+        ),
+        case(
+            &["drop", "--bed", &d("nan.csv"), "--v0", "2", "--out", &out],
+            "nan.csv",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("neg_diameter.csv"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "neg_diameter.csv",
+        ),
+        case(
+            &["drop", "--bed", &d("empty.csv"), "--v0", "2", "--out", &out],
+            "no particles",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("short_row.csv"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "short_row.csv",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("not_a_bed.txt"),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+            ],
+            "not_a_bed.txt",
+        ),
+        // dem drop: flags
+        case(
+            &drop(&["--v0", "0"])
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            "cannot be used multiple times",
+        ),
+        case(
+            &["drop", "--bed", &bed, "--v0", "0", "--out", &out],
+            "out of range",
+        ),
+        case(
+            &["drop", "--bed", &bed, "--v0", "inf", "--out", &out],
+            "inf",
+        ),
+        case(
+            &["drop", "--bed", &bed, "--v0", "NaN", "--out", &out],
+            "NaN",
+        ),
+        case(
+            &drop(&["--dt", "1e-22"])
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            "time step",
+        ),
+        case(
+            &drop(&["--duration", "1e9"])
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            "DEM_MAX_STEPS",
+        ),
+        case(
+            &drop(&["--normal-damping", "bogus"])
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            "bogus",
+        ),
+        case(
+            &drop(&["--threads", "0"])
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            "threads",
+        ),
+        case(
+            &drop(&["--threads", "100000"])
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            "threads",
+        ),
+        case(
+            &["drop", "--bed", &bed, "--v0", "2", "--out", &d("a_file")],
+            "existing file",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &d("out_with_bed/summary.json"),
+                "--v0",
+                "2",
+                "--out",
+                &d("out_with_bed"),
+            ],
+            "also an input",
+        ),
+        case(
+            &[
+                "drop",
+                "--bed",
+                &bed,
+                "--v0",
+                "2",
+                "--out",
+                "/proc/nope/drop",
+            ],
+            "/proc/nope",
+        ),
+        // dem contact
+        case(
+            &[
+                "contact",
+                "--mass-a",
+                "4.9e-5",
+                "--radius-a",
+                "2.28e-3",
+                "--wall",
+                "--speed",
+                "1",
+                "--dt",
+                "1e-22",
+            ],
+            "time step",
+        ),
+        case(
+            &[
+                "contact",
+                "--mass-a",
+                "0",
+                "--radius-a",
+                "2.28e-3",
+                "--wall",
+                "--speed",
+                "1",
+                "--dt",
+                "1e-6",
+            ],
+            "out of range",
+        ),
+        case(
+            &[
+                "contact",
+                "--mass-a",
+                "4.9e-5",
+                "--radius-a",
+                "2.28e-3",
+                "--wall",
+                "--speed=-1",
+                "--dt",
+                "1e-6",
+            ],
+            "out of range",
+        ),
+        case(
+            &[
+                "contact",
+                "--mass-a",
+                "4.9e-5",
+                "--radius-a",
+                "2.28e-3",
+                "--wall",
+                "--speed",
+                "1",
+                "--dt",
+                "1e-6",
+                "--phases",
+                "0",
+            ],
+            "phases",
+        ),
+        // dem run
+        case(
+            &["run", &d("missing.toml"), "--out", &d("run_out")],
+            "missing.toml",
+        ),
+        case(
+            &["run", &d("bad_toml.toml"), "--out", &d("run_out")],
+            "bad_toml.toml",
+        ),
+        case(
+            &["run", &d("unknown_key.toml"), "--out", &d("run_out")],
+            "bogus",
+        ),
+        case(
+            &["run", &d("long_scene.toml"), "--out", &d("run_out")],
+            "DEM_MAX_STEPS",
+        ),
+        case(
+            &["run", &d("huge_lattice.toml"), "--out", &d("run_out")],
+            "DEM_MAX_PARTICLES",
+        ),
+        // dem bench, reproduce
+        case(
+            &["bench", "--bed", &d("missing.snap"), "--steps", "10"],
+            "missing.snap",
+        ),
+        case(&["bench", "--bed", &bed, "--steps", "0"], "steps"),
+        case(
+            &[
+                "reproduce",
+                "member",
+                "--out",
+                &d("empty_campaign"),
+                "--index",
+                "0",
+            ],
+            "plan",
+        ),
+        case(
+            &["reproduce", "collect", "--out", &d("empty_campaign")],
+            "plan",
+        ),
+        case(&["reproduce", "plan", "--out", &d("a_file")], "a_file"),
+    ];
+    cases.retain(|c| !c.args.is_empty());
+    cases
+}
+
+#[test]
+fn hostile_inputs_are_refused_cleanly() {
+    let dir = std::env::temp_dir().join(format!("dem-hostile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = corpus(&dir);
+    assert!(cases.len() >= 40, "corpus of {} cases", cases.len());
+    // every input file, to check that none is modified
+    let before: Vec<(PathBuf, Vec<u8>)> = walk(&dir);
+    let mut failures = Vec::new();
+    for c in &cases {
+        let quoted: Vec<String> = c.args.iter().map(|a| format!("'{a}'")).collect();
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -v 4194304; exec '{}' {}",
+                env!("CARGO_BIN_EXE_dem"),
+                quoted.join(" ")
+            ))
+            .output()
+            .expect("sh runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let what = format!("dem {}", c.args.join(" "));
+        match out.status.code() {
+            None => failures.push(format!("{what}: killed by a signal")),
+            Some(0) => failures.push(format!("{what}: accepted (exit 0)")),
+            Some(101) => failures.push(format!("{what}: panicked: {stderr}")),
+            Some(_) if stderr.contains("panicked") => {
+                failures.push(format!("{what}: panicked: {stderr}"))
+            }
+            Some(_) if !stderr.to_lowercase().contains(&c.expect.to_lowercase()) => {
+                failures.push(format!("{what}: message lacks '{}': {stderr}", c.expect))
+            }
+            Some(_) => {}
+        }
+    }
+    for (path, bytes) in &before {
+        if std::fs::read(path).ok().as_deref() != Some(bytes.as_slice()) {
+            failures.push(format!("{} was modified or removed", path.display()));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases failed:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
+}
+
+fn walk(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push((p.clone(), std::fs::read(&p).unwrap()));
+        }
+    }
+    out
+}
