@@ -121,8 +121,16 @@ impl Particles {
         check("particle.velocity.x", spec.velocity.x, false)?;
         check("particle.velocity.y", spec.velocity.y, false)?;
         check("particle.angular_velocity", spec.angular_velocity, false)?;
-        let i = self.len();
         let inertia = solid_disk_inertia(spec.mass, spec.radius);
+        // the integrator divides by m and I: both and their inverses must be normal numbers
+        if !(inertia.is_normal() && (1.0 / inertia).is_normal() && (1.0 / spec.mass).is_normal()) {
+            return Err(DemError::InvalidParameter {
+                field: "particle.mass and particle.radius",
+                value: inertia,
+                allowed: "m, 1/m, I = m r^2/2 and 1/I all finite and non-zero (found by fuzzing: r = m = 1e-200 underflows I)",
+            });
+        }
+        let i = self.len();
         self.id.push(i as u32);
         self.x.push(spec.position.x);
         self.y.push(spec.position.y);

@@ -403,7 +403,23 @@ impl DropRun {
             let speed0 = self.config.v0_m_per_s;
             let max_steps = (20.0 * self.config.gap_m / speed0 / dt) as u64 + 1000;
             let mut last_speed = self.world.particles().velocity(self.projectile).norm();
-            for _ in 0..max_steps {
+            let report_every = ((1e-3 / dt).round() as u64).max(1);
+            for k in 0..max_steps {
+                // the approach can be long at a tiny dt: it honours a stop request too
+                if k % report_every == 0 {
+                    let info = ProgressInfo {
+                        phase: "approach",
+                        done_s: k as f64 * dt,
+                        total_s: max_steps as f64 * dt,
+                        kinetic_energy_per_particle_j: 0.0,
+                    };
+                    if progress.report(&info) == Control::Stop {
+                        return Err(ScenarioError::Interrupted {
+                            phase: "approach".into(),
+                            time_s: info.done_s,
+                        });
+                    }
+                }
                 self.world.step()?;
                 self.steps_run += 1;
                 if self.contact_force().norm() > 0.0 {

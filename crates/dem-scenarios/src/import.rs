@@ -9,6 +9,9 @@ use dem_core::particles::{ParticleSpec, Particles};
 
 use crate::error::ScenarioError;
 
+/// Longest line a bed CSV may have, bytes.
+pub const MAX_LINE_BYTES: u64 = 4096;
+
 /// Reads a bed CSV. Lines starting with `#` and a header line starting with `id` are skipped.
 /// Particles are at rest; `type` becomes the species tag (type − 1, so LAMMPS type 1 → 0).
 /// A `.gz` file is decompressed on the fly.
@@ -31,9 +34,27 @@ pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, Scen
         reason,
     };
     let mut seen: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
-    for (k, line) in reader.lines().enumerate() {
-        let line_no = k + 1;
-        let line = line.map_err(|e| err(line_no, format!("cannot read: {e}")))?;
+    let mut reader = reader;
+    let mut buf = Vec::new();
+    let mut line_no = 0;
+    loop {
+        // bounded lines: a small .gz that inflates to one huge line is refused, not buffered
+        buf.clear();
+        let n = (&mut reader)
+            .take(MAX_LINE_BYTES + 1)
+            .read_until(b'\n', &mut buf)
+            .map_err(|e| err(line_no + 1, format!("cannot read: {e}")))?;
+        if n == 0 {
+            break;
+        }
+        line_no += 1;
+        if n as u64 > MAX_LINE_BYTES {
+            return Err(err(
+                line_no,
+                format!("line longer than {MAX_LINE_BYTES} bytes: not a bed CSV"),
+            ));
+        }
+        let line = std::str::from_utf8(&buf).map_err(|_| err(line_no, "not UTF-8 text".into()))?;
         let t = line.trim();
         if t.is_empty() || t.starts_with('#') || t.starts_with("id") {
             continue;

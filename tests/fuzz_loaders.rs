@@ -1,0 +1,188 @@
+//! A fixed-budget mutation fuzzer for the three loaders (issue 8): snapshot bytes and decoded
+//! snapshot contents, bed CSV text, TOML scene text. Each mutated input must give `Ok` or an
+//! error — never a panic — and whatever loads must pass the particle-store validation.
+//! Seeded (PCG64), so a failure reproduces; raise `FUZZ_CASES` for a longer campaign:
+//!   FUZZ_CASES=200000 cargo test --release --test fuzz_loaders
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+
+use pc04_dem::core::prelude::*;
+use pc04_dem::scenarios::import::parse_bed_csv;
+use pc04_dem::scenarios::scene_file::SceneFile;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+
+fn cases() -> usize {
+    std::env::var("FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(3000)
+}
+
+/// One random edit of `bytes`: flip, overwrite with an interesting byte, insert, delete,
+/// duplicate a chunk or truncate.
+fn mutate(rng: &mut Pcg64, bytes: &mut Vec<u8>) {
+    const SPECIAL: &[u8] = b"-+.eE0123456789,\n#=[]\"nNaIif \x00\xff";
+    if bytes.is_empty() {
+        bytes.push(rng.random());
+        return;
+    }
+    let at = rng.random_range(0..bytes.len());
+    match rng.random_range(0..6) {
+        0 => bytes[at] ^= 1 << rng.random_range(0..8),
+        1 => bytes[at] = SPECIAL[rng.random_range(0..SPECIAL.len())],
+        2 => bytes.insert(at, SPECIAL[rng.random_range(0..SPECIAL.len())]),
+        3 => {
+            bytes.remove(at);
+        }
+        4 => {
+            let end = (at + rng.random_range(1..64)).min(bytes.len());
+            let chunk = bytes[at..end].to_vec();
+            bytes.splice(at..at, chunk);
+        }
+        _ => bytes.truncate(at),
+    }
+}
+
+fn no_panic<T>(what: &str, input: &[u8], f: impl FnOnce() -> T) -> T {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(v) => v,
+        Err(_) => panic!(
+            "{what} panicked on input (lossy): {:?}",
+            String::from_utf8_lossy(input)
+        ),
+    }
+}
+
+const CSV: &str = "# bed\nid,type,diameter_m,mass_kg,x_m,y_m\n1,1,0.00456,4.9e-05,0.1,0.01\n2,2,0.00635,9.7e-05,0.2,0.02\n3,1,0.00456,4.9e-05,0.3,0.01\n";
+
+/// Regression: found by this fuzzer (FUZZ_CASES=200000), a bed whose grain is so small that
+/// I = m r²/2 underflows to 0 was accepted with 1/I = inf.
+#[test]
+fn csv_grain_with_underflowing_inertia_is_refused() {
+    let text = "1,1,1e-160,1e-160,0.1,0.01\n";
+    let e = parse_bed_csv(std::io::Cursor::new(text), "tiny.csv").unwrap_err();
+    assert!(e.to_string().contains("I = m r^2/2"), "{e}");
+}
+
+#[test]
+fn csv_loader_never_panics() {
+    let mut rng = Pcg64::seed_from_u64(1);
+    for _ in 0..cases() {
+        let mut bytes = CSV.as_bytes().to_vec();
+        for _ in 0..rng.random_range(1..6) {
+            mutate(&mut rng, &mut bytes);
+        }
+        let result = no_panic("parse_bed_csv", &bytes, || {
+            parse_bed_csv(std::io::Cursor::new(&bytes), "fuzz.csv")
+        });
+        if let Ok(p) = result {
+            p.validate().expect("a loaded CSV bed passes validation");
+        }
+    }
+}
+
+#[test]
+fn scene_loader_never_panics() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/pour_into_box.toml"),
+    )
+    .unwrap();
+    let mut rng = Pcg64::seed_from_u64(2);
+    // building worlds is the slow part: fewer cases, each still a full parse + validate
+    for _ in 0..cases() / 3 {
+        let mut bytes = text.as_bytes().to_vec();
+        for _ in 0..rng.random_range(1..4) {
+            mutate(&mut rng, &mut bytes);
+        }
+        let Ok(s) = std::str::from_utf8(&bytes) else {
+            continue;
+        };
+        no_panic("SceneFile", &bytes, || {
+            if let Ok(scene) = SceneFile::from_toml(s, "fuzz.toml") {
+                if scene.validate().is_ok() {
+                    let _ = scene.build();
+                }
+            }
+        });
+    }
+}
+
+fn small_snapshot() -> Snapshot<Pc04Law> {
+    let mut p = Particles::new();
+    for k in 0..6 {
+        p.push(ParticleSpec::at_rest(
+            Vector2::new(0.01 + 0.006 * k as f64, 0.003),
+            2.28e-3,
+            4.9e-5,
+            0,
+        ))
+        .unwrap();
+    }
+    World::new(p, open_box(0.06), Pc04Law::paper(), SimParams::default())
+        .unwrap()
+        .snapshot()
+}
+
+#[test]
+fn snapshot_loader_never_panics() {
+    let good = small_snapshot();
+    let bytes = good.to_bytes().unwrap();
+    let mut rng = Pcg64::seed_from_u64(3);
+    let path = Path::new("fuzz.snap");
+    // raw bytes: the header and checksum must catch every damage
+    for _ in 0..cases() {
+        let mut b = bytes.clone();
+        for _ in 0..rng.random_range(1..4) {
+            mutate(&mut rng, &mut b);
+        }
+        let loaded = no_panic("Snapshot::from_bytes", &b, || {
+            Snapshot::<Pc04Law>::from_bytes(&b, path)
+        });
+        if let Ok(s) = loaded {
+            let _ = no_panic("World::from_snapshot", &b, || {
+                World::from_snapshot(s, CellList::new())
+            });
+        }
+    }
+    // decoded contents with a valid checksum: hostile values in every particle column
+    let specials = [f64::NAN, f64::INFINITY, -1.0, 0.0, 1e308, -1e-300, 5e-324];
+    for _ in 0..cases() {
+        let mut s = good.clone();
+        let i = rng.random_range(0..s.particles.len());
+        let v = specials[rng.random_range(0..specials.len())];
+        let p = &mut s.particles;
+        let columns: [&mut Vec<f64>; 13] = [
+            &mut p.x,
+            &mut p.y,
+            &mut p.vx,
+            &mut p.vy,
+            &mut p.omega,
+            &mut p.fx,
+            &mut p.fy,
+            &mut p.torque,
+            &mut p.radius,
+            &mut p.mass,
+            &mut p.inv_mass,
+            &mut p.inertia,
+            &mut p.inv_inertia,
+        ];
+        let c = rng.random_range(0..13);
+        columns.into_iter().nth(c).unwrap()[i] = v;
+        if rng.random_range(0..8) == 0 {
+            s.particles.species.pop();
+        }
+        let b = s.to_bytes().unwrap();
+        let world = no_panic("World::from_snapshot (decoded)", &b, || {
+            Snapshot::<Pc04Law>::from_bytes(&b, path)
+                .map_err(|e| e.to_string())
+                .and_then(|s| World::from_snapshot(s, CellList::new()).map_err(|e| e.to_string()))
+        });
+        if let Ok(w) = world {
+            w.particles()
+                .validate()
+                .expect("a loaded snapshot passes validation");
+        }
+    }
+}
