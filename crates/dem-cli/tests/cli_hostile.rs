@@ -107,6 +107,17 @@ fn corpus(dir: &Path) -> Vec<Case> {
             .replace("rows = 20", "rows = 4294967296"),
     )
     .unwrap();
+    std::fs::write(
+        dir.join("frames_scene.toml"),
+        format!(
+            "{}\n",
+            scene
+                .replace("duration_s = 0.1", "duration_s = 1000")
+                .replace("columns = 15", "columns = 150")
+                .replace("rows = 20", "rows = 200")
+        ),
+    )
+    .unwrap();
     std::fs::create_dir_all(dir.join("a_folder")).unwrap();
     std::fs::write(dir.join("a_file"), "keep me\n").unwrap();
     std::fs::create_dir_all(dir.join("out_with_bed")).unwrap();
@@ -569,6 +580,14 @@ fn corpus(dir: &Path) -> Vec<Case> {
         case(
             &["run", &d("huge_lattice.toml"), "--out", &d("run_out")],
             "DEM_MAX_PARTICLES",
+        ),
+        case(
+            &["bed", "--settle-dt", "1e-10", "--out", &d("b9.snap")],
+            "DEM_MAX_STEPS",
+        ),
+        case(
+            &["run", &d("frames_scene.toml"), "--out", &d("run_out")],
+            "VTK frames",
         ),
         // dem bench, reproduce
         case(

@@ -166,6 +166,17 @@ impl BedConfig {
                 format!(">= two lattice pitches ({:.4} m)", 2.0 * pitch),
             ));
         }
+        // the whole preparation, sized before it starts (it runs in 1 ms chunks)
+        crate::limits::step_count(
+            "bed.collapse_max_s + bed.drag_s (at bed.settle_dt_s)",
+            self.collapse_max_s + self.drag_s,
+            self.settle_dt_s,
+        )?;
+        crate::limits::step_count(
+            "bed.relax_max_s (at bed.relax_dt_s)",
+            self.relax_max_s.max(self.relax_s),
+            self.relax_dt_s,
+        )?;
         self.law.validate()?;
         Ok(())
     }

@@ -38,6 +38,9 @@ struct FrameData {
     omega: Vec<f64>,
 }
 
+/// Largest memory the in-memory VTK frames of one run may take, bytes.
+const MAX_FRAME_BYTES: u64 = 4_000_000_000;
+
 /// Runs the command.
 pub fn run(a: RunArgs) -> Result<()> {
     a.threads.install()?;
@@ -48,11 +51,30 @@ pub fn run(a: RunArgs) -> Result<()> {
     for w in world.take_warnings() {
         eprintln!("warning: {w}");
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    crate::output_paths::writable_dir(&a.out, "--out")?;
     let dt = scene.dt_s;
     let per_frame =
         dem_scenarios::limits::step_count("output.every_s", scene.output.every_s, dt)?.max(1);
     let total = dem_scenarios::limits::step_count("duration_s", scene.duration_s, dt)?;
+    if scene.output.every_s > scene.duration_s {
+        eprintln!(
+            "warning: output.every_s = {} s exceeds duration_s = {} s: only the initial frame is written",
+            scene.output.every_s, scene.duration_s
+        );
+    }
+    // VTK frames are kept in memory until the end: size them before running
+    let frames = total / per_frame + 1;
+    let frame_bytes = 64 * world.particles().len() as u64;
+    if scene.output.vtk && frames.saturating_mul(frame_bytes) > MAX_FRAME_BYTES {
+        anyhow::bail!(
+            "{frames} VTK frames of {} particles need {:.1} GB (cap {:.1} GB): raise output.every_s or set output.vtk = false",
+            world.particles().len(),
+            (frames.saturating_mul(frame_bytes)) as f64 / 1e9,
+            MAX_FRAME_BYTES as f64 / 1e9
+        );
+    }
+    // the stop flag is polled every simulated millisecond, whatever the frame interval
+    let poll_every = ((1e-3 / dt).round() as u64).clamp(1, per_frame);
     let mut energy =
         String::from("t_s,kinetic_energy_j,pair_contacts,wall_contacts,max_overlap_ratio\n");
     let mut frames: Vec<FrameData> = Vec::new();
@@ -94,6 +116,8 @@ pub fn run(a: RunArgs) -> Result<()> {
         }
         if s % per_frame == 0 {
             record(&world, &mut frames, &mut energy);
+        }
+        if s % poll_every == 0 || s == total {
             let n = world.particles().len().max(1) as f64;
             let info = ProgressInfo {
                 phase: "run",
