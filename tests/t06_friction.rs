@@ -76,3 +76,78 @@ fn t8_oblique_collision_arrests_slip() {
         assert!((w.abs() - 146.0).abs() < 1.5, "ω = {w} rad/s, expected 146");
     }
 }
+
+/// T6 on what the kernel *applies*: one contact, forces and torques read back from the two
+/// bodies after a step of 1e-12 s (so the state the forces were computed from is the state
+/// read here to 1e-9 m/s), against spec §1.2–1.4 computed from the particles' own state:
+/// F on i = F_n n̂ + F_t t̂, on j the opposite, τ = −ℓ F_t on both, with
+/// F_t = −sgn(v_t) min(m_r γ_s |v_t|, μ F_n). One viscous and one Coulomb-capped contact.
+#[test]
+fn t6_applied_tangential_force_matches_the_slip() {
+    let law = Pc04Law::paper();
+    // (relative tangential drive of i along y, spins ωᵢ, ωⱼ): small slip → viscous, large → capped
+    for (vy, wi, wj, capped) in [(0.004, 0.3, -0.1, false), (0.8, 60.0, 20.0, true)] {
+        let r = SMALL.radius;
+        let delta = 2e-6;
+        let mut p = Particles::new();
+        let mut a = ParticleSpec::at_rest(Vector2::zeros(), r, SMALL.mass, 0);
+        a.velocity = Vector2::new(0.01, vy);
+        a.angular_velocity = wi;
+        p.push(a).unwrap();
+        let mut b = ParticleSpec::at_rest(Vector2::new(2.0 * r - delta, 0.0), r, SMALL.mass, 0);
+        b.angular_velocity = wj;
+        p.push(b).unwrap();
+        let mut w = World::with_broad_phase(
+            p,
+            vec![],
+            law,
+            SimParams {
+                time_step_guard: TimeStepGuard::Override,
+                ..params_no_gravity(1e-12)
+            },
+            BruteForce,
+        )
+        .unwrap();
+        w.step().unwrap();
+        let p = w.particles();
+        // independent evaluation from the state (velocities at the half step: v − dt F/(2m))
+        let half = |k: usize, f: f64| f * 0.5e-12 * p.inv_mass[k];
+        let vi = Vector2::new(p.vx[0] - half(0, p.fx[0]), p.vy[0] - half(0, p.fy[0]));
+        let vj = Vector2::new(p.vx[1] - half(1, p.fx[1]), p.vy[1] - half(1, p.fy[1]));
+        let (oi, oj) = (p.omega[0], p.omega[1]);
+        let d_vec = p.position(0) - p.position(1);
+        let d = d_vec.norm();
+        let n = d_vec / d;
+        let t = Vector2::new(-n.y, n.x);
+        let overlap = 2.0 * r - d;
+        let l = r - overlap / 2.0;
+        let m_r = SMALL.mass / 2.0;
+        let v_n = (vi - vj).dot(&n);
+        let u = -v_n;
+        let f_n = law.stiffness * overlap + m_r * law.normal_damping_rate * u.max(0.0);
+        let v_t = (vi - vj).dot(&t) - (l * oi + l * oj);
+        let viscous = m_r * law.tangential_damping_rate * v_t.abs();
+        let f_t = -v_t.signum() * viscous.min(law.friction * f_n);
+        assert_eq!(
+            viscous > law.friction * f_n,
+            capped,
+            "regime of case vy = {vy}"
+        );
+        // applied, read back from the bodies
+        let fi = Vector2::new(p.fx[0], p.fy[0]);
+        let fj = Vector2::new(p.fx[1], p.fy[1]);
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 1e-6 * b.abs().max(1e-9),
+                "{what}: applied {a:e}, expected {b:e} (vy = {vy})"
+            )
+        };
+        close(fi.dot(&n), f_n, "normal force on i");
+        close(fi.dot(&t), f_t, "tangential force on i");
+        close(fj.dot(&t), -f_t, "tangential force on j");
+        close(fj.dot(&n), -f_n, "normal force on j");
+        close(p.torque[0], -l * f_t, "torque on i");
+        close(p.torque[1], -l * f_t, "torque on j");
+        assert!(f_t * v_t < 0.0, "the applied force opposes the slip");
+    }
+}
