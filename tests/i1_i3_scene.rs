@@ -58,11 +58,30 @@ fn i1_bed_preparation_reaches_rest() {
         "two surface definitions agree within d1: {:?}",
         m.surface
     );
+    // segregation: the large-grain fraction in thin layers (4 d1 ≈ 1.8 cm, 5 or more of them
+    // on this 24 d1 bed) within 3 binomial standard deviations of the overall fraction
+    // (the spec's ±0.03 needs the full bed's ≈ 2 000 grains per 10 cm layer)
     let large = config().n_large as f64 / (config().n_small + config().n_large) as f64;
-    for (lo, hi, f) in &m.large_fraction_by_layer {
+    let p = w.particles();
+    let layer = 4.0 * D1;
+    let top = m.surface.half_bulk_m;
+    let layers = (top / layer).floor() as usize;
+    assert!(layers >= 5, "{layers} layers below the surface");
+    for k in 0..layers {
+        let (lo, hi) = (k as f64 * layer, (k + 1) as f64 * layer);
+        let in_layer: Vec<usize> = (0..p.len())
+            .filter(|&i| p.y[i] >= lo && p.y[i] < hi)
+            .collect();
+        let n = in_layer.len() as f64;
+        let n_large = in_layer
+            .iter()
+            .filter(|&&i| p.species[i] == dem_scenarios::grains::SPECIES_LARGE)
+            .count() as f64;
+        let sigma = (large * (1.0 - large) / n).sqrt();
+        let f = n_large / n;
         assert!(
-            (f - large).abs() < 0.05,
-            "large fraction {f} in layer {lo}-{hi} m"
+            (f - large).abs() < 3.0 * sigma,
+            "large fraction {f:.3} in layer {lo:.3}-{hi:.3} m ({n} grains), overall {large:.3} ± {sigma:.3}"
         );
     }
 }
@@ -92,7 +111,12 @@ fn i2_null_run_surface_holds() {
     run_for(&mut w, 0.3).unwrap();
     let after = surface_heights(w.particles(), 0.0, width, D1);
     let sink = before.half_bulk_m - after.half_bulk_m;
-    assert!(sink < 0.1 * D1, "surface sank {:.3} d1", sink / D1);
+    // neither sinks nor rises by a tenth of a grain (a rising surface is as wrong)
+    assert!(
+        sink.abs() < 0.1 * D1,
+        "surface moved down by {:.3} d1",
+        sink / D1
+    );
     let ke = w.particles().kinetic_energy() / w.particles().len() as f64;
     assert!(ke < 1e-4 * M1_G_D1, "KE/N = {:e} m1gd1", ke / M1_G_D1);
 }

@@ -198,5 +198,29 @@ mod tests {
         assert!((disk_area_below(r, 0.0, 0.0) - std::f64::consts::PI * 2.0).abs() < 1e-12);
         assert!((disk_area_below(r, 0.0, 5.0) - std::f64::consts::PI * 4.0).abs() < 1e-12);
         assert!(disk_area_below(r, 0.0, -5.0).abs() < 1e-12);
+        // where the chord term matters: a cap of height R/2 (segment area R²(π/3 − √3/4))
+        // and a line at R/2 above the centre (the complement); numeric integration of the
+        // chord length 2√(R² − y²) at many heights
+        let cap = r * r * (std::f64::consts::PI / 3.0 - 3f64.sqrt() / 4.0);
+        assert!((disk_area_below(r, 0.0, -0.5 * r) - cap).abs() < 1e-12);
+        assert!(
+            (disk_area_below(r, 0.0, 0.5 * r) - (std::f64::consts::PI * r * r - cap)).abs() < 1e-12
+        );
+        for k in 1..20 {
+            let h = -r + 2.0 * r * k as f64 / 20.0;
+            let n = 200_000;
+            let dy = (h + r) / n as f64;
+            let numeric: f64 = (0..n)
+                .map(|i| {
+                    let y = -r + (i as f64 + 0.5) * dy;
+                    2.0 * (r * r - y * y).max(0.0).sqrt() * dy
+                })
+                .sum();
+            let exact = disk_area_below(r, 1.5, h + 1.5);
+            assert!(
+                (exact - numeric).abs() < 1e-6,
+                "h = {h}: {exact} vs {numeric}"
+            );
+        }
     }
 }
