@@ -23,13 +23,9 @@ pub fn write_data(dir: &Path, run: &DropRun, summary: &DropSummary) -> Result<Ve
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let rec = run.record();
     let mut files = Vec::new();
-    let mut s = String::from("t_s,depth_m,velocity_m_per_s,force_y_n,x_m\n");
+    let mut s = format!("{}\n", dem_scenarios::drop::SAMPLE_CSV_HEADER);
     for r in &rec.samples {
-        let _ = writeln!(
-            s,
-            "{:.6e},{:.9e},{:.9e},{:.9e},{:.9e}",
-            r.t_s, r.depth_m, r.velocity_m_per_s, r.force_y_n, r.x_m
-        );
+        let _ = writeln!(s, "{}", r.csv_row());
     }
     files.push(dir.join("timeseries.csv"));
     write(files.last().expect("pushed"), &s)?;

@@ -222,11 +222,12 @@ fn run_scene_file() {
 
 /// SIGINT (Ctrl-C), SIGTERM and SIGHUP (what a batch scheduler sends at a time limit or on
 /// preemption) all stop a drop cleanly: exit non-zero, every output written, the summary
-/// says "interrupted". The signal is sent once the run has announced that it is stepping.
+/// says "interrupted". After SIGKILL the streamed time series and the provisional summary
+/// ("interrupted") remain. The signal is sent once the run has announced that it is stepping.
 #[test]
 fn signals_keep_the_outputs() {
     use std::io::BufRead;
-    for signal in ["INT", "TERM", "HUP"] {
+    for signal in ["INT", "TERM", "HUP", "KILL"] {
         let dir = tmp(&format!("interrupt-{signal}"));
         let bed = repo().join("data/bed_w75_h60_seed1.snap");
         let mut child = Command::new(env!("CARGO_BIN_EXE_dem"))
@@ -264,10 +265,15 @@ fn signals_keep_the_outputs() {
             .unwrap();
         assert!(killed.success());
         let status = child.wait().unwrap();
-        assert!(
-            status.code().is_some_and(|c| c != 0),
-            "SIG{signal}: a clean, non-zero exit, not death by the signal ({status:?})"
-        );
+        if signal == "KILL" {
+            // cannot be caught: what was streamed and the provisional summary remain
+            assert!(status.code().is_none(), "SIGKILL kills ({status:?})");
+        } else {
+            assert!(
+                status.code().is_some_and(|c| c != 0),
+                "SIG{signal}: a clean, non-zero exit, not death by the signal ({status:?})"
+            );
+        }
         let s: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
         assert!(
@@ -283,6 +289,9 @@ fn signals_keep_the_outputs() {
             rows > 10,
             "SIG{signal}: samples up to the interrupt are kept ({rows} lines)"
         );
+        if signal == "KILL" {
+            continue;
+        }
         let manifest: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
         let files = manifest["files"].as_array().unwrap();

@@ -11,6 +11,8 @@ use dem_core::observe::{Body, ContactRecord, ParticleObserver};
 use dem_core::particles::ParticleSpec;
 use dem_core::sleep::SleepParams;
 use dem_core::world::{SimParams, World};
+use std::io::Write as _;
+
 use serde::{Deserialize, Serialize};
 
 use crate::bed::run_for;
@@ -123,6 +125,19 @@ impl DropConfig {
     }
 }
 
+/// Header of the time-series CSV (`timeseries.csv`).
+pub const SAMPLE_CSV_HEADER: &str = "t_s,depth_m,velocity_m_per_s,force_y_n,x_m";
+
+impl DropSample {
+    /// This sample as a row of the time-series CSV (no newline).
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{:.6e},{:.9e},{:.9e},{:.9e},{:.9e}",
+            self.t_s, self.depth_m, self.velocity_m_per_s, self.force_y_n, self.x_m
+        )
+    }
+}
+
 /// One sample of the time series (t = 0 at first contact).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DropSample {
@@ -223,9 +238,43 @@ pub struct DropRun {
     contact_step: Option<u64>,
     wall_time_s: f64,
     steps_run: u64,
+    /// Where samples are also written as they are taken (see [`DropRun::stream_samples`]).
+    stream: Option<Box<dyn std::io::Write + Send>>,
 }
 
 impl DropRun {
+    /// Also writes every sample, as it is taken, as a CSV row to `out` (header first),
+    /// flushed every simulated millisecond: a run killed without warning (SIGKILL, power
+    /// loss) keeps its time series up to the last flush. A write error stops the stream and
+    /// becomes a warning of the run; the in-memory record is unaffected.
+    pub fn stream_samples(&mut self, mut out: Box<dyn std::io::Write + Send>) {
+        let ok = writeln!(out, "{SAMPLE_CSV_HEADER}").is_ok()
+            && self
+                .record
+                .samples
+                .iter()
+                .all(|s| writeln!(out, "{}", s.csv_row()).is_ok())
+            && out.flush().is_ok();
+        if ok {
+            self.stream = Some(out);
+        } else {
+            self.record
+                .warnings
+                .push("streaming the time series failed at its start".into());
+        }
+    }
+
+    fn flush_stream(&mut self) {
+        if let Some(out) = self.stream.as_mut() {
+            if out.flush().is_err() {
+                self.stream = None;
+                self.record
+                    .warnings
+                    .push("streaming the time series failed: flush error".into());
+            }
+        }
+    }
+
     /// Adds the projectile above `bed` (a relaxed bed world) at the launch point of spec §5.1.
     pub fn new(mut bed: World<Pc04Law>, config: DropConfig) -> Result<Self, ScenarioError> {
         config.validate()?;
@@ -330,6 +379,7 @@ impl DropRun {
             contact_step: None,
             wall_time_s: 0.0,
             steps_run: 0,
+            stream: None,
         })
     }
 
@@ -390,6 +440,7 @@ impl DropRun {
     pub fn run(&mut self, progress: &mut dyn ProgressSink) -> Result<(), ScenarioError> {
         let start = Instant::now();
         let result = self.run_inner(progress);
+        self.flush_stream();
         self.wall_time_s += start.elapsed().as_secs_f64();
         let mut warnings = self.world.take_warnings();
         self.record.warnings.append(&mut warnings);
@@ -479,6 +530,7 @@ impl DropRun {
                     total_s: self.config.duration_s,
                     kinetic_energy_per_particle_j: self.world.particles().kinetic_energy() / n,
                 };
+                self.flush_stream();
                 if progress.report(&info) == Control::Stop {
                     return Err(ScenarioError::Interrupted {
                         phase: "drop".into(),
@@ -499,6 +551,14 @@ impl DropRun {
             force_y_n: force_y,
             x_m: p.x[self.projectile],
         };
+        if let Some(out) = self.stream.as_mut() {
+            if writeln!(out, "{}", sample.csv_row()).is_err() {
+                self.stream = None;
+                self.record
+                    .warnings
+                    .push("streaming the time series failed: write error".into());
+            }
+        }
         self.record.samples.push(sample);
     }
 

@@ -103,6 +103,19 @@ pub fn run(a: DropArgs) -> Result<()> {
         ..DropConfig::default()
     };
     let mut drop = DropRun::new(world, config)?;
+    // stream the time series, and leave a summary that says "interrupted" until the run
+    // replaces it: a run killed without warning (SIGKILL) keeps both
+    let stream = a.out.join("timeseries.csv");
+    let file =
+        std::fs::File::create(&stream).with_context(|| format!("creating {}", stream.display()))?;
+    drop.stream_samples(Box::new(std::io::BufWriter::new(file)));
+    std::fs::write(
+        a.out.join("summary.json"),
+        serde_json::to_string_pretty(&serde_json::json!({
+            "status": "interrupted: the run did not finish (killed before it could write its summary); timeseries.csv holds the samples up to the last simulated millisecond"
+        }))?,
+    )
+    .with_context(|| format!("writing {}", a.out.join("summary.json").display()))?;
     let mut bar = Bar::new(a.json);
     if !a.json {
         eprintln!(
