@@ -612,6 +612,23 @@ fn corpus(dir: &Path) -> Vec<Case> {
         ),
         case(&["reproduce", "plan", "--out", &d("a_file")], "a_file"),
     ];
+    // negative numbers in exponent form reach the range check (not "unexpected argument")
+    cases.push(case(
+        &["drop", "--bed", &bed, "--v0", "-1e-3", "--out", &out],
+        "out of range",
+    ));
+    cases.push(case(
+        &[
+            "bed",
+            "--width-d1",
+            "-2.5e1",
+            "--height-d1",
+            "10",
+            "--out",
+            &d("b10.snap"),
+        ],
+        "out of range",
+    ));
     cases.retain(|c| !c.args.is_empty());
     cases
 }

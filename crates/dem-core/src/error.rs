@@ -34,7 +34,7 @@ pub enum DemError {
     #[error(
         "time step dt = {dt:.3e} s exceeds the stability limit {limit:.3e} s of the stiffest pair \
          ({pair}: contact duration {contact_duration:.3e} s); choose dt <= {limit:.3e} s \
-         (about {suggested:.3e} s resolves a contact with 50 steps) or override the guard explicitly (TimeStepGuard::Override, CLI --override-dt-guard)"
+         (about {suggested:.3e} s resolves a contact with 50 steps); stability studies may override the guard (library: TimeStepGuard::Override; CLI: `dem contact --override-dt-guard`)"
     )]
     TimeStepTooLarge {
         /// Requested dt, s.

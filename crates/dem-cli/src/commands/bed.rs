@@ -17,6 +17,7 @@ use crate::progress::Bar;
 
 /// Prepare a PC04 bed (12 600 + 2 400 disks, 225 d₁ wide) or a scaled one, and save it.
 #[derive(Debug, clap::Args)]
+#[command(allow_hyphen_values = true)]
 pub struct BedArgs {
     /// Seed of the fill; different seeds give independent beds.
     #[arg(long, default_value_t = 1)]

@@ -14,6 +14,7 @@ const WARM_UP_STEPS: u64 = 100;
 
 /// Run N steps of a bed (a snapshot or a CSV) and print particle-steps per second.
 #[derive(Debug, clap::Args)]
+#[command(allow_hyphen_values = true)]
 pub struct BenchArgs {
     /// Bed: a snapshot from `dem bed`, or a CSV (id,type,diameter_m,mass_kg,x_m,y_m; .gz ok).
     #[arg(long, value_name = "FILE")]

@@ -36,6 +36,7 @@ pub enum ChartCommand {
 
 /// Arguments of `dem chart reductions`.
 #[derive(Debug, clap::Args)]
+#[command(allow_hyphen_values = true)]
 pub struct ReductionArgs {
     /// Output folder (runs are cached in DIR/runs and reused).
     #[arg(long, value_name = "DIR")]
@@ -55,6 +56,7 @@ pub struct ReductionArgs {
 
 /// Arguments of `dem chart speed-accuracy`.
 #[derive(Debug, clap::Args)]
+#[command(allow_hyphen_values = true)]
 pub struct SpeedAccuracyArgs {
     /// Output folder (runs are cached in DIR/runs and reused).
     #[arg(long, value_name = "DIR")]

@@ -9,7 +9,7 @@ use crate::args::{positive, time_step, IntegratorArg, LawArgs};
 
 /// Simulate one head-on collision of disk a (moving) with disk b (at rest) or a wall.
 #[derive(Debug, clap::Args)]
-#[command(allow_negative_numbers = true)]
+#[command(allow_hyphen_values = true)]
 #[command(group(clap::ArgGroup::new("target").required(true).args(["mass_b", "wall"])))]
 pub struct ContactArgs {
     /// Mass of the moving disk a, kg.

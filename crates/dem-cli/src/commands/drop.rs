@@ -33,6 +33,7 @@ use crate::progress::Bar;
 
 /// Drop the PC04 projectile (D = 44.6 mm, M = 32.2 g) into a bed and record it.
 #[derive(Debug, clap::Args)]
+#[command(allow_hyphen_values = true)]
 pub struct DropArgs {
     /// Bed: a snapshot from `dem bed`, or a CSV (id,type,diameter_m,mass_kg,x_m,y_m; .gz ok).
     #[arg(long, value_name = "FILE")]

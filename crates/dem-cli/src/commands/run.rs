@@ -14,6 +14,7 @@ use crate::vtk::{write_series, Frame};
 
 /// Run the scene described in a TOML file (see the `scene_file` docs and examples/scenes/).
 #[derive(Debug, clap::Args)]
+#[command(allow_hyphen_values = true)]
 pub struct RunArgs {
     /// Scene file.
     scene: PathBuf,
