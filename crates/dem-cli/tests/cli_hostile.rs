@@ -629,6 +629,32 @@ fn corpus(dir: &Path) -> Vec<Case> {
         ],
         "out of range",
     ));
+    // values that parse but mean nothing
+    cases.push(case(
+        &[
+            "drop",
+            "--bed",
+            &bed,
+            "--v0",
+            "2",
+            "--duration",
+            "1e-6",
+            "--out",
+            &out,
+        ],
+        "records nothing",
+    ));
+    std::fs::write(
+        dir.join("fast_frames.toml"),
+        std::fs::read_to_string(repo().join("examples/scenes/pour_into_box.toml"))
+            .unwrap()
+            .replace("every_s = 5e-3", "every_s = 1e-9"),
+    )
+    .unwrap();
+    cases.push(case(
+        &["run", &d("fast_frames.toml"), "--out", &d("run_out")],
+        "below dt_s",
+    ));
     cases.retain(|c| !c.args.is_empty());
     cases
 }

@@ -116,6 +116,16 @@ impl DropConfig {
                 format!(">= dt_s = {}", self.dt_s),
             ));
         }
+        if self.duration_s < self.sample_interval_s {
+            return Err(ScenarioError::invalid(
+                "drop.duration_s (--duration)",
+                self.duration_s,
+                format!(
+                    ">= one sample interval ({} s): a shorter drop records nothing",
+                    self.sample_interval_s
+                ),
+            ));
+        }
         if let Some(x) = self.impact_x_m {
             if !x.is_finite() {
                 return Err(ScenarioError::invalid("drop.impact_x_m", x, "finite (m)"));

@@ -90,6 +90,12 @@ pub fn run(a: DropArgs) -> Result<()> {
     check_outputs(&named, &[&a.bed])?;
     let (world, source) =
         load_bed(&a.bed, a.width).with_context(|| format!("loading bed {}", a.bed.display()))?;
+    if source == BedSource::Snapshot && a.width.is_some() {
+        eprintln!(
+            "warning: --width is ignored: {} is a snapshot, which carries its own walls",
+            a.bed.display()
+        );
+    }
     let config = DropConfig {
         v0_m_per_s: a.v0,
         duration_s: a.duration,

@@ -57,6 +57,12 @@ pub fn run(a: RunArgs) -> Result<()> {
     let per_frame =
         dem_scenarios::limits::step_count("output.every_s", scene.output.every_s, dt)?.max(1);
     let total = dem_scenarios::limits::step_count("duration_s", scene.duration_s, dt)?;
+    if scene.output.every_s < dt {
+        anyhow::bail!(
+            "output.every_s = {} s is below dt_s = {dt} s: a frame cannot be written more often than a step",
+            scene.output.every_s
+        );
+    }
     if scene.output.every_s > scene.duration_s {
         eprintln!(
             "warning: output.every_s = {} s exceeds duration_s = {} s: only the initial frame is written",
