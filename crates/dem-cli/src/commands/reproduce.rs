@@ -398,11 +398,23 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<ReproduceSummary> {
             out.join("summary.json").display()
         );
     } else {
+        let shown: Vec<&str> = summary
+            .missing
+            .iter()
+            .take(10)
+            .map(String::as_str)
+            .collect();
         eprintln!(
-            "collected {} of {} members; missing: {}",
+            "collected {} of {} members; missing {}: {}{} (all listed in summary.json)",
             summary.members_done,
             summary.members_planned,
-            summary.missing.join(", ")
+            summary.missing.len(),
+            shown.join(", "),
+            if summary.missing.len() > shown.len() {
+                ", …"
+            } else {
+                ""
+            }
         );
     }
     Ok(summary)
