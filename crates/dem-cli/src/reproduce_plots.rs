@@ -259,6 +259,15 @@ fn save_panels(
     Ok(stem.to_string())
 }
 
+/// " ± σ" with `digits` decimals, or "" where σ is undefined (one run).
+fn spread(std: f64, digits: usize) -> String {
+    if std.is_finite() {
+        format!(" ± {std:.digits$}")
+    } else {
+        String::new()
+    }
+}
+
 fn baseline(all: &[Group], v0: f64) -> Option<&Group> {
     all.iter()
         .find(|g| g.variant == Variant::Baseline && g.v0_m_per_s == v0)
@@ -516,8 +525,9 @@ fn fig3(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
             let (a, b) = (50f64.log10(), 2000f64.log10());
             s.curve(
                 format!(
-                    "f^-{:.2} (± {:.2}), 50 Hz - 2 kHz; PC04 2.1 ± 0.2",
-                    e, g.psd_exponent.std
+                    "f^-{:.2}{}, 50 Hz - 2 kHz; PC04 2.1 ± 0.2",
+                    e,
+                    spread(g.psd_exponent.std, 2)
                 ),
                 1,
                 Kind::Dashed,
@@ -566,8 +576,10 @@ fn fig4(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
     if let Some(g) = baseline(all, V238) {
         let s = g.mean_force_fig4_window_n;
         p.note = Some(format!(
-            "<F_y> over 0.100-0.108 s: ensemble {:.3} ± {:.3} N ({} runs); PC04 0.57 N (one run), law 0.80 N",
-            s.mean, s.std, s.n
+            "<F_y> over 0.100-0.108 s: ensemble {:.3}{} N ({} runs); PC04 0.57 N (one run), law 0.80 N",
+            s.mean,
+            spread(s.std, 3),
+            s.n
         ));
     }
     vec![p]
