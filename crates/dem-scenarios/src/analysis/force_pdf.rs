@@ -26,6 +26,20 @@ pub struct PdfBin {
 /// to the largest force are returned (empty ones included).
 pub fn force_histogram(forces_n: &[f64]) -> Vec<PdfBin> {
     let total = forces_n.len() as f64;
+    force_counts(forces_n)
+        .iter()
+        .enumerate()
+        .map(|(b, &c)| PdfBin {
+            force_mn: (b as f64 + 0.5) * BIN_MN,
+            density_per_mn: c as f64 / (total * BIN_MN),
+            count: c,
+        })
+        .collect()
+}
+
+/// Counts of `forces_n` (N) in bins of [`BIN_MN`] from 0 (non-finite and negative values
+/// are skipped): `counts[k]` holds the forces in [k, k+1) × 0.5 mN.
+pub fn force_counts(forces_n: &[f64]) -> Vec<u64> {
     let mut counts: Vec<u64> = Vec::new();
     for &f in forces_n {
         if !(f.is_finite() && f >= 0.0) {
@@ -38,14 +52,6 @@ pub fn force_histogram(forces_n: &[f64]) -> Vec<PdfBin> {
         counts[b] += 1;
     }
     counts
-        .iter()
-        .enumerate()
-        .map(|(b, &c)| PdfBin {
-            force_mn: (b as f64 + 0.5) * BIN_MN,
-            density_per_mn: c as f64 / (total * BIN_MN),
-            count: c,
-        })
-        .collect()
 }
 
 /// The contiguous run of bins from the PDF maximum upward with at least [`MIN_COUNT`] counts.

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::force_pdf::BIN_MN;
+use crate::analysis::force_pdf::force_counts;
 use crate::analysis::psd::Spectrum;
 use crate::bed_file::load_bed;
 use crate::bed_metrics::bed_metrics;
@@ -37,7 +37,7 @@ pub struct CoarseSeries {
 }
 
 /// Counts of grain–grain normal forces in the P(F) region, pooled around one time, in bins of
-/// [`BIN_MN`] from 0 (spec §5.4), so that members add up exactly.
+/// [`BIN_MN`](crate::analysis::force_pdf::BIN_MN) from 0 (spec §5.4), so that members add up exactly.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ForceCounts {
     /// Target time, s.
@@ -219,22 +219,6 @@ fn coarse(run: &DropRun) -> CoarseSeries {
     }
     flush(bin, &mut acc, &mut n, &mut out);
     out
-}
-
-/// Counts of `forces` (N) in bins of 0.5 mN from 0.
-pub fn force_counts(forces_n: &[f64]) -> Vec<u64> {
-    let mut counts: Vec<u64> = Vec::new();
-    for &f in forces_n {
-        if !(f.is_finite() && f >= 0.0) {
-            continue;
-        }
-        let b = (f * 1e3 / BIN_MN) as usize;
-        if b >= counts.len() {
-            counts.resize(b + 1, 0);
-        }
-        counts[b] += 1;
-    }
-    counts
 }
 
 fn crop(p: &ForcePicture, x_c: f64) -> ForcePicture {
