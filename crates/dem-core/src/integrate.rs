@@ -2,10 +2,10 @@
 //!
 //! The step is done per particle range (see [`crate::parallel`]) in two halves:
 //!
-//! * **drift** ([`drift_span`], [`drift_one`]): half kick v½ = v + ½Δt F/m (ω likewise, in
+//! * **drift** (`drift_span`, `drift_one`): half kick v½ = v + ½Δt F/m (ω likewise, in
 //!   place), drift x += Δt v½, the predicted velocity v½ + ½Δt F/m if that integrator is
 //!   used, and the start of the new force: F = m g − drag·m·v_force, τ = −drag·I·ω_force;
-//! * **kick** ([`kick_span`]), once the particle's forces are complete: v = v½ + ½Δt F/m.
+//! * **kick** (`kick_span`), once the particle's forces are complete: v = v½ + ½Δt F/m.
 //!   It also tells whether the *next* drift will move the particle beyond the neighbour
 //!   list's limit (the same arithmetic), so the next step knows in advance whether it must
 //!   rebuild the list.
