@@ -5,7 +5,7 @@
 # from each) does too. Needs root (installs Debian's slurmctld, slurmd, slurm-client, munge
 # if missing). No systemd: munged, slurmctld and slurmd are started here in the foreground
 # and stopped by their own PIDs on exit.
-#   usage: bash scripts/slurm_check.sh [WORK_DIR]
+#   usage: [DEM=target/debug/dem] bash scripts/slurm_check.sh [WORK_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$PWD
@@ -19,8 +19,15 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! comm
   apt-get install -y --no-install-recommends slurmctld slurmd slurm-client munge >/dev/null ||
     { apt-get update >/dev/null && apt-get install -y --no-install-recommends slurmctld slurmd slurm-client munge >/dev/null; }
 fi
-cargo build --release -p dem-cli
-dem=$repo/target/release/dem
+# DEM=path/to/dem uses an existing binary (CI passes the one `cargo test` built with the
+# optimised test profile, to save a second compilation); otherwise build the release one
+if [ -n "${DEM:-}" ]; then
+  dem=$(cd "$(dirname "$DEM")" && pwd)/$(basename "$DEM")
+else
+  cargo build --release -p dem-cli
+  dem=$repo/target/release/dem
+fi
+[ -x "$dem" ] || { echo "no dem binary at $dem" >&2; exit 1; }
 
 pids=()
 cleanup() {
@@ -85,7 +92,8 @@ echo "Slurm up: node $node, $cpus CPUs, ${mem} MB"
 
 # 1. the cluster campaign: plan, one array task per member, collect
 "$dem" reproduce plan --out "$work/cluster" --quick
-( cd / && sbatch --wait "$work/cluster/reproduce.sbatch" )
+( cd / && timeout 1800 sbatch --wait "$work/cluster/reproduce.sbatch" ) ||
+  { echo "the Slurm array failed or timed out; task logs in $work/cluster/slurm" >&2; tail -5 "$work/cluster/slurm/"*.out >&2 || true; exit 1; }
 "$dem" reproduce collect --out "$work/cluster" > /dev/null
 
 # 2. the same campaign locally, all three steps in one command
