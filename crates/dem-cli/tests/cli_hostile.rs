@@ -629,6 +629,21 @@ fn corpus(dir: &Path) -> Vec<Case> {
         ],
         "out of range",
     ));
+    // extreme magnitudes are printed readably
+    cases.push(case(
+        &[
+            "drop",
+            "--bed",
+            &bed,
+            "--v0",
+            "2",
+            "--duration",
+            "1e300",
+            "--out",
+            &out,
+        ],
+        "1.000e300",
+    ));
     // values that parse but mean nothing
     cases.push(case(
         &[
@@ -692,6 +707,10 @@ fn hostile_inputs_are_refused_cleanly() {
             Some(_) if !stderr.to_lowercase().contains(&c.expect.to_lowercase()) => {
                 failures.push(format!("{what}: message lacks '{}': {stderr}", c.expect))
             }
+            // a readable number, never hundreds of digits
+            Some(_) if longest_digit_run(&stderr) > 24 => {
+                failures.push(format!("{what}: unreadable number in: {stderr}"))
+            }
             Some(_) => {}
         }
     }
@@ -721,4 +740,13 @@ fn walk(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
         }
     }
     out
+}
+
+fn longest_digit_run(s: &str) -> usize {
+    let (mut best, mut run) = (0, 0);
+    for c in s.chars() {
+        run = if c.is_ascii_digit() { run + 1 } else { 0 };
+        best = best.max(run);
+    }
+    best
 }

@@ -2,12 +2,23 @@
 
 use thiserror::Error;
 
+/// A number as a person reads it in a message: plain for ordinary magnitudes, scientific
+/// (4 significant digits) for very large or small ones, never 300 digits.
+pub fn readable(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// Everything that can go wrong in `dem-core`. Messages name the field or particle, the value
 /// and what was allowed.
 #[derive(Debug, Error)]
 pub enum DemError {
     /// An input value is outside its allowed range.
-    #[error("invalid {field} = {value}: allowed {allowed}")]
+    #[error("invalid {field} = {}: allowed {allowed}", readable(*.value))]
     InvalidParameter {
         /// Name of the offending field or argument.
         field: &'static str,
@@ -17,7 +28,7 @@ pub enum DemError {
         allowed: &'static str,
     },
     /// A stored particle (from a snapshot, a CSV or a hand-built store) is invalid.
-    #[error("invalid {field} = {value} of particle index {index} (id {id}): allowed {allowed}")]
+    #[error("invalid {field} = {} of particle index {index} (id {id}): allowed {allowed}", readable(*.value))]
     InvalidParticle {
         /// Index in the store.
         index: usize,

@@ -9,7 +9,7 @@ pub enum ScenarioError {
     #[error(transparent)]
     Core(#[from] dem_core::error::DemError),
     /// A value outside its allowed range.
-    #[error("invalid {field} = {value}: allowed {allowed}")]
+    #[error("invalid {field} = {}: allowed {allowed}", dem_core::error::readable(*.value))]
     InvalidParameter {
         /// Field or argument name.
         field: String,
