@@ -7,6 +7,7 @@ use std::path::Path;
 use anyhow::Result;
 use dem_scenarios::analysis::fits::polyfit;
 use dem_scenarios::analysis::force_pdf::MIN_COUNT;
+use dem_scenarios::analysis::kinematics::penetration_window_end;
 use dem_scenarios::drop::ForcePicture;
 use dem_scenarios::reproduce::ensemble::{bins_from_counts, groups, Group};
 use dem_scenarios::reproduce::member::MemberResult;
@@ -401,8 +402,7 @@ fn fig2(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
             Kind::Solid,
             t.iter().zip(vv).map(|(a, b)| (*a, b * 100.0)).collect(),
         );
-        let end = (g.t_stop_s.mean - 5e-3).min(0.15);
-        let end = if end.is_finite() { end } else { 0.15 };
+        let end = penetration_window_end(Some(g.t_stop_s.mean).filter(|t| t.is_finite()));
         let idx: Vec<usize> = (0..t.len())
             .filter(|&i| t[i] >= 0.02 && t[i] <= end)
             .collect();

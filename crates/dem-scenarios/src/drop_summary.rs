@@ -128,6 +128,16 @@ pub fn force_spectrum(run: &DropRun) -> Option<Spectrum> {
 
 /// Builds the summary of `run` with a status line.
 pub fn summarize(run: &DropRun, status: &str) -> DropSummary {
+    summarize_with_spectrum(run, status, force_spectrum(run).as_ref())
+}
+
+/// As [`summarize`], with the force spectrum already computed by the caller (so that a
+/// caller that keeps the spectrum computes it once).
+pub fn summarize_with_spectrum(
+    run: &DropRun,
+    status: &str,
+    spectrum: Option<&Spectrum>,
+) -> DropSummary {
     let rec = run.record();
     let cfg = run.config();
     let world = run.world();
@@ -152,11 +162,11 @@ pub fn summarize(run: &DropRun, status: &str) -> DropSummary {
         .filter(|s| s.t_s > w[0] && s.t_s <= w[1])
         .map(|s| s.force_y_n)
         .collect();
-    let psd_fits = force_spectrum(run)
+    let psd_fits = spectrum
         .map(|s| {
             [(50.0, 2000.0), (30.0, 1000.0), (100.0, 3000.0)]
                 .iter()
-                .filter_map(|&(a, b)| fit_power_law(&s, a, b, 15).ok())
+                .filter_map(|&(a, b)| fit_power_law(s, a, b, 15).ok())
                 .collect()
         })
         .unwrap_or_default();

@@ -11,6 +11,7 @@ use dem_core::integrate::Integrator;
 use dem_core::law::Pc04Law;
 use dem_core::sleep::SleepParams;
 use dem_scenarios::bed_file::load_bed;
+use dem_scenarios::reproduce::member::write_atomic;
 use dem_scenarios::speed_accuracy::{
     abscissae, assemble, binary_point, chart_pairs, drop_point, gas_point, DropPoint, GasPoint,
     CHART_DTS_US,
@@ -139,10 +140,7 @@ fn cached<T: Serialize + DeserializeOwned>(path: &Path, make: impl FnOnce() -> T
         }
     }
     let v = make();
-    let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(&v)?)
-        .with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
+    write_atomic(path, serde_json::to_string_pretty(&v)?.as_bytes())?;
     Ok(v)
 }
 

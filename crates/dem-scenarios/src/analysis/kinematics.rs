@@ -48,6 +48,14 @@ pub struct DropKinematics {
     pub depth_at_0p1s_m: Option<f64>,
 }
 
+/// End of the penetration-window fit (spec §5.2): min(0.15 s, t_stop − 5 ms), or 0.15 s when
+/// the projectile did not stop (`None`).
+pub fn penetration_window_end(t_stop_s: Option<f64>) -> f64 {
+    t_stop_s.map_or(PENETRATION_END_S, |s| {
+        PENETRATION_END_S.min(s - STOP_MARGIN_S)
+    })
+}
+
 /// Computes [`DropKinematics`] from samples of time t (s, 0 at first contact), depth z (m,
 /// positive down) and downward speed v (m/s). `g` is the gravity magnitude (m/s²).
 pub fn drop_kinematics(
@@ -67,9 +75,7 @@ pub fn drop_kinematics(
         .zip(v)
         .find(|(&ti, &vi)| ti > STOP_SEARCH_FROM_S && vi <= STOP_FRACTION * v0)
         .map(|(&ti, _)| ti);
-    let end = t_stop.map_or(PENETRATION_END_S, |s| {
-        PENETRATION_END_S.min(s - STOP_MARGIN_S)
-    });
+    let end = penetration_window_end(t_stop);
     let window = [PENETRATION_START_S, end];
     let idx: Vec<usize> = (0..t.len())
         .filter(|&k| t[k] >= window[0] && t[k] <= window[1])

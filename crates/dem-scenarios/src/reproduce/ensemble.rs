@@ -7,7 +7,7 @@ use crate::analysis::fits::{polyfit, weighted_least_squares};
 use crate::analysis::force_pdf::{
     crossover_breakpoint, crossover_inflection, ks_p_value, PdfBin, BIN_MN, MIN_COUNT,
 };
-use crate::analysis::kinematics::PENETRATION_START_S;
+use crate::analysis::kinematics::{penetration_window_end, PENETRATION_START_S};
 use crate::grains::PROJECTILE;
 use crate::reproduce::member::MemberResult;
 use crate::reproduce::plan::Variant;
@@ -380,8 +380,7 @@ pub struct KatsuragiDurian {
 /// of the 0.5 ms mean speed), over [0.02 s, min(0.15 s, t_stop − 5 ms)].
 pub fn katsuragi_durian(group: &Group, g: f64) -> Option<KatsuragiDurian> {
     let [t, z, v] = &group.mean_series;
-    let t_end = (group.t_stop_s.mean - 5e-3).min(0.15);
-    let t_end = if t_end.is_finite() { t_end } else { 0.15 };
+    let t_end = penetration_window_end(Some(group.t_stop_s.mean).filter(|t| t.is_finite()));
     let (mut rows, mut y) = (Vec::new(), Vec::new());
     for k in 1..t.len().saturating_sub(1) {
         if t[k] < PENETRATION_START_S || t[k] > t_end {

@@ -11,7 +11,7 @@ use crate::analysis::psd::Spectrum;
 use crate::bed_file::load_bed;
 use crate::bed_metrics::bed_metrics;
 use crate::drop::{DropConfig, DropRun, ForcePicture, ProjectileContact};
-use crate::drop_summary::{force_spectrum, summarize, DropSummary};
+use crate::drop_summary::{force_spectrum, summarize_with_spectrum, DropSummary};
 use crate::error::ScenarioError;
 use crate::grains::{PROJECTILE, SMALL_GRAIN};
 use crate::progress::ProgressSink;
@@ -273,9 +273,10 @@ pub fn run_member(
     config.validate()?;
     let mut run = DropRun::new(bed, config)?;
     run.run(progress)?;
-    let summary = summarize(&run, "completed");
+    let full_spectrum = force_spectrum(&run);
+    let summary = summarize_with_spectrum(&run, "completed", full_spectrum.as_ref());
     let rec = run.record();
-    let spectrum = force_spectrum(&run).map(|s| {
+    let spectrum = full_spectrum.map(|s| {
         let keep = s
             .frequency_hz
             .iter()
