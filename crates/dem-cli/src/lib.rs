@@ -5,6 +5,7 @@
 
 pub mod args;
 pub mod commands;
+pub mod drop_figures;
 pub mod output;
 pub mod output_paths;
 pub mod plots;

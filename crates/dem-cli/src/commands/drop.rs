@@ -5,30 +5,15 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use dem_scenarios::bed_file::{load_bed, BedSource};
 use dem_scenarios::drop::{DropConfig, DropRun};
-use dem_scenarios::drop_summary::summarize;
 use dem_scenarios::ScenarioError;
 
 use crate::args::{
     non_negative, positive, time_step, DampingArg, IntegratorArg, SleepArgs, ThreadArgs,
 };
-use crate::output::{write_data, write_plots};
+use crate::drop_figures::write_figures;
+use crate::output::{write_data, DropAnalysis, DROP_OUTPUTS, SUMMARY_JSON, TIMESERIES_CSV};
 use crate::output_paths::{check_outputs, writable_dir, write_manifest};
 
-/// Fixed file names `dem drop` writes into its folder (besides `forces_t*.png` and `vtk/`).
-const DROP_OUTPUTS: [&str; 12] = [
-    "timeseries.csv",
-    "projectile_contacts.csv",
-    "force_samples.csv",
-    "psd.csv",
-    "summary.json",
-    "manifest.json",
-    "depth.png",
-    "velocity.png",
-    "force.png",
-    "psd.png",
-    "fig4_contacts.png",
-    "force_pdf.png",
-];
 use crate::progress::Bar;
 
 /// Drop the PC04 projectile (D = 44.6 mm, M = 32.2 g) into a bed and record it.
@@ -112,17 +97,17 @@ pub fn run(a: DropArgs) -> Result<()> {
     let mut drop = DropRun::new(world, config)?;
     // stream the time series, and leave a summary that says "interrupted" until the run
     // replaces it: a run killed without warning (SIGKILL) keeps both
-    let stream = a.out.join("timeseries.csv");
+    let stream = a.out.join(TIMESERIES_CSV);
     let file =
         std::fs::File::create(&stream).with_context(|| format!("creating {}", stream.display()))?;
     drop.stream_samples(Box::new(std::io::BufWriter::new(file)));
     std::fs::write(
-        a.out.join("summary.json"),
+        a.out.join(SUMMARY_JSON),
         serde_json::to_string_pretty(&serde_json::json!({
             "status": "interrupted: the run did not finish (killed before it could write its summary); timeseries.csv holds the samples up to the last simulated millisecond"
         }))?,
     )
-    .with_context(|| format!("writing {}", a.out.join("summary.json").display()))?;
+    .with_context(|| format!("writing {}", a.out.join(SUMMARY_JSON).display()))?;
     let mut bar = Bar::new(a.json);
     if !a.json {
         eprintln!(
@@ -141,18 +126,19 @@ pub fn run(a: DropArgs) -> Result<()> {
         }
         Err(e) => format!("failed: {e}"),
     };
-    let summary = summarize(&drop, &status);
+    let analysis = DropAnalysis::new(&drop, &status);
+    let summary = &analysis.summary;
     // data first: a failure in plotting must not lose it
-    let mut files = write_data(&a.out, &drop, &summary)?;
-    let plots = write_plots(&a.out, &drop, &summary, !a.no_vtk);
+    let mut files = write_data(&a.out, &drop, &analysis)?;
+    let plots = write_figures(&a.out, &drop, &analysis, !a.no_vtk);
     if let Ok(p) = &plots {
         files.extend(p.iter().cloned());
     }
     write_manifest(&a.out, &status, &files)?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        println!("{}", serde_json::to_string_pretty(summary)?);
     } else {
-        print_summary(&summary);
+        print_summary(summary);
         println!("outputs in {}", a.out.display());
     }
     plots.context("writing plots")?;
