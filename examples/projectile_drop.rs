@@ -16,7 +16,6 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use pc04_dem::scenarios::bed_file::load_bed;
 use pc04_dem::scenarios::drop::{DropConfig, DropRun};
-use pc04_dem::scenarios::drop_summary::summarize;
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -57,10 +56,11 @@ fn main() -> Result<()> {
         Ok(()) => "completed".to_string(),
         Err(e) => format!("failed: {e}"),
     };
-    let summary = summarize(&run, &status);
-    dem_cli::output::write_data(&out, &run, &summary)?;
-    dem_cli::output::write_plots(&out, &run, &summary, false)?;
-    dem_cli::commands::drop::print_summary(&summary);
+    // summary and force spectrum, computed once for every writer
+    let analysis = dem_cli::output::DropAnalysis::new(&run, &status);
+    dem_cli::output::write_data(&out, &run, &analysis)?;
+    dem_cli::drop_figures::write_figures(&out, &run, &analysis, false)?;
+    dem_cli::commands::drop::print_summary(&analysis.summary);
     println!("plots and data in {}", out.display());
     result.map_err(Into::into)
 }

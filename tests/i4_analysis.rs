@@ -104,9 +104,11 @@ fn i4_crossover_estimators_on_synthetic_pdf() {
         );
         let secondary = est.inflection_mn.expect("secondary estimate");
         println!("F_c {f_c}: breakpoint {primary:.2} mN, inflection {secondary:.2} mN");
+        // against the built-in crossover, not the other estimator: the inflection estimator
+        // reads 6–13 % low on this PDF (5.21, 8.93, 14.97 mN for 6, 10, 16 mN)
         assert!(
-            (secondary / primary - 1.0).abs() < 0.25,
-            "F_c {f_c}: inflection {secondary:.2} vs {primary:.2}"
+            (secondary / f_c - 1.0).abs() < 0.15,
+            "F_c {f_c}: inflection {secondary:.2} mN"
         );
     }
 }

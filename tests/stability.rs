@@ -162,5 +162,22 @@ fn sleeping_past_its_validity_stops_the_run_instead_of_passing_through() {
         msg.contains("overlap") && msg.contains("particle id"),
         "{msg}"
     );
+    // said in the drop's time: after impact, within the run's duration
+    let dem_scenarios::ScenarioError::Drop {
+        phase,
+        time_s,
+        after_impact,
+        ..
+    } = &err
+    else {
+        panic!("not a drop error: {msg}");
+    };
+    assert!(phase == "drop" && *after_impact, "{msg}");
+    let since = run.world().step_count() - run.contact_step().expect("it hit the bed");
+    assert_eq!(*time_s, since as f64 * run.config().dt_s, "{msg}");
+    assert!(
+        *time_s < run.config().duration_s && msg.contains("after impact"),
+        "{msg}"
+    );
     assert!(all_finite(run.world().particles()));
 }

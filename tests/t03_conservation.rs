@@ -70,7 +70,7 @@ fn total_energy(world: &mut World<Pc04Law>) -> f64 {
     p.kinetic_energy() + potential + elastic
 }
 
-/// Max relative energy error over 0.1 s of a dense elastic frictionless gas (200 disks at
+/// Max energy error over 0.1 s, relative to the initial kinetic energy, of a dense elastic frictionless gas (200 disks at
 /// ~1 m/s in a 12 cm wide closed box, with gravity). In a dense gas the in-contact (shadow
 /// Hamiltonian) error dominates and scales as Δt² (measured ratio 4.4); in a dilute gas the
 /// permanent error left by each contact onset dominates and scales nearer Δt³ (ratio 7.4).
@@ -107,13 +107,16 @@ fn max_energy_error(dt: f64) -> f64 {
         })
         .unwrap();
     let e0 = total_energy(&mut world);
+    // the scale is the kinetic energy that passes through the contacts, not the total, whose
+    // gravitational part depends on where y = 0 is
+    let scale = world.particles().kinetic_energy();
     let steps = (0.1 / dt).round() as u64;
     let every = (10e-6 / dt).round() as u64;
     let mut worst: f64 = 0.0;
     for s in 1..=steps {
         world.step().unwrap();
         if s % every == 0 {
-            worst = worst.max((total_energy(&mut world) - e0).abs() / e0.abs());
+            worst = worst.max((total_energy(&mut world) - e0).abs() / scale);
         }
     }
     worst
@@ -123,6 +126,7 @@ fn max_energy_error(dt: f64) -> f64 {
 fn t4_energy_error_is_second_order() {
     let coarse = max_energy_error(1e-6);
     let fine = max_energy_error(0.5e-6);
+    println!("max |ΔE|/KE0: {coarse:e} at 1 µs, {fine:e} at 0.5 µs");
     assert!(
         coarse < 1e-4,
         "max relative energy error {coarse:e} at 1 µs"

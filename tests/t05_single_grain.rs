@@ -70,18 +70,29 @@ fn t5_bounce_ratio() {
     }
 }
 
+/// T7: the projectile (M) rests on one small grain (m) on the floor. Newton's third law puts
+/// the projectile's weight Mg on the grain–projectile contact and (M + m)g on the floor
+/// contact; the two differ by mg, 0.15 % of either, so each contact's force is checked to a
+/// small fraction of mg (a swapped or missing weight fails by the whole of it).
 #[test]
 fn t7_projectile_resting_on_one_grain() {
     let law = Pc04Law::paper();
     let k = law.stiffness;
-    let floor_overlap = (PROJECTILE.mass + SMALL.mass) * G / k;
-    let top_overlap = PROJECTILE.mass * G / k;
+    let (m, big_m) = (SMALL.mass, PROJECTILE.mass);
+    let floor_overlap = (big_m + m) * G / k;
+    let top_overlap = big_m * G / k;
+    // PC04 numbers (spec T7): 98.7 µm and 98.9 µm
+    assert!(
+        (top_overlap / 98.7e-6 - 1.0).abs() < 1e-3 && (floor_overlap / 98.9e-6 - 1.0).abs() < 1e-3
+    );
     let mut p = Particles::new();
+    // start at rest at the equilibrium overlaps: a force assigned to the wrong body moves the
+    // pair to another equilibrium and sets it oscillating about it (period ≈ 28 ms)
     let y_grain = SMALL.radius - floor_overlap;
     p.push(ParticleSpec::at_rest(
         Vector2::new(0.1, y_grain),
         SMALL.radius,
-        SMALL.mass,
+        m,
         0,
     ))
     .unwrap();
@@ -89,15 +100,16 @@ fn t7_projectile_resting_on_one_grain() {
     p.push(ParticleSpec::at_rest(
         Vector2::new(0.1, y_proj),
         PROJECTILE.radius,
-        PROJECTILE.mass,
+        big_m,
         2,
     ))
     .unwrap();
     let mut w = World::new(p, vec![Wall::floor(0.0)], law, SimParams::default()).unwrap();
+    // overlaps averaged over 0.1 s (3.5 periods of the slow mode) after 0.1 s
     let (mut sum_top, mut sum_floor, mut n) = (0.0, 0.0, 0.0);
-    for s in 0..1_000_000u64 {
+    for s in 0..200_000u64 {
         w.step().unwrap();
-        if s >= 900_000 && s % 100 == 0 {
+        if s >= 100_000 && s % 10 == 0 {
             let p = w.particles();
             sum_floor += SMALL.radius - p.y[0];
             sum_top += SMALL.radius + PROJECTILE.radius - (p.position(1) - p.position(0)).norm();
@@ -105,15 +117,33 @@ fn t7_projectile_resting_on_one_grain() {
         }
     }
     let (top, floor) = (sum_top / n, sum_floor / n);
+    let weight_gap = m * G / k; // 0.15 µm
     assert!(
-        (top / 98.7e-6 - 1.0).abs() < 1e-2,
-        "projectile–grain overlap {top:e}"
+        (top - top_overlap).abs() < 0.02 * weight_gap,
+        "projectile–grain overlap {top:e}, expected Mg/k = {top_overlap:e}"
     );
     assert!(
-        (floor / 98.9e-6 - 1.0).abs() < 1e-2,
-        "grain–floor overlap {floor:e}"
+        (floor - floor_overlap).abs() < 0.02 * weight_gap,
+        "grain–floor overlap {floor:e}, expected (M+m)g/k = {floor_overlap:e}"
     );
-    assert!((top / top_overlap - 1.0).abs() < 1e-2 && (floor / floor_overlap - 1.0).abs() < 1e-2);
+    // the forces as the kernel applies them, contact by contact
+    let (mut on_wall, mut on_grain) = (f64::NAN, f64::NAN);
+    w.observe_contacts(&mut |c: &ContactRecord| match c.j {
+        Body::Wall(_) => on_wall = c.force.normal,
+        Body::Particle(_) => on_grain = c.force.normal,
+    });
+    assert!(
+        (on_grain / (big_m * G) - 1.0).abs() < 0.02 * m / big_m,
+        "grain–projectile normal force {on_grain:e} N, Mg = {:e} N",
+        big_m * G
+    );
+    assert!(
+        (on_wall / ((big_m + m) * G) - 1.0).abs() < 0.02 * m / big_m,
+        "floor normal force {on_wall:e} N, (M+m)g = {:e} N",
+        (big_m + m) * G
+    );
+    let p = w.particles();
+    assert!(p.vy[0].abs() < 1e-6 && p.vy[1].abs() < 1e-6 && p.vx[1].abs() < 1e-9);
 }
 
 #[test]

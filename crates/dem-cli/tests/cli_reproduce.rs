@@ -154,6 +154,28 @@ fn plan_member_resume_and_collect() {
         for key in ["pc04", "ours", "uncertainty", "band", "pass"] {
             assert!(r.get(key).is_some(), "row {} lacks {key}", r["id"]);
         }
+        // a null is an honest "none" only with words beside it
+        let text = |key: &str| r[key].as_str().is_some_and(|t| !t.is_empty());
+        assert!(
+            r["pc04"].is_f64() || (r["pc04"].is_null() && text("pc04_text")),
+            "{r}"
+        );
+        assert!(
+            r["ours"].is_f64() || (r["ours"].is_null() && text("note")),
+            "{r}"
+        );
+        assert!(
+            r["uncertainty"].is_f64() || r["uncertainty"].is_null(),
+            "{r}"
+        );
+        let band: Vec<f64> = r["band"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b.as_f64().unwrap())
+            .collect();
+        assert!(band.len() == 2 && band[0] < band[1], "{r}");
+        assert!(r["pass"].is_boolean(), "{r}");
         // two variant members cannot pass a row that needs the baseline ensemble
         assert_eq!(r["pass"], false, "{r}");
     }

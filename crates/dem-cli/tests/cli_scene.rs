@@ -21,6 +21,22 @@ fn dem_json(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("JSON on stdout")
 }
 
+/// A PNG file (signature, then an IHDR of a picture at least 200 × 150 pixels).
+fn assert_png(path: &std::path::Path) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        bytes.len() > 1000 && bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+        "{} is not a PNG",
+        path.display()
+    );
+    let dim = |k: usize| u32::from_be_bytes(bytes[k..k + 4].try_into().unwrap());
+    assert!(
+        &bytes[12..16] == b"IHDR" && dim(16) >= 200 && dim(20) >= 150,
+        "{}",
+        path.display()
+    );
+}
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("dem-cli-test-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -54,7 +70,8 @@ fn bed_then_drop_writes_everything() {
         .unwrap();
     assert_eq!(v["rest_criterion_met"].as_bool().unwrap(), ke < 1e-4);
     assert!(ke < 1e-2);
-    assert!(bed.exists() && dir.join("bed.json").exists() && dir.join("bed.png").exists());
+    assert!(bed.exists() && dir.join("bed.json").exists());
+    assert_png(&dir.join("bed.png"));
 
     let drop_dir = dir.join("drop");
     let s = dem_json(&[
@@ -69,35 +86,74 @@ fn bed_then_drop_writes_everything() {
         drop_dir.to_str().unwrap(),
         "--json",
     ]);
-    for key in [
-        "v_impact_m_per_s",
-        "accel_over_g_parabola",
-        "accel_over_g_linear",
-        "mean_accel_over_g",
-        "t_stop_s",
-        "depth_final_m",
-        "depth_at_0p1s_m",
-        "max_overlap_ratio",
-        "wall_time_s",
-        "particle_steps_per_s",
-    ] {
-        assert!(s.get(key).is_some(), "summary lacks {key}");
-    }
-    assert!((s["v_impact_m_per_s"].as_f64().unwrap() / 1.5 - 1.0).abs() < 1e-3);
+    // every number is a number (a JSON null would hide a NaN), and the two that a 0.03 s
+    // drop cannot reach are null by definition
+    let num = |key: &str| -> f64 {
+        let v = s[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{key} is not a number: {}", s[key]));
+        assert!(v.is_finite(), "{key} = {v}");
+        v
+    };
+    let v_impact = num("v_impact_m_per_s");
+    assert!((v_impact / 1.5 - 1.0).abs() < 1e-3, "{v_impact}");
+    // 30 ms after impact at 1.5 m/s the projectile is decelerating but still moving
+    let (a_parabola, a_linear) = (num("accel_over_g_parabola"), num("accel_over_g_linear"));
+    assert!(
+        a_parabola > 0.0 && a_linear > 0.0,
+        "{a_parabola} {a_linear}"
+    );
+    let depth = num("depth_final_m");
+    assert!(
+        depth > 0.0 && depth < 1.5 * 0.03,
+        "depth {depth} m after 30 ms at <= 1.5 m/s"
+    );
+    assert!(num("max_overlap_ratio") > 0.0 && num("max_overlap_ratio") < 0.5);
+    // not stopped within 30 ms: no stopping time, so no mean deceleration v0/(g t_stop)
+    assert!(s["t_stop_s"].is_null(), "{}", s["t_stop_s"]);
+    assert!(
+        s["mean_accel_over_g"].is_null(),
+        "{}",
+        s["mean_accel_over_g"]
+    );
+    assert!(s["depth_at_0p1s_m"].is_null(), "{}", s["depth_at_0p1s_m"]);
+    assert!(num("wall_time_s") > 0.0 && num("particle_steps_per_s") > 0.0);
     assert_eq!(s["status"], "completed");
     for f in [
-        "timeseries.csv",
-        "summary.json",
         "depth.png",
         "velocity.png",
         "force.png",
         "forces_t0.010.png",
-        "vtk/drop.pvd",
-        "vtk/drop_0000.vtp",
+    ] {
+        assert_png(&drop_dir.join(f));
+    }
+    let pvd = std::fs::read_to_string(drop_dir.join("vtk/drop.pvd")).unwrap();
+    assert!(pvd.contains("drop_0000.vtp"), "{pvd}");
+    let vtp = std::fs::read_to_string(drop_dir.join("vtk/drop_0000.vtp")).unwrap();
+    assert!(vtp.contains("normal_force_sum_n") && vtp.contains("NumberOfPoints"));
+    // per-grain forces are recorded in PC04's Fig. 4 window (0.100-0.108 s), which a 30 ms
+    // drop does not reach: the header only
+    let contacts = std::fs::read_to_string(drop_dir.join("projectile_contacts.csv")).unwrap();
+    assert_eq!(contacts, "t_s,grain_id,force_y_n,depth_m\n");
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(drop_dir.join("manifest.json")).unwrap())
+            .unwrap();
+    let listed: Vec<&str> = manifest["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    for f in [
+        "timeseries.csv",
+        "summary.json",
         "projectile_contacts.csv",
         "force_samples.csv",
     ] {
-        assert!(drop_dir.join(f).exists(), "missing {f}");
+        assert!(
+            listed.iter().any(|l| l.ends_with(f)),
+            "manifest lacks {f}: {listed:?}"
+        );
     }
     let csv = std::fs::read_to_string(drop_dir.join("timeseries.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 3001);
@@ -257,8 +313,20 @@ fn signals_keep_the_outputs() {
             }
             assert!(started.elapsed().as_secs() < 120, "no start line");
         }
-        // some samples after the approach (≈ 1 ms simulated) are needed to check they are kept
-        std::thread::sleep(std::time::Duration::from_millis(1500));
+        // signal once the stream holds samples (no fixed sleep: the machine may be loaded)
+        let stream = dir.join("timeseries.csv");
+        let lines = || {
+            std::fs::read_to_string(&stream)
+                .map(|t| t.lines().count())
+                .unwrap_or(0)
+        };
+        while lines() <= 11 {
+            assert!(
+                started.elapsed().as_secs() < 300,
+                "SIG{signal}: no samples streamed"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
         let killed = Command::new("kill")
             .args([&format!("-{signal}"), &child.id().to_string()])
             .status()

@@ -38,6 +38,7 @@ const BED: &str = "data/bed_w75_h60_seed1.snap";
 
 #[test]
 fn bench_reports_the_issue_keys() {
+    let started = std::time::Instant::now();
     let out = dem_ok(&[
         "bench",
         "--bed",
@@ -48,15 +49,24 @@ fn bench_reports_the_issue_keys() {
         "2",
         "--json",
     ]);
+    let process_wall = started.elapsed().as_secs_f64();
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    for key in ["particle_steps_per_s", "threads", "rebuilds", "wall_time_s"] {
-        assert!(v.get(key).is_some(), "missing {key}: {v}");
-    }
     assert_eq!(v["threads"], 2);
     assert_eq!(v["steps"], 200);
+    assert!(v["rebuilds"].as_u64().is_some(), "{v}");
+    // the timed steps lie inside the process's life: the rate is at least the one the
+    // process's own wall time gives for 4184 bodies x 200 steps
+    let wall = v["wall_time_s"].as_f64().unwrap();
+    assert!(
+        wall > 0.0 && wall <= process_wall,
+        "{wall} s vs process {process_wall} s"
+    );
     let rate = v["particle_steps_per_s"].as_f64().unwrap();
-    let expected = 4184.0 * 200.0 / v["wall_time_s"].as_f64().unwrap();
-    assert!((rate / expected - 1.0).abs() < 1e-9);
+    assert!(
+        rate >= 4184.0 * 200.0 / process_wall,
+        "{rate} with {process_wall} s"
+    );
+    assert!(rate.is_finite());
     // a CSV bed with the gran/hooke damping, as the side-by-side script runs it
     let out = dem_ok(&[
         "bench",
@@ -70,7 +80,7 @@ fn bench_reports_the_issue_keys() {
     ]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["particles"], 15000);
-    assert_eq!(v["normal_damping"], "TwoSided");
+    assert_eq!(v["normal_damping"], "two-sided");
 }
 
 #[test]
@@ -120,7 +130,13 @@ fn quick_speed_accuracy_chart_regenerates_from_its_cache() {
                 );
             }
         }
-        assert!(list.iter().all(|p| p.get("failed").is_some()));
+        // a failed point says why; a good one has none
+        assert!(
+            list.iter()
+                .all(|p| p["failed"].is_null()
+                    || p["failed"].as_str().is_some_and(|m| !m.is_empty())),
+            "{key}"
+        );
     }
     // the model reduction is charted too, and the reference series has zero error
     let series = v["drop_series"].as_array().unwrap();

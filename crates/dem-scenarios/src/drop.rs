@@ -86,10 +86,27 @@ impl Default for DropConfig {
     }
 }
 
+/// The name of a [`DropConfig`] field in messages: its key in a scene file (`drop.NAME`) and,
+/// where `dem drop` has one, the flag that sets it.
+fn drop_key(name: &str) -> String {
+    let flag = match name {
+        "v0_m_per_s" => Some("--v0"),
+        "duration_s" => Some("--duration"),
+        "dt_s" => Some("--dt"),
+        "relax_s" => Some("--relax"),
+        "impact_x_m" => Some("--impact-x"),
+        _ => None,
+    };
+    match flag {
+        Some(f) => format!("drop.{name} ({f})"),
+        None => format!("drop.{name}"),
+    }
+}
+
 impl DropConfig {
     /// Checks the fields; errors name the field and the allowed range.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let pos = |name: &str, v: f64| ScenarioError::require_positive(&format!("drop.{name}"), v);
+        let pos = |name: &str, v: f64| ScenarioError::require_positive(&drop_key(name), v);
         pos("v0_m_per_s", self.v0_m_per_s)?;
         pos("gap_m", self.gap_m)?;
         pos("duration_s", self.duration_s)?;
@@ -97,28 +114,28 @@ impl DropConfig {
         pos("projectile.diameter", self.projectile.diameter)?;
         pos("projectile.mass", self.projectile.mass)?;
         pos("dt_s", self.dt_s)?;
-        crate::limits::step_count("drop.duration_s", self.duration_s, self.dt_s)?;
+        crate::limits::step_count(&drop_key("duration_s"), self.duration_s, self.dt_s)?;
         pos("pdf_every_s", self.pdf_every_s)?;
         if let Some(sleep) = &self.sleep {
             sleep.validate()?;
         }
         if !(self.relax_s.is_finite() && self.relax_s >= 0.0) {
             return Err(ScenarioError::invalid(
-                "drop.relax_s",
+                drop_key("relax_s"),
                 self.relax_s,
                 "finite and >= 0",
             ));
         }
         if self.sample_interval_s < self.dt_s {
             return Err(ScenarioError::invalid(
-                "drop.sample_interval_s",
+                drop_key("sample_interval_s"),
                 self.sample_interval_s,
-                format!(">= dt_s = {}", self.dt_s),
+                format!(">= dt_s = {}", dem_core::error::readable(self.dt_s)),
             ));
         }
         if self.duration_s < self.sample_interval_s {
             return Err(ScenarioError::invalid(
-                "drop.duration_s (--duration)",
+                drop_key("duration_s"),
                 self.duration_s,
                 format!(
                     ">= one sample interval ({} s): a shorter drop records nothing",
@@ -128,7 +145,11 @@ impl DropConfig {
         }
         if let Some(x) = self.impact_x_m {
             if !x.is_finite() {
-                return Err(ScenarioError::invalid("drop.impact_x_m", x, "finite (m)"));
+                return Err(ScenarioError::invalid(
+                    drop_key("impact_x_m"),
+                    x,
+                    "finite (m)",
+                ));
             }
         }
         Ok(())
@@ -324,7 +345,7 @@ impl DropRun {
         let rp = config.projectile.radius();
         if impact_x - rp <= left || impact_x + rp >= right {
             return Err(ScenarioError::invalid(
-                "drop.impact_x_m",
+                drop_key("impact_x_m"),
                 impact_x,
                 format!(
                     "({:.4}, {:.4}) m so that the projectile fits between the walls",
@@ -356,7 +377,7 @@ impl DropRun {
         let launch_sq = config.v0_m_per_s.powi(2) - 2.0 * g_mag * config.gap_m;
         if launch_sq <= 0.0 {
             return Err(ScenarioError::invalid(
-                "drop.v0_m_per_s",
+                drop_key("v0_m_per_s"),
                 config.v0_m_per_s,
                 format!(
                     "> sqrt(2 g gap) = {:.4} m/s",
@@ -403,7 +424,12 @@ impl DropRun {
         &self.record
     }
 
-    /// The configuration.
+    /// The engine step of the first contact with the bed (`None` before it).
+    pub fn contact_step(&self) -> Option<u64> {
+        self.contact_step
+    }
+
+    /// The drop's settings.
     pub fn config(&self) -> &DropConfig {
         &self.config
     }
@@ -449,7 +475,25 @@ impl DropRun {
     /// error the record holds everything up to it.
     pub fn run(&mut self, progress: &mut dyn ProgressSink) -> Result<(), ScenarioError> {
         let start = Instant::now();
-        let result = self.run_inner(progress);
+        let launch_step = self.world.step_count();
+        let result = self.run_inner(progress).map_err(|e| match e {
+            // engine errors in the drop's own time, not the bed's clock
+            ScenarioError::Core(source) => {
+                let dt = self.config.dt_s;
+                let now = self.world.step_count();
+                let (phase, from, after_impact) = match self.contact_step {
+                    Some(c) => ("drop", c, true),
+                    None => ("approach", launch_step, false),
+                };
+                ScenarioError::Drop {
+                    phase: phase.into(),
+                    time_s: now.saturating_sub(from) as f64 * dt,
+                    after_impact,
+                    source: Box::new(source),
+                }
+            }
+            other => other,
+        });
         self.flush_stream();
         self.wall_time_s += start.elapsed().as_secs_f64();
         let mut warnings = self.world.take_warnings();

@@ -45,6 +45,20 @@ pub enum ScenarioError {
         /// Simulated time in that phase, s.
         time_s: f64,
     },
+    /// An engine error during a drop, with the time since first contact (the engine's own
+    /// times run on the bed's clock, which started with its preparation).
+    #[error("{phase} failed at t = {} s {}: {source}", dem_core::error::readable(*.time_s), if *.after_impact { "after impact" } else { "into the approach" })]
+    Drop {
+        /// "approach" or "drop".
+        phase: String,
+        /// Time since first contact (drop) or since the launch (approach), s.
+        time_s: f64,
+        /// Whether `time_s` counts from the impact.
+        after_impact: bool,
+        /// The engine's error (boxed: it is large and rare).
+        #[source]
+        source: Box<dem_core::error::DemError>,
+    },
     /// Analysis could not be done on the given data.
     #[error("analysis: {0}")]
     Analysis(String),

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
+use dem_core::law::NormalDamping;
 use dem_scenarios::bed_file::load_bed;
 use serde::Serialize;
 
@@ -46,7 +47,7 @@ pub struct BenchReport {
     pub steps: u64,
     /// Worker threads.
     pub threads: usize,
-    /// Normal damping used.
+    /// Normal damping used, as `--normal-damping` spells it ("loading" or "two-sided").
     pub normal_damping: String,
     /// Time step, s.
     pub dt_s: f64,
@@ -77,7 +78,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
         particles: n,
         steps: a.steps,
         threads,
-        normal_damping: format!("{:?}", world.law().normal_damping),
+        // spelled as the --normal-damping flag takes it
+        normal_damping: match world.law().normal_damping {
+            NormalDamping::Loading => "loading",
+            NormalDamping::TwoSided => "two-sided",
+        }
+        .to_string(),
         dt_s: world.params().dt,
         rebuilds: world.neighbors().rebuilds() - rebuilds0,
         wall_time_s: wall,

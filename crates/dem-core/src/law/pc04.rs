@@ -247,9 +247,13 @@ mod tests {
         assert!((law.pair_scales(&pw).restitution.unwrap() - 0.031).abs() < 1e-3);
     }
 
+    /// Eq. (1)–(2) with the paper's constants, against numbers worked by hand:
+    /// kδ = 3.2e3 × 1e-5 = 0.032 N; m_r γ_n u = 2.45e-5 × 1e4 × 0.1 = 0.0245 N;
+    /// m_r γ_s v_t = 2.45e-5 × 8e3 × 0.01 = 1.96e-3 N, below μF_n = 0.28 × 0.0565 = 0.01582 N.
     #[test]
-    fn force_signs() {
+    fn force_in_every_regime() {
         let law = Pc04Law::paper();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1e-300);
         let c = ContactKinematics {
             overlap: 1e-5,
             normal_velocity: -0.1,
@@ -258,13 +262,60 @@ mod tests {
             species_i: 0,
             species_j: 0,
         };
+        // approaching, viscous slip: F_t opposes v_t
         let f = law.force(&c);
-        assert!(f.normal > f.normal_elastic && f.tangential < 0.0);
-        let sep = law.force(&ContactKinematics {
-            normal_velocity: 0.1,
+        assert!(close(f.normal_elastic, 0.032), "{f:?}");
+        assert!(close(f.normal, 0.0565), "{f:?}");
+        assert!(close(f.tangential, -1.96e-3), "{f:?}");
+        // fast slip reaches the Coulomb cap, on either side
+        let fast = law.force(&ContactKinematics {
+            tangential_velocity: 1.0,
             ..c
         });
-        assert_eq!(sep.normal, sep.normal_elastic);
-        assert!(sep.tangential.abs() <= law.friction * sep.normal);
+        assert!(close(fast.tangential, -0.28 * 0.0565), "{fast:?}");
+        let back = law.force(&ContactKinematics {
+            tangential_velocity: -1.0,
+            ..c
+        });
+        assert!(close(back.tangential, 0.28 * 0.0565), "{back:?}");
+        // separating: PC04's dashpot is off, so F_n = kδ and the cap is μkδ
+        let sep = law.force(&ContactKinematics {
+            normal_velocity: 0.1,
+            tangential_velocity: 1.0,
+            ..c
+        });
+        assert!(
+            close(sep.normal, 0.032) && close(sep.normal_elastic, 0.032),
+            "{sep:?}"
+        );
+        assert!(close(sep.tangential, -0.28 * 0.032), "{sep:?}");
+        // the two-sided dashpot pulls while separating: F_n = kδ − m_r γ_n v_n = 0.0075 N
+        let two = law
+            .with_normal_damping(NormalDamping::TwoSided)
+            .force(&ContactKinematics {
+                normal_velocity: 0.1,
+                ..c
+            });
+        assert!(
+            close(two.normal, 0.0075) && close(two.normal_elastic, 0.032),
+            "{two:?}"
+        );
+        // a tensile normal force still caps the slip force by μ|F_n| (gran/hooke)
+        let tensile = law
+            .with_normal_damping(NormalDamping::TwoSided)
+            .force(&ContactKinematics {
+                normal_velocity: 0.5,
+                tangential_velocity: 1.0,
+                ..c
+            });
+        assert!(close(tensile.normal, 0.032 - 0.1225), "{tensile:?}");
+        assert!(close(tensile.tangential, -0.28 * 0.0905), "{tensile:?}");
+        // no slip, no tangential force; no overlap rate, no damping
+        let still = law.force(&ContactKinematics {
+            normal_velocity: 0.0,
+            tangential_velocity: 0.0,
+            ..c
+        });
+        assert_eq!((still.normal, still.tangential), (0.032, 0.0));
     }
 }
