@@ -10,6 +10,8 @@ struct Hertzian {
 }
 
 impl ContactLaw for Hertzian {
+    type History = ();
+
     fn force(&self, c: &ContactKinematics) -> ContactForce {
         let f = self.k * c.overlap * c.overlap.sqrt();
         ContactForce {

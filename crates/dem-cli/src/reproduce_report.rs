@@ -89,15 +89,16 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         );
     }
     t.push_str(
-        "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | α = (A/g)/v₀ (s/cm) | ± | vs baseline |\n|---|---|---|---|---|---|\n",
+        "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | bed φ | α = (A/g)/v₀ (s/cm) | ± | vs baseline |\n|---|---|---|---|---|---|---|\n",
     );
     for v in &s.variants {
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} | {} | {:+.1} % |",
+            "| {} | {} | {} | {} | {} | {} | {:+.1} % |",
             v.name,
             v.description,
             v.runs,
+            num(Some(v.bed_area_fraction.mean)),
             num(Some(v.alpha_s_per_cm)),
             num(Some(v.alpha_err)),
             100.0 * v.change_vs_baseline

@@ -217,6 +217,26 @@ fn corpus(dir: &Path) -> Vec<Case> {
         case(
             &[
                 "bed",
+                "--settle-tangential-spring",
+                "-0.3",
+                "--out",
+                &d("b3s.snap"),
+            ],
+            "--settle-tangential-spring",
+        ),
+        case(
+            &[
+                "bed",
+                "--settle-tangential-spring",
+                "inf",
+                "--out",
+                &d("b3t.snap"),
+            ],
+            "--settle-tangential-spring",
+        ),
+        case(
+            &[
+                "bed",
                 "--width-d1",
                 "NaN",
                 "--height-d1",

@@ -48,10 +48,10 @@ fn plan_member_resume_and_collect() {
     let plan: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
     let members = plan["members"].as_array().unwrap();
-    assert_eq!(members.len(), 14);
+    assert_eq!(members.len(), 16);
     // the array script: one task per member, resources set, absolute paths
     let sbatch = std::fs::read_to_string(dir.join("reproduce.sbatch")).unwrap();
-    assert!(sbatch.contains("#SBATCH --array=0-13"), "{sbatch}");
+    assert!(sbatch.contains("#SBATCH --array=0-15"), "{sbatch}");
     assert!(sbatch.contains("#SBATCH --cpus-per-task=1"));
     assert!(sbatch.contains("#SBATCH --mem=500M"));
     let abs = std::fs::canonicalize(&dir).unwrap();
@@ -59,6 +59,20 @@ fn plan_member_resume_and_collect() {
     assert!(!sbatch.contains("SLURM_JOB_ID"));
     // a second plan of the same campaign is accepted, a different one refused
     ok(&dem(&["reproduce", "plan", "--out", d, "--quick"], &[]));
+    // a folder planned before the loose-bed variant existed (its first 14 members) grows
+    let full_plan = std::fs::read_to_string(dir.join("plan.json")).unwrap();
+    let mut shorter: serde_json::Value = serde_json::from_str(&full_plan).unwrap();
+    shorter["members"].as_array_mut().unwrap().truncate(14);
+    std::fs::write(dir.join("plan.json"), shorter.to_string()).unwrap();
+    let grown = dem(&["reproduce", "plan", "--out", d, "--quick"], &[]);
+    ok(&grown);
+    assert!(String::from_utf8_lossy(&grown.stderr).contains("grew from 14 to 16"));
+    let again: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(
+        again,
+        serde_json::from_str::<serde_json::Value>(&full_plan).unwrap()
+    );
     let other = dem(&["reproduce", "plan", "--out", d], &[]);
     assert!(!other.status.success());
     assert!(String::from_utf8_lossy(&other.stderr).contains("different campaign"));
@@ -66,8 +80,8 @@ fn plan_member_resume_and_collect() {
     // no index and no Slurm: a clear error; out of range: the range
     let e = dem(&["reproduce", "member", "--out", d], &[]);
     assert!(String::from_utf8_lossy(&e.stderr).contains("SLURM_ARRAY_TASK_ID"));
-    let e = dem(&["reproduce", "member", "--out", d, "--index", "14"], &[]);
-    assert!(String::from_utf8_lossy(&e.stderr).contains("0..=13"));
+    let e = dem(&["reproduce", "member", "--out", d, "--index", "16"], &[]);
+    assert!(String::from_utf8_lossy(&e.stderr).contains("0..=15"));
 
     // the two two-sided members (same bed): 11 through the Slurm variable, 4 by index
     let s = ok(&dem(
@@ -140,13 +154,13 @@ fn plan_member_resume_and_collect() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 
-    // collect from two members: table written, the 12 others listed as missing
+    // collect from two members: table written, the 14 others listed as missing
     let c = dem(&["reproduce", "collect", "--out", d], &[]);
     ok(&c);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["members_done"], 2);
-    assert_eq!(summary["missing"].as_array().unwrap().len(), 12);
+    assert_eq!(summary["missing"].as_array().unwrap().len(), 14);
     let rows = summary["rows"].as_array().unwrap();
     let ids: Vec<&str> = rows.iter().map(|r| r["id"].as_str().unwrap()).collect();
     assert_eq!(ids, ["P1", "P2", "P3", "P4", "P5", "P6", "P7", "P8"]);

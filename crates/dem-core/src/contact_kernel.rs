@@ -265,6 +265,15 @@ impl PairState {
 /// Computed for every candidate; the result is meaningful only when `touching`.
 #[inline(always)]
 fn pair_contact<L: ContactLaw>(law: &L, s: &PairState) -> PairContact {
+    pair_contact_with(s, |kin, _| law.force(kin))
+}
+
+/// [`pair_contact`] with the force computed by `force(kinematics, touching)`.
+#[inline(always)]
+fn pair_contact_with(
+    s: &PairState,
+    force: impl FnOnce(&ContactKinematics, bool) -> ContactForce,
+) -> PairContact {
     let dx = s.xi - s.xj;
     let dy = s.yi - s.yj;
     let sum = s.ri + s.rj;
@@ -281,14 +290,17 @@ fn pair_contact<L: ContactLaw>(law: &L, s: &PairState) -> PairContact {
     let dvy = s.vyi - s.vyj;
     let normal_velocity = dvx * nx + dvy * ny;
     let tangential_velocity = -dvx * ny + dvy * nx - (li * s.wi + lj * s.wj);
-    let force = law.force(&ContactKinematics {
-        overlap,
-        normal_velocity,
-        tangential_velocity,
-        reduced_mass: s.reduced_mass,
-        species_i: s.si,
-        species_j: s.sj,
-    });
+    let force = force(
+        &ContactKinematics {
+            overlap,
+            normal_velocity,
+            tangential_velocity,
+            reduced_mass: s.reduced_mass,
+            species_i: s.si,
+            species_j: s.sj,
+        },
+        touching,
+    );
     PairContact {
         touching,
         nx,
@@ -568,6 +580,17 @@ fn wall_contact<L: ContactLaw>(
     walls: &[Wall],
     c: &WallCandidate,
 ) -> Option<(ContactRecord, f64)> {
+    wall_contact_with(inp, walls, c, |kin| law.force(kin))
+}
+
+/// [`wall_contact`] with the force of a touching contact computed by `force`.
+#[inline(always)]
+fn wall_contact_with(
+    inp: &KernelInput<'_>,
+    walls: &[Wall],
+    c: &WallCandidate,
+    force: impl FnOnce(&ContactKinematics) -> ContactForce,
+) -> Option<(ContactRecord, f64)> {
     let i = c.particle as usize - inp.offset;
     let wall = &walls[c.wall as usize];
     let ri = inp.radius[i];
@@ -587,7 +610,7 @@ fn wall_contact<L: ContactLaw>(
         species_i: inp.species[i],
         species_j: u16::MAX,
     };
-    let force = law.force(&kin);
+    let force = force(&kin);
     Some((
         ContactRecord {
             i: c.particle,
@@ -655,6 +678,88 @@ pub fn wall_forces<L: ContactLaw, O: ContactObserver>(
 ) {
     for c in candidates {
         let Some((record, li)) = wall_contact(law, inp, walls, c) else {
+            continue;
+        };
+        let i = c.particle as usize - inp.offset;
+        let [fx, fy] = record.force_on_i();
+        out.fx[i] += fx;
+        out.fy[i] += fy;
+        out.torque[i] -= li * record.force.tangential;
+        stats.wall_contacts += 1;
+        stats.note_ratio(record.overlap / inp.radius[i]);
+        if O::ENABLED {
+            observer.contact(&record);
+        }
+    }
+}
+
+/// The pair forces of a law with per-contact history, pair by pair: `history[k]` belongs to
+/// pair k; a touching pair advances it over `dt` (s), a pair that does not touch resets it.
+/// Every pair must have both particles in the input range. Forces, torques, counters and
+/// observer records as in [`pair_forces`].
+#[allow(clippy::too_many_arguments)]
+pub fn pair_forces_with_history<L: ContactLaw, O: ContactObserver>(
+    law: &L,
+    inp: &KernelInput<'_>,
+    out: &mut KernelOutput<'_>,
+    pairs: &PairInput<'_>,
+    history: &mut [L::History],
+    dt: f64,
+    observer: &mut O,
+    stats: &mut KernelStats,
+) {
+    let inp = inp.exact();
+    let lo = inp.offset;
+    for ((k, &[a, b]), h) in pairs.pairs.iter().enumerate().zip(history.iter_mut()) {
+        let (i, j) = (a as usize - lo, b as usize - lo);
+        let s = PairState::gather(&inp, i, j, pairs.reduced_mass[k]);
+        let c = pair_contact_with(&s, |kin, touching| {
+            if touching {
+                law.force_with_history(kin, h, dt)
+            } else {
+                *h = L::History::default();
+                ContactForce::default()
+            }
+        });
+        if !c.touching {
+            continue;
+        }
+        let f = c.force;
+        let fx = f.normal * c.nx - f.tangential * c.ny;
+        let fy = f.normal * c.ny + f.tangential * c.nx;
+        out.fx[i] += fx;
+        out.fy[i] += fy;
+        out.torque[i] -= c.li * f.tangential;
+        out.fx[j] -= fx;
+        out.fy[j] -= fy;
+        out.torque[j] -= c.lj * f.tangential;
+        stats.pair_contacts += 1;
+        stats.note_ratio(c.overlap * pairs.inv_min_radius[k]);
+        if O::ENABLED {
+            observer.contact(&c.record(&s, a, b));
+        }
+    }
+}
+
+/// The wall forces of a law with per-contact history: `history[k]` belongs to candidate k
+/// (advanced over `dt` while touching, reset otherwise). As [`wall_forces`] otherwise.
+#[allow(clippy::too_many_arguments)]
+pub fn wall_forces_with_history<L: ContactLaw, O: ContactObserver>(
+    law: &L,
+    inp: &KernelInput<'_>,
+    out: &mut KernelOutput<'_>,
+    walls: &[Wall],
+    candidates: &[WallCandidate],
+    history: &mut [L::History],
+    dt: f64,
+    observer: &mut O,
+    stats: &mut KernelStats,
+) {
+    for (c, h) in candidates.iter().zip(history.iter_mut()) {
+        let Some((record, li)) =
+            wall_contact_with(inp, walls, c, |kin| law.force_with_history(kin, h, dt))
+        else {
+            *h = L::History::default();
             continue;
         };
         let i = c.particle as usize - inp.offset;

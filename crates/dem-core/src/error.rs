@@ -94,6 +94,9 @@ pub enum DemError {
         /// Configured limit on that ratio.
         limit: f64,
     },
+    /// A feature that the world's contact law cannot be combined with.
+    #[error("not supported: {0}")]
+    Unsupported(&'static str),
     /// A snapshot file could not be read or written.
     #[error("snapshot {path}: {reason}")]
     Snapshot {

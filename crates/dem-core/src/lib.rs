@@ -16,6 +16,7 @@ pub mod collision;
 pub mod contact_kernel;
 pub mod error;
 pub mod guard;
+mod history;
 pub mod integrate;
 pub mod law;
 pub mod neighbors;
@@ -36,8 +37,8 @@ pub mod prelude {
     pub use crate::guard::{TimeStepGuard, TimeStepReport};
     pub use crate::integrate::Integrator;
     pub use crate::law::{
-        ContactForce, ContactKinematics, ContactLaw, NormalDamping, PairInertia, PairScales,
-        Pc04Law,
+        ContactForce, ContactKinematics, ContactLaw, CundallStrackLaw, NormalDamping, PairInertia,
+        PairScales, Pc04Law, TangentialSpring,
     };
     pub use crate::neighbors::{BroadPhase, BruteForce, CellList, ParryBvh, VerletList};
     pub use crate::observe::{Body, ContactObserver, ContactRecord, NoObserver};

@@ -5,17 +5,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::contact_kernel::{
     add_j_sides, locate_extreme, observe_pairs, observe_walls, pair_forces, pair_forces_blocked,
-    pair_forces_selected, wall_forces, KernelInput, KernelOutput, KernelStats, PairForce,
-    PairInput,
+    pair_forces_selected, pair_forces_with_history, wall_forces, wall_forces_with_history,
+    KernelInput, KernelOutput, KernelStats, PairForce, PairInput,
 };
 use crate::error::DemError;
 use crate::guard::{TimeStepGuard, TimeStepReport};
+use crate::history::ContactHistory;
 use crate::integrate::{
     drift_one, drift_span, kick_span, start_forces, Integrator, KickReport, RangeConst, RangeState,
 };
 use crate::law::ContactLaw;
 use crate::neighbors::{BroadPhase, CellList, VerletList, WallCandidate};
-use crate::observe::{Body, ContactObserver, NoObserver};
+use crate::observe::{Body, ContactObserver, ContactRecord, NoObserver};
 use crate::parallel::{for_each_range, Partition, SplitAt, MIN_PARTICLES_PER_THREAD, TILE};
 use crate::particles::Particles;
 use crate::sleep::{Sleep, SleepParams};
@@ -131,6 +132,10 @@ pub struct World<L: ContactLaw, B: BroadPhase = CellList> {
     sleep: Option<Sleep>,
     /// Pairs of an observed particle: ((list version, particle), pair indices).
     observed_pairs: (Option<(u64, u32)>, Vec<u32>),
+    /// Per-contact state of a law with history (empty for a memoryless law).
+    history: ContactHistory<L::History>,
+    /// Scratch copy of the history for evaluations that must not advance it.
+    history_scratch: ContactHistory<L::History>,
     report: TimeStepReport,
     warnings: Vec<String>,
     overlap_warned: bool,
@@ -180,6 +185,8 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             next_rebuild: None,
             drift_bounds: Vec::new(),
             observed_pairs: (None, Vec::new()),
+            history: ContactHistory::default(),
+            history_scratch: ContactHistory::default(),
             sleep: None,
             report,
             warnings,
@@ -189,7 +196,9 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         })
     }
 
-    /// Restores a world from a snapshot; continuing it is bit-identical to the run that saved it.
+    /// Restores a world from a snapshot; continuing it is bit-identical to the run that saved it
+    /// (for a memoryless law; a law's per-contact history is not saved, see
+    /// [`ContactLaw::History`]).
     pub fn from_snapshot(snapshot: Snapshot<L>, broad_phase: B) -> Result<Self, DemError> {
         let mut world = Self::with_broad_phase(
             snapshot.particles,
@@ -202,6 +211,13 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         world.step = snapshot.step;
         world.forces_valid = snapshot.forces_valid;
         world.max_overlap_ratio_seen = snapshot.max_overlap_ratio_seen;
+        if L::HAS_HISTORY {
+            world.warnings.push(
+                "a snapshot does not hold the contact law's per-contact history: it restarts \
+                 from zero, so the continued run differs from the one that saved it"
+                    .into(),
+            );
+        }
         Ok(world)
     }
 
@@ -225,7 +241,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     }
 
     /// Mutable access to the particles. Forces and the neighbour list are recomputed at the next
-    /// step, and the time-step guard is re-applied.
+    /// step, and the time-step guard is re-applied. A law's per-contact history is reset.
     pub fn edit_particles<R>(
         &mut self,
         edit: impl FnOnce(&mut Particles) -> R,
@@ -234,6 +250,8 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         if let Some(sleep) = &mut self.sleep {
             sleep.stale = true;
         }
+        // indices may have moved: springs restart from zero
+        self.history.clear();
         self.forces_valid = false;
         self.next_rebuild = None;
         self.neighbors.invalidate();
@@ -247,6 +265,11 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     pub fn set_sleep(&mut self, params: Option<SleepParams>) -> Result<(), DemError> {
         if let Some(p) = &params {
             p.validate()?;
+            if L::HAS_HISTORY {
+                return Err(DemError::Unsupported(
+                    "far-field sleeping with a contact law that keeps per-contact history",
+                ));
+            }
         }
         self.sleep = params.map(Sleep::new);
         self.forces_valid = false;
@@ -292,6 +315,25 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             return Err(e);
         }
         Ok(())
+    }
+
+    /// The same scene (particles, walls, parameters, clock) under another contact law, e.g.
+    /// to drop with the paper's law on a bed settled with a tangential spring. Forces are
+    /// recomputed at the next step; per-contact history is not carried over; the time-step
+    /// guard is applied to the new law.
+    pub fn with_law<L2: ContactLaw>(self, law: L2) -> Result<World<L2, B>, DemError> {
+        let mut world = World::with_broad_phase(
+            self.particles,
+            self.walls,
+            law,
+            self.params,
+            self.neighbors.into_broad_phase(),
+        )?;
+        world.time = self.time;
+        world.step = self.step;
+        world.max_overlap_ratio_seen = self.max_overlap_ratio_seen;
+        world.warnings.splice(0..0, self.warnings);
+        Ok(world)
     }
 
     /// The simulation parameters.
@@ -391,10 +433,17 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             self.next_rebuild = None;
         }
         self.refresh_sleep();
-        let only = if O::ENABLED {
+        let wanted = if O::ENABLED {
             observer.only_particle()
         } else {
             None
+        };
+        // a law with history is observed on its own (one-thread) pass, filtered to the
+        // particle: re-evaluating a contact would advance its history twice
+        let (only, filter) = if L::HAS_HISTORY {
+            (None, wanted)
+        } else {
+            (wanted, None)
         };
         let full_observation = O::ENABLED && only.is_none();
         let ranges = if full_observation {
@@ -405,6 +454,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         // The last kick predicted this drift exactly: if no particle leaves the list's limit,
         // drift, forces and kick go tile by tile in one pass.
         let fused = !O::ENABLED
+            && !L::HAS_HISTORY
             && self.next_rebuild == Some(false)
             && self.partition.threads == ranges
             && self.partition.list_version == self.topology();
@@ -422,7 +472,16 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
                     self.observe_particle(k, observer);
                     self.pass(Pass::Forces(ranges), &mut NoObserver)
                 }
-                None => self.pass(Pass::Forces(ranges), observer),
+                None => match filter {
+                    Some(particle) => self.pass(
+                        Pass::Forces(ranges),
+                        &mut OnlyParticle {
+                            particle,
+                            inner: observer,
+                        },
+                    ),
+                    None => self.pass(Pass::Forces(ranges), observer),
+                },
             }
         };
         self.next_rebuild = Some(report.next_exceeds);
@@ -516,6 +575,9 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
 
     /// Threads (ranges) a step is cut into.
     fn ranges_wanted(&self) -> usize {
+        if L::HAS_HISTORY {
+            return 1;
+        }
         rayon::current_num_threads()
             .min(self.particles.len() / MIN_PARTICLES_PER_THREAD)
             .max(1)
@@ -631,6 +693,23 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
                 &mut stats,
             );
         }
+        // A law with history (one range): its values aligned with the list; an evaluation
+        // works on a copy, so that it advances nothing.
+        let history = if L::HAS_HISTORY {
+            self.history.align(
+                self.neighbors.rebuilds(),
+                pairs.pairs,
+                self.neighbors.wall_candidates(),
+            );
+            if pass == Pass::Evaluate {
+                self.history_scratch.clone_from(&self.history);
+                Some((&mut self.history_scratch, 0.0))
+            } else {
+                Some((&mut self.history, self.params.dt))
+            }
+        } else {
+            None
+        };
         // Phase 2 (one job per range, own particles only).
         let shared = RangeJob {
             law: &self.law,
@@ -645,9 +724,9 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             tile: if O::ENABLED { usize::MAX } else { TILE },
         };
         let (range_stats, report) = if ranges == 1 {
-            shared.run(0, state, observer)
+            shared.run(0, state, observer, history)
         } else {
-            let job = |t: usize, s: RangeState<'_>| shared.run(t, s, &mut NoObserver);
+            let job = |t: usize, s: RangeState<'_>| shared.run(t, s, &mut NoObserver, None);
             for_each_range(state, &part.particle_bounds, 0, &job, &|a, b| {
                 (KernelStats::merge(a.0, b.0), a.1.merge(b.1))
             })
@@ -755,6 +834,20 @@ fn integrator_warning(params: &SimParams, report: &TimeStepReport) -> Option<Str
             params.dt, report.critical_time_step_s
         )
     })
+}
+
+/// Forwards the contacts of one particle (index) to `inner`.
+struct OnlyParticle<'a, O> {
+    particle: u32,
+    inner: &'a mut O,
+}
+
+impl<O: ContactObserver> ContactObserver for OnlyParticle<'_, O> {
+    fn contact(&mut self, record: &ContactRecord) {
+        if record.i == self.particle || record.j == Body::Particle(self.particle) {
+            self.inner.contact(record);
+        }
+    }
 }
 
 /// What a force pass does.
@@ -925,6 +1018,7 @@ impl<L: ContactLaw> RangeJob<'_, L> {
         t: usize,
         mut s: RangeState<'_>,
         observer: &mut O,
+        mut history: Option<(&mut ContactHistory<L::History>, f64)>,
     ) -> (KernelStats, KickReport) {
         let part = self.partition;
         let (start, end) = (part.particle_bounds[t], part.particle_bounds[t + 1]);
@@ -994,7 +1088,33 @@ impl<L: ContactLaw> RangeJob<'_, L> {
                     fy: s.fy,
                     torque: s.torque,
                 };
-                if O::ENABLED {
+                if let Some((h, dt)) = history.as_mut() {
+                    let (pairs_h, walls_h) = (
+                        &mut h.pairs[p_lo + pr.start..p_lo + pr.end],
+                        &mut h.walls[w_lo + wr.start..w_lo + wr.end],
+                    );
+                    pair_forces_with_history(
+                        self.law,
+                        &inp,
+                        &mut out,
+                        &tile_pairs,
+                        pairs_h,
+                        *dt,
+                        observer,
+                        &mut stats,
+                    );
+                    wall_forces_with_history(
+                        self.law,
+                        &inp,
+                        &mut out,
+                        self.walls,
+                        &own_walls[wr.clone()],
+                        walls_h,
+                        *dt,
+                        observer,
+                        &mut stats,
+                    );
+                } else if O::ENABLED {
                     pair_forces(self.law, &inp, &mut out, &tile_pairs, observer, &mut stats);
                 } else {
                     pair_forces_blocked(
@@ -1006,15 +1126,17 @@ impl<L: ContactLaw> RangeJob<'_, L> {
                         &mut stats,
                     );
                 }
-                wall_forces(
-                    self.law,
-                    &inp,
-                    &mut out,
-                    self.walls,
-                    &own_walls[wr],
-                    observer,
-                    &mut stats,
-                );
+                if history.is_none() {
+                    wall_forces(
+                        self.law,
+                        &inp,
+                        &mut out,
+                        self.walls,
+                        &own_walls[wr],
+                        observer,
+                        &mut stats,
+                    );
+                }
             }
             if kick {
                 report = report.merge(kick_span(&mut s, &c, a, b));

@@ -8,8 +8,12 @@
 //! 3. **drag**: the same plus a global drag of `drag_rate` for `drag_s` (preparation only);
 //! 4. **relax**: paper law, no drag, at `relax_dt`, at least `relax_s` and until KE/N <
 //!    `relax_ke_over_m1gd1` m₁gd₁ (at most `relax_max_s`): the state a drop starts from.
+//!
+//! With `settle_tangential_stiffness_ratio` > 0, collapse and drag add a Cundall–Strack
+//! tangential spring to the law ([`CundallStrackLaw`]): static friction holds the arches of
+//! the fill, which gives a looser bed; the relaxation is the paper's law as always.
 
-use dem_core::law::Pc04Law;
+use dem_core::law::{ContactLaw, CundallStrackLaw, Pc04Law};
 use dem_core::nalgebra::Vector2;
 use dem_core::particles::{ParticleSpec, Particles};
 use dem_core::walls::open_box;
@@ -69,6 +73,9 @@ pub struct BedConfig {
     pub relax_ke_over_m1gd1: f64,
     /// Maximum duration of the final relaxation, s.
     pub relax_max_s: f64,
+    /// k_t / k of a Cundall–Strack tangential spring during collapse and drag (0: the paper's
+    /// law throughout, the default; LAMMPS's usual ratio is 2/7).
+    pub settle_tangential_stiffness_ratio: f64,
 }
 
 impl Default for BedConfig {
@@ -100,6 +107,7 @@ impl BedConfig {
             relax_s: 0.02,
             relax_ke_over_m1gd1: 5e-5,
             relax_max_s: 0.1,
+            settle_tangential_stiffness_ratio: 0.0,
         }
     }
 
@@ -151,6 +159,10 @@ impl BedConfig {
         nonneg("relax_max_s", self.relax_max_s)?;
         nonneg("relax_ke_over_m1gd1", self.relax_ke_over_m1gd1)?;
         nonneg("initial_speed_m_per_s", self.initial_speed_m_per_s)?;
+        nonneg(
+            "settle_tangential_stiffness_ratio",
+            self.settle_tangential_stiffness_ratio,
+        )?;
         if !(self.pitch_factor >= 1.0 && self.pitch_factor.is_finite()) {
             return Err(ScenarioError::invalid(
                 "bed.pitch_factor",
@@ -233,8 +245,40 @@ impl BedConfig {
             dt: self.settle_dt_s,
             ..SimParams::default()
         };
-        let mut world = World::new(particles, open_box(self.width_m), self.law, params)?;
         let mut log = Vec::new();
+        let mut world = if self.settle_tangential_stiffness_ratio > 0.0 {
+            let law = CundallStrackLaw {
+                base: self.law,
+                tangential_stiffness_ratio: self.settle_tangential_stiffness_ratio,
+            };
+            let world = World::new(particles, open_box(self.width_m), law, params)?;
+            self.settle(world, &mut log, progress)?.with_law(self.law)?
+        } else {
+            let world = World::new(particles, open_box(self.width_m), self.law, params)?;
+            self.settle(world, &mut log, progress)?
+        };
+        // relax at the paper's parameters
+        world.set_params(SimParams {
+            dt: self.relax_dt_s,
+            drag_rate: 0.0,
+            ..*world.params()
+        })?;
+        let relax = [
+            self.relax_s,
+            self.relax_max_s.max(self.relax_s),
+            self.relax_ke_over_m1gd1,
+        ];
+        log.push(adaptive_phase(&mut world, "relax", relax, progress)?);
+        Ok((world, log))
+    }
+
+    /// Collapse and drag (phases 2–3) under the law of `world`.
+    fn settle<L: ContactLaw>(
+        &self,
+        mut world: World<L>,
+        log: &mut Vec<PhaseLog>,
+        progress: &mut dyn ProgressSink,
+    ) -> Result<World<L>, ScenarioError> {
         let collapse = [
             self.collapse_min_s,
             self.collapse_max_s,
@@ -255,19 +299,7 @@ impl BedConfig {
                 progress,
             )?);
         }
-        // relax at the paper's parameters
-        world.set_params(SimParams {
-            dt: self.relax_dt_s,
-            drag_rate: 0.0,
-            ..*world.params()
-        })?;
-        let relax = [
-            self.relax_s,
-            self.relax_max_s.max(self.relax_s),
-            self.relax_ke_over_m1gd1,
-        ];
-        log.push(adaptive_phase(&mut world, "relax", relax, progress)?);
-        Ok((world, log))
+        Ok(world)
     }
 }
 
@@ -300,8 +332,8 @@ pub fn run_for<L: dem_core::law::ContactLaw>(
 
 /// Runs at least `min_s`, then until KE/N < `ke_limit` m₁gd₁, at most `max_s` (`[min, max, limit]`),
 /// reporting progress every simulated millisecond.
-fn adaptive_phase(
-    world: &mut World<Pc04Law>,
+fn adaptive_phase<L: ContactLaw>(
+    world: &mut World<L>,
     name: &str,
     [min_s, max_s, ke_limit]: [f64; 3],
     progress: &mut dyn ProgressSink,

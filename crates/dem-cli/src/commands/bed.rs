@@ -10,7 +10,7 @@ use dem_scenarios::bed_file::save_bed;
 use dem_scenarios::bed_metrics::{bed_metrics, BedMetrics};
 use serde::Serialize;
 
-use crate::args::{positive, time_step, ThreadArgs};
+use crate::args::{non_negative, positive, time_step, ThreadArgs};
 use crate::output_paths::check_outputs;
 use crate::plots::force_chain_picture;
 use crate::progress::Bar;
@@ -34,6 +34,11 @@ pub struct BedArgs {
     /// Time step of the collapse and drag phases, s.
     #[arg(long, value_parser = time_step, default_value_t = 5e-6, value_name = "S")]
     settle_dt: f64,
+    /// Settle with static friction: a Cundall-Strack tangential spring k_t = RATIO x k during
+    /// collapse and drag (LAMMPS's usual ratio: 0.2857 = 2/7), for a looser bed; the final
+    /// relaxation uses the paper's law. 0 (default): the paper's law throughout.
+    #[arg(long, value_parser = non_negative, default_value_t = 0.0, value_name = "RATIO")]
+    settle_tangential_spring: f64,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -93,10 +98,12 @@ pub fn run(a: BedArgs) -> Result<()> {
     let config = match (a.width_d1, a.height_d1) {
         (Some(w), Some(h)) => BedConfig {
             settle_dt_s: a.settle_dt,
+            settle_tangential_stiffness_ratio: a.settle_tangential_spring,
             ..BedConfig::scaled(a.seed, w, h)
         },
         _ => BedConfig {
             settle_dt_s: a.settle_dt,
+            settle_tangential_stiffness_ratio: a.settle_tangential_spring,
             ..BedConfig::pc04(a.seed)
         },
     };

@@ -125,7 +125,19 @@ fn plan(out: &Path, quick: bool, cpus: Option<u32>, mem_mb: Option<u32>) -> Resu
         .with_context(|| format!("creating {}", dir.members().display()))?;
     if dir.plan().exists() {
         let old = dir.load_plan().context("reading the existing plan")?;
-        if old != plan {
+        let extends = old.sizes == plan.sizes
+            && old.members.len() < plan.members.len()
+            && plan.members.starts_with(&old.members);
+        if extends {
+            // the same campaign with members added at the end (a new variant): keep going
+            eprintln!(
+                "{}: the plan grew from {} to {} members (finished members are kept)",
+                out.display(),
+                old.members.len(),
+                plan.members.len()
+            );
+            write_atomic(&dir.plan(), serde_json::to_string_pretty(&plan)?.as_bytes())?;
+        } else if old != plan {
             bail!(
                 "{} holds a different campaign ({} mode, {} members): use another --out, or delete it to start over",
                 out.display(),

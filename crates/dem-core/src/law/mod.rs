@@ -6,9 +6,17 @@
 //! is a generic parameter of [`World`](crate::world::World), so every call is monomorphised and
 //! inlined: there is no per-contact dynamic dispatch. A user defines a new law by implementing
 //! this trait in their own crate (see `tests/custom_law.rs`).
+//!
+//! A law may keep state per contact ([`ContactLaw::History`], e.g. the stretch of a
+//! tangential spring): the world then stores one value per candidate pair and wall contact,
+//! carries it across neighbour-list rebuilds, and resets it when the contact opens. A
+//! memoryless law (`History = ()`) pays nothing for this and runs on the threaded, blocked
+//! kernel; a law with history runs on one thread, pair by pair.
 
+mod cundall_strack;
 mod pc04;
 
+pub use cundall_strack::{CundallStrackLaw, TangentialSpring, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
 pub use pc04::{NormalDamping, Pc04Law};
 
 use serde::{Deserialize, Serialize};
@@ -104,8 +112,31 @@ pub struct PairScales {
 /// Implementations must be cheap to call (they sit in the innermost loop) and must return
 /// finite forces for finite input.
 pub trait ContactLaw: Clone + Send + Sync + 'static {
-    /// Force on i for one touching contact.
+    /// State carried by each contact from step to step; `()` for a memoryless law. It starts
+    /// at `Default::default()` when a contact forms and is reset when it opens.
+    type History: Copy + Default + std::fmt::Debug + PartialEq + Send + Sync + 'static;
+
+    /// Whether the law keeps per-contact state (a zero-sized `History` keeps none). Laws with
+    /// history run on one thread (see the module docs).
+    const HAS_HISTORY: bool = std::mem::size_of::<Self::History>() != 0;
+
+    /// Force on i for one touching contact, from the instantaneous kinematics only (for a
+    /// law with history: as if the contact had just formed).
     fn force(&self, contact: &ContactKinematics) -> ContactForce;
+
+    /// Force on i for one touching contact whose state is `history`, which the law advances
+    /// over the step `dt` (s; 0 for an evaluation that does not advance time). The default
+    /// ignores the history.
+    #[inline(always)]
+    fn force_with_history(
+        &self,
+        contact: &ContactKinematics,
+        history: &mut Self::History,
+        dt: f64,
+    ) -> ContactForce {
+        let _ = (history, dt);
+        self.force(contact)
+    }
 
     /// Binary-collision time scales for a pair with the given mass properties, used by the
     /// time-step guard.

@@ -98,6 +98,8 @@ impl Pc04Law {
 }
 
 impl ContactLaw for Pc04Law {
+    type History = ();
+
     #[inline(always)]
     fn force(&self, c: &ContactKinematics) -> ContactForce {
         let approach_speed = -c.normal_velocity;

@@ -56,6 +56,11 @@ impl<B: BroadPhase> VerletList<B> {
         self.invalidate();
     }
 
+    /// The broad phase, taking the list apart.
+    pub fn into_broad_phase(self) -> B {
+        self.broad_phase
+    }
+
     /// The broad phase in use.
     pub fn broad_phase(&self) -> &B {
         &self.broad_phase

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use dem_core::law::NormalDamping;
+use dem_core::law::{NormalDamping, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
 
 use crate::bed::BedConfig;
 use crate::grains::{PROJECTILE, SMALL_GRAIN};
@@ -30,15 +30,20 @@ pub enum Variant {
     Height65,
     /// Half the plan's time step (0.5 µs in full mode; spec P8).
     HalfDt,
+    /// A looser bed: collapse and drag with a Cundall–Strack tangential spring (static
+    /// friction, k_t = 2k/7), the relaxation and the drop with PC04's law.
+    #[serde(rename = "loose-cs")]
+    LooseCs,
 }
 
 impl Variant {
     /// Every variant, baseline first.
-    pub const ALL: [Variant; 4] = [
+    pub const ALL: [Variant; 5] = [
         Variant::Baseline,
         Variant::TwoSided,
         Variant::Height65,
         Variant::HalfDt,
+        Variant::LooseCs,
     ];
 
     /// The name used in file names and in `summary.json`.
@@ -48,6 +53,7 @@ impl Variant {
             Variant::TwoSided => "two-sided",
             Variant::Height65 => "height-65d1",
             Variant::HalfDt => "half-dt",
+            Variant::LooseCs => "loose-cs",
         }
     }
 
@@ -58,6 +64,7 @@ impl Variant {
             Variant::TwoSided => "two-sided normal damping (LAMMPS gran/hooke)",
             Variant::Height65 => "bed 65 d1 high as PC04 states (about 13 600 grains at the same width)",
             Variant::HalfDt => "half the plan's time step (0.5 us in full mode)",
+            Variant::LooseCs => "looser bed: settled with a Cundall-Strack tangential spring (k_t = 2k/7, static friction), relaxed and hit with the PC04 law",
         }
     }
 }
@@ -71,22 +78,34 @@ pub struct BedSpec {
     pub width_d1: f64,
     /// Height in d₁ for a scaled bed; `None`: PC04's grain numbers (12 600 + 2 400).
     pub height_d1: Option<f64>,
+    /// k_t / k of the tangential spring during collapse and drag (0: the paper's law).
+    #[serde(default)]
+    pub settle_tangential_spring: f64,
 }
 
 impl BedSpec {
     /// The bed's preparation.
     pub fn config(&self) -> BedConfig {
-        match self.height_d1 {
+        let base = match self.height_d1 {
             None => BedConfig::pc04(self.seed),
             Some(h) => BedConfig::scaled(self.seed, self.width_d1, h),
+        };
+        BedConfig {
+            settle_tangential_stiffness_ratio: self.settle_tangential_spring,
+            ..base
         }
     }
 
     /// File stem of the bed's snapshot, unique per preparation.
     pub fn key(&self) -> String {
+        let spring = if self.settle_tangential_spring > 0.0 {
+            format!("_cs{:.3}", self.settle_tangential_spring)
+        } else {
+            String::new()
+        };
         match self.height_d1 {
-            None => format!("pc04_seed{}", self.seed),
-            Some(h) => format!("w{}_h{}_seed{}", self.width_d1, h, self.seed),
+            None => format!("pc04{spring}_seed{}", self.seed),
+            Some(h) => format!("w{}_h{}{spring}_seed{}", self.width_d1, h, self.seed),
         }
     }
 }
@@ -220,6 +239,7 @@ impl Plan {
             seed,
             width_d1: sizes.width_d1,
             height_d1: height,
+            settle_tangential_spring: 0.0,
         };
         let mut ensembles: Vec<Vec<Draft>> = Vec::new();
         for &v0 in &sizes.speeds_m_per_s {
@@ -262,39 +282,58 @@ impl Plan {
             }
             ensembles.push(e);
         }
-        let rounds = ensembles.iter().map(Vec::len).max().unwrap_or(0);
-        let mut members = Vec::new();
-        for r in 0..rounds {
-            for e in &ensembles {
-                let Some(d) = e.get(r) else { continue };
-                let index = members.len();
-                members.push(Member {
-                    index,
-                    id: format!(
-                        "{index:04}_{}_v{:.0}_{}_x{:+.0}mm",
-                        d.variant.name(),
-                        d.v0 * 100.0,
-                        d.bed.key(),
-                        d.offset * 1e3
-                    ),
-                    variant: d.variant,
-                    v0_m_per_s: d.v0,
-                    bed: d.bed.clone(),
-                    impact_offset_m: d.offset,
-                    dt_s: if d.variant == Variant::HalfDt {
-                        0.5 * sizes.dt_s
-                    } else {
-                        sizes.dt_s
+        // added after the first campaigns: last, so that the earlier members keep their
+        // indices and names (a campaign folder of the shorter plan resumes into this one)
+        let mut loose = Vec::new();
+        for seed in 1..=sizes.seeds_other {
+            for &x in &offsets(sizes.abscissae_other, sizes.abscissa_spacing_m) {
+                loose.push(Draft {
+                    variant: Variant::LooseCs,
+                    v0: V238,
+                    bed: BedSpec {
+                        settle_tangential_spring: DEFAULT_TANGENTIAL_STIFFNESS_RATIO,
+                        ..bed(seed, sizes.height_d1)
                     },
-                    duration_s: sizes.duration_s,
-                    normal_damping: if d.variant == Variant::TwoSided {
-                        NormalDamping::TwoSided
-                    } else {
-                        NormalDamping::Loading
-                    },
-                    figure_run: d.figure_run,
+                    offset: x,
+                    figure_run: false,
                 });
             }
+        }
+        let rounds = ensembles.iter().map(Vec::len).max().unwrap_or(0);
+        let mut order: Vec<&Draft> = Vec::new();
+        for r in 0..rounds {
+            order.extend(ensembles.iter().filter_map(|e| e.get(r)));
+        }
+        order.extend(&loose);
+        let mut members = Vec::new();
+        for d in order {
+            let index = members.len();
+            members.push(Member {
+                index,
+                id: format!(
+                    "{index:04}_{}_v{:.0}_{}_x{:+.0}mm",
+                    d.variant.name(),
+                    d.v0 * 100.0,
+                    d.bed.key(),
+                    d.offset * 1e3
+                ),
+                variant: d.variant,
+                v0_m_per_s: d.v0,
+                bed: d.bed.clone(),
+                impact_offset_m: d.offset,
+                dt_s: if d.variant == Variant::HalfDt {
+                    0.5 * sizes.dt_s
+                } else {
+                    sizes.dt_s
+                },
+                duration_s: sizes.duration_s,
+                normal_damping: if d.variant == Variant::TwoSided {
+                    NormalDamping::TwoSided
+                } else {
+                    NormalDamping::Loading
+                },
+                figure_run: d.figure_run,
+            });
         }
         Plan { sizes, members }
     }
@@ -328,7 +367,12 @@ mod tests {
         for v0 in PC04_SPEEDS_M_PER_S.iter().filter(|&&v| v != V112) {
             assert_eq!(count(Variant::Baseline, *v0), 5);
         }
-        for v in [Variant::TwoSided, Variant::Height65, Variant::HalfDt] {
+        for v in [
+            Variant::TwoSided,
+            Variant::Height65,
+            Variant::HalfDt,
+            Variant::LooseCs,
+        ] {
             assert_eq!(count(v, V238), 5);
         }
         // indices are positions, ids unique, half-dt halves dt
@@ -342,8 +386,29 @@ mod tests {
             .iter()
             .filter(|m| m.variant == Variant::HalfDt)
             .all(|m| m.dt_s == 0.5e-6));
-        // the first round holds one run of every ensemble
-        assert_eq!(plan.members.len(), 95);
+        // the first round holds one run of every ensemble; the loose beds come last, so the
+        // first 95 members are those of the plan before that variant was added
+        assert_eq!(plan.members.len(), 100);
+        assert!(plan.members[..95]
+            .iter()
+            .all(|m| m.variant != Variant::LooseCs && m.bed.settle_tangential_spring == 0.0));
+        assert!(plan.members[95..]
+            .iter()
+            .all(|m| m.variant == Variant::LooseCs
+                && m.bed.settle_tangential_spring == DEFAULT_TANGENTIAL_STIFFNESS_RATIO));
+        assert_eq!(plan.members[3].id, "0003_baseline_v238_pc04_seed1_x+0mm");
+        assert_eq!(
+            plan.members[95].id,
+            "0095_loose-cs_v238_pc04_cs0.286_seed1_x+0mm"
+        );
+        // a member written before the field existed reads back as the paper's bed
+        let mut old = serde_json::to_value(&plan.members[3]).unwrap();
+        old["bed"]
+            .as_object_mut()
+            .unwrap()
+            .remove("settle_tangential_spring");
+        let back: Member = serde_json::from_value(old).unwrap();
+        assert_eq!(back, plan.members[3]);
         let first: Vec<(Variant, f64)> = plan.members[..10]
             .iter()
             .map(|m| (m.variant, m.v0_m_per_s))
@@ -363,7 +428,7 @@ mod tests {
         for (x, k) in xs.iter().zip([-2.0, -1.0, 0.0, 1.0, 2.0]) {
             assert!((x - 2.0 * d * k).abs() < 1e-15);
         }
-        // ten baseline beds plus five low ones
-        assert_eq!(plan.beds().len(), 15);
+        // ten baseline beds, five low ones, five loose ones
+        assert_eq!(plan.beds().len(), 20);
     }
 }

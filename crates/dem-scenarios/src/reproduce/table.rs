@@ -80,6 +80,8 @@ pub struct VariantRow {
     pub depth_final_m: Stat,
     /// Stopping time, s.
     pub t_stop_s: Stat,
+    /// Bulk area fraction φ of the variant's beds (one value per distinct bed).
+    pub bed_area_fraction: Stat,
 }
 
 /// Per-speed ensemble numbers of the baseline (Fig. 2 inset, Fig. 5 inset, P2, P3).
@@ -168,6 +170,23 @@ pub struct ReproduceSummary {
     pub missing: Vec<String>,
     /// Provenance (excluded from comparisons).
     pub provenance: Provenance,
+}
+
+/// φ of the distinct beds the members of `variant` at 238 cm/s dropped on.
+fn variant_bed_fraction(results: &[MemberResult], variant: Variant) -> Stat {
+    let mut seen: Vec<String> = Vec::new();
+    Stat::of(
+        results
+            .iter()
+            .filter(|r| r.member.variant == variant && r.member.v0_m_per_s == V238)
+            .filter(|r| {
+                let key = r.member.bed.key();
+                let new = !seen.contains(&key);
+                seen.push(key);
+                new
+            })
+            .map(|r| r.bed.area_fraction_bulk),
+    )
 }
 
 fn in_band(x: Option<f64>, band: [f64; 2]) -> bool {
@@ -480,6 +499,7 @@ pub fn summarize_campaign(
                 accel_over_g: g.accel_over_g,
                 depth_final_m: g.depth_final_m,
                 t_stop_s: g.t_stop_s,
+                bed_area_fraction: variant_bed_fraction(results, v),
             }
         })
         .collect();
