@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use dem_scenarios::analysis::psd::Spectrum;
-use dem_scenarios::drop::DropRun;
+use dem_scenarios::drop::{
+    DropRun, FORCE_SAMPLE_CSV_HEADER, PROJECTILE_CONTACT_CSV_HEADER, SAMPLE_CSV_HEADER,
+};
 use dem_scenarios::drop_summary::{force_spectrum, summarize_with_spectrum, DropSummary};
 
 /// Time series of the projectile, one row per sample.
@@ -79,26 +81,22 @@ pub fn write_data(dir: &Path, run: &DropRun, analysis: &DropAnalysis) -> Result<
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let rec = run.record();
     let mut files = Vec::new();
-    let mut s = format!("{}\n", dem_scenarios::drop::SAMPLE_CSV_HEADER);
+    let mut s = format!("{SAMPLE_CSV_HEADER}\n");
     for r in &rec.samples {
         let _ = writeln!(s, "{}", r.csv_row());
     }
     files.push(dir.join(TIMESERIES_CSV));
     write(files.last().expect("pushed"), &s)?;
-    let mut s = String::from("t_s,grain_id,force_y_n,depth_m\n");
+    let mut s = format!("{PROJECTILE_CONTACT_CSV_HEADER}\n");
     for c in &rec.projectile_contacts {
-        let _ = writeln!(
-            s,
-            "{:.6e},{},{:.6e},{:.6e}",
-            c.t_s, c.grain_id, c.force_y_n, c.depth_m
-        );
+        let _ = writeln!(s, "{}", c.csv_row());
     }
     files.push(dir.join(PROJECTILE_CONTACTS_CSV));
     write(files.last().expect("pushed"), &s)?;
-    let mut s = String::from("target_time_s,t_s,normal_force_n,elastic_force_n\n");
+    let mut s = format!("{FORCE_SAMPLE_CSV_HEADER}\n");
     for f in &rec.force_samples {
-        for (n, e) in f.normal_n.iter().zip(&f.elastic_n) {
-            let _ = writeln!(s, "{},{:.6e},{:.6e},{:.6e}", f.target_time_s, f.t_s, n, e);
+        for row in f.csv_rows() {
+            let _ = writeln!(s, "{row}");
         }
     }
     files.push(dir.join(FORCE_SAMPLES_CSV));

@@ -295,6 +295,8 @@ fn signals_keep_the_outputs() {
                 "2.38",
                 "--duration",
                 "5",
+                "--dt",
+                "2e-6",
                 "--no-vtk",
                 "--out",
                 dir.to_str().unwrap(),
@@ -320,7 +322,10 @@ fn signals_keep_the_outputs() {
                 .map(|t| t.lines().count())
                 .unwrap_or(0)
         };
-        while lines() <= 11 {
+        // SIGKILL is sent past PC04's Fig. 4 window (0.100-0.108 s, 10 µs samples), so that
+        // the streamed per-grain forces can be checked too
+        let wanted = if signal == "KILL" { 11_100 } else { 11 };
+        while lines() <= wanted {
             assert!(
                 started.elapsed().as_secs() < 300,
                 "SIG{signal}: no samples streamed"
@@ -358,6 +363,22 @@ fn signals_keep_the_outputs() {
             "SIG{signal}: samples up to the interrupt are kept ({rows} lines)"
         );
         if signal == "KILL" {
+            // the per-grain forces of the Fig. 4 window were streamed: header, then rows
+            // inside the window
+            let contacts = std::fs::read_to_string(dir.join("projectile_contacts.csv")).unwrap();
+            let mut lines = contacts.lines();
+            assert_eq!(lines.next(), Some("t_s,grain_id,force_y_n,depth_m"));
+            let times: Vec<f64> = lines
+                .map(|l| l.split(',').next().unwrap().parse().unwrap())
+                .collect();
+            assert!(!times.is_empty(), "no streamed projectile contact");
+            assert!(
+                times.iter().all(|t| (0.0999..=0.1081).contains(t)),
+                "{times:?}"
+            );
+            let forces = std::fs::read_to_string(dir.join("force_samples.csv")).unwrap();
+            assert!(forces.starts_with("target_time_s,t_s,normal_force_n,elastic_force_n\n"));
+            assert!(forces.lines().count() > 1, "no streamed force sample");
             continue;
         }
         let manifest: serde_json::Value =

@@ -11,12 +11,12 @@ use dem_core::observe::{Body, ContactRecord, ParticleObserver};
 use dem_core::particles::ParticleSpec;
 use dem_core::sleep::SleepParams;
 use dem_core::world::{SimParams, World};
-use std::io::Write as _;
 
 use serde::{Deserialize, Serialize};
 
 use crate::bed::run_for;
 use crate::bed_metrics::{surface_heights, SurfaceHeights};
+use crate::csv_stream::CsvStream;
 use crate::error::ScenarioError;
 use crate::grains::{DiskKind, PROJECTILE, SPECIES_PROJECTILE};
 use crate::progress::{Control, ProgressInfo, ProgressSink};
@@ -197,6 +197,34 @@ pub struct ProjectileContact {
     pub depth_m: f64,
 }
 
+/// Header of the per-grain projectile force CSV (`projectile_contacts.csv`).
+pub const PROJECTILE_CONTACT_CSV_HEADER: &str = "t_s,grain_id,force_y_n,depth_m";
+
+impl ProjectileContact {
+    /// This contact as a row of the projectile force CSV (no newline).
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{:.6e},{},{:.6e},{:.6e}",
+            self.t_s, self.grain_id, self.force_y_n, self.depth_m
+        )
+    }
+}
+
+/// Header of the half-disk force CSV (`force_samples.csv`).
+pub const FORCE_SAMPLE_CSV_HEADER: &str = "target_time_s,t_s,normal_force_n,elastic_force_n";
+
+impl ForceSample {
+    /// One CSV row (no newline) per contact of this snapshot.
+    pub fn csv_rows(&self) -> impl Iterator<Item = String> + '_ {
+        self.normal_n.iter().zip(&self.elastic_n).map(|(n, e)| {
+            format!(
+                "{},{:.6e},{:.6e},{:.6e}",
+                self.target_time_s, self.t_s, n, e
+            )
+        })
+    }
+}
+
 /// Normal forces of grain–grain contacts in the 1.5 D half-disk below the projectile (Fig. 5).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ForceSample {
@@ -269,8 +297,12 @@ pub struct DropRun {
     contact_step: Option<u64>,
     wall_time_s: f64,
     steps_run: u64,
-    /// Where samples are also written as they are taken (see [`DropRun::stream_samples`]).
-    stream: Option<Box<dyn std::io::Write + Send>>,
+    /// The time series, written as it is taken (see [`DropRun::stream_samples`]).
+    sample_stream: CsvStream,
+    /// Per-grain projectile forces, written as they are taken.
+    contact_stream: CsvStream,
+    /// Half-disk force snapshots, written as they are taken.
+    force_stream: CsvStream,
 }
 
 impl DropRun {
@@ -278,32 +310,56 @@ impl DropRun {
     /// flushed every simulated millisecond: a run killed without warning (SIGKILL, power
     /// loss) keeps its time series up to the last flush. A write error stops the stream and
     /// becomes a warning of the run; the in-memory record is unaffected.
-    pub fn stream_samples(&mut self, mut out: Box<dyn std::io::Write + Send>) {
-        let ok = writeln!(out, "{SAMPLE_CSV_HEADER}").is_ok()
-            && self
-                .record
-                .samples
-                .iter()
-                .all(|s| writeln!(out, "{}", s.csv_row()).is_ok())
-            && out.flush().is_ok();
-        if ok {
-            self.stream = Some(out);
-        } else {
-            self.record
-                .warnings
-                .push("streaming the time series failed at its start".into());
-        }
+    pub fn stream_samples(&mut self, out: Box<dyn std::io::Write + Send>) {
+        let rows = self.record.samples.iter().map(DropSample::csv_row);
+        let rows: Vec<String> = rows.collect();
+        self.sample_stream.start(
+            out,
+            SAMPLE_CSV_HEADER,
+            rows.into_iter(),
+            &mut self.record.warnings,
+        );
+    }
+
+    /// As [`DropRun::stream_samples`], for the per-grain forces on the projectile (Fig. 4
+    /// window), in the format of [`ProjectileContact::csv_row`].
+    pub fn stream_projectile_contacts(&mut self, out: Box<dyn std::io::Write + Send>) {
+        let rows: Vec<String> = self
+            .record
+            .projectile_contacts
+            .iter()
+            .map(ProjectileContact::csv_row)
+            .collect();
+        self.contact_stream.start(
+            out,
+            PROJECTILE_CONTACT_CSV_HEADER,
+            rows.into_iter(),
+            &mut self.record.warnings,
+        );
+    }
+
+    /// As [`DropRun::stream_samples`], for the half-disk force snapshots (Fig. 5), in the
+    /// format of [`ForceSample::csv_rows`].
+    pub fn stream_force_samples(&mut self, out: Box<dyn std::io::Write + Send>) {
+        let rows: Vec<String> = self
+            .record
+            .force_samples
+            .iter()
+            .flat_map(ForceSample::csv_rows)
+            .collect();
+        self.force_stream.start(
+            out,
+            FORCE_SAMPLE_CSV_HEADER,
+            rows.into_iter(),
+            &mut self.record.warnings,
+        );
     }
 
     fn flush_stream(&mut self) {
-        if let Some(out) = self.stream.as_mut() {
-            if out.flush().is_err() {
-                self.stream = None;
-                self.record
-                    .warnings
-                    .push("streaming the time series failed: flush error".into());
-            }
-        }
+        let w = &mut self.record.warnings;
+        self.sample_stream.flush(w);
+        self.contact_stream.flush(w);
+        self.force_stream.flush(w);
     }
 
     /// Adds the projectile above `bed` (a relaxed bed world) at the launch point of spec §5.1.
@@ -410,7 +466,9 @@ impl DropRun {
             contact_step: None,
             wall_time_s: 0.0,
             steps_run: 0,
-            stream: None,
+            sample_stream: CsvStream::new("the time series"),
+            contact_stream: CsvStream::new("the projectile contacts"),
+            force_stream: CsvStream::new("the force samples"),
         })
     }
 
@@ -605,14 +663,8 @@ impl DropRun {
             force_y_n: force_y,
             x_m: p.x[self.projectile],
         };
-        if let Some(out) = self.stream.as_mut() {
-            if writeln!(out, "{}", sample.csv_row()).is_err() {
-                self.stream = None;
-                self.record
-                    .warnings
-                    .push("streaming the time series failed: write error".into());
-            }
-        }
+        self.sample_stream
+            .row(&sample.csv_row(), &mut self.record.warnings);
         self.record.samples.push(sample);
     }
 
@@ -683,12 +735,15 @@ impl DropRun {
         }
         let depth = self.depth();
         for (g, f) in on_projectile {
-            self.record.projectile_contacts.push(ProjectileContact {
+            let contact = ProjectileContact {
                 t_s: t,
                 grain_id: self.ids[g as usize],
                 force_y_n: f,
                 depth_m: depth,
-            });
+            };
+            self.contact_stream
+                .row(&contact.csv_row(), &mut self.record.warnings);
+            self.record.projectile_contacts.push(contact);
         }
         let p = self.world.particles();
         if let Some(target) = pdf {
@@ -706,6 +761,9 @@ impl DropRun {
                     sample.normal_n.push(f);
                     sample.elastic_n.push(e);
                 }
+            }
+            for row in sample.csv_rows() {
+                self.force_stream.row(&row, &mut self.record.warnings);
             }
             self.record.force_samples.push(sample);
         }

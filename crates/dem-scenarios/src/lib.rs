@@ -8,6 +8,7 @@
 pub mod bed;
 pub mod bed_file;
 pub mod bed_metrics;
+mod csv_stream;
 pub mod drop;
 pub mod drop_summary;
 pub mod error;

@@ -11,7 +11,10 @@ use crate::args::{
     non_negative, positive, time_step, DampingArg, IntegratorArg, SleepArgs, ThreadArgs,
 };
 use crate::drop_figures::write_figures;
-use crate::output::{write_data, DropAnalysis, DROP_OUTPUTS, SUMMARY_JSON, TIMESERIES_CSV};
+use crate::output::{
+    write_data, DropAnalysis, DROP_OUTPUTS, FORCE_SAMPLES_CSV, PROJECTILE_CONTACTS_CSV,
+    SUMMARY_JSON, TIMESERIES_CSV,
+};
 use crate::output_paths::{check_outputs, writable_dir, write_manifest};
 
 use crate::progress::Bar;
@@ -97,14 +100,19 @@ pub fn run(a: DropArgs) -> Result<()> {
     let mut drop = DropRun::new(world, config)?;
     // stream the time series, and leave a summary that says "interrupted" until the run
     // replaces it: a run killed without warning (SIGKILL) keeps both
-    let stream = a.out.join(TIMESERIES_CSV);
-    let file =
-        std::fs::File::create(&stream).with_context(|| format!("creating {}", stream.display()))?;
-    drop.stream_samples(Box::new(std::io::BufWriter::new(file)));
+    let create = |name: &str| -> Result<Box<dyn std::io::Write + Send>> {
+        let path = a.out.join(name);
+        let file =
+            std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        Ok(Box::new(std::io::BufWriter::new(file)))
+    };
+    drop.stream_samples(create(TIMESERIES_CSV)?);
+    drop.stream_projectile_contacts(create(PROJECTILE_CONTACTS_CSV)?);
+    drop.stream_force_samples(create(FORCE_SAMPLES_CSV)?);
     std::fs::write(
         a.out.join(SUMMARY_JSON),
         serde_json::to_string_pretty(&serde_json::json!({
-            "status": "interrupted: the run did not finish (killed before it could write its summary); timeseries.csv holds the samples up to the last simulated millisecond"
+            "status": "interrupted: the run did not finish (killed before it could write its summary); timeseries.csv, projectile_contacts.csv and force_samples.csv hold what was recorded up to the last simulated millisecond"
         }))?,
     )
     .with_context(|| format!("writing {}", a.out.join(SUMMARY_JSON).display()))?;
