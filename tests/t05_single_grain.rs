@@ -128,10 +128,19 @@ fn t7_projectile_resting_on_one_grain() {
     );
     // the forces as the kernel applies them, contact by contact
     let (mut on_wall, mut on_grain) = (f64::NAN, f64::NAN);
+    let (mut wall_point, mut grain_point) = ([f64::NAN; 2], [f64::NAN; 2]);
     w.observe_contacts(&mut |c: &ContactRecord| match c.j {
-        Body::Wall(_) => on_wall = c.force.normal,
-        Body::Particle(_) => on_grain = c.force.normal,
+        Body::Wall(_) => (on_wall, wall_point) = (c.force.normal, c.point),
+        Body::Particle(_) => (on_grain, grain_point) = (c.force.normal, c.point),
     });
+    // contact points at the middle of each overlap, on the vertical line of centres
+    let p = w.particles();
+    assert!((wall_point[0] - 0.1).abs() < 1e-12 && (wall_point[1] + 0.5 * floor).abs() < 1e-12);
+    let mid = p.y[0] + SMALL.radius - 0.5 * top;
+    assert!(
+        (grain_point[0] - 0.1).abs() < 1e-12 && (grain_point[1] - mid).abs() < 1e-12,
+        "{grain_point:?} vs y = {mid}"
+    );
     assert!(
         (on_grain / (big_m * G) - 1.0).abs() < 0.02 * m / big_m,
         "grain–projectile normal force {on_grain:e} N, Mg = {:e} N",
@@ -232,4 +241,36 @@ fn t10_incline_rolling_and_sliding() {
         (a50 / expected - 1.0).abs() < 5e-3,
         "a(50°) = {a50}, expected {expected}"
     );
+}
+
+/// Global drag (a preparation aid): a free spinning disk without gravity slows as
+/// v, ω ∝ e^{−γt}, translation and rotation alike.
+#[test]
+fn drag_decays_velocity_and_spin_exponentially() {
+    let rate = 20.0;
+    let mut p = Particles::new();
+    let mut s = ParticleSpec::at_rest(Vector2::new(0.05, 0.05), SMALL.radius, SMALL.mass, 0);
+    s.velocity = Vector2::new(0.3, -0.2);
+    s.angular_velocity = 50.0;
+    p.push(s).unwrap();
+    let mut w = World::new(
+        p,
+        vec![],
+        Pc04Law::paper(),
+        SimParams {
+            drag_rate: rate,
+            ..params_no_gravity(1e-6)
+        },
+    )
+    .unwrap();
+    w.run(50_000).unwrap();
+    let decay = (-rate * w.time()).exp(); // 0.368
+    let p = w.particles();
+    for (got, start) in [(p.vx[0], 0.3), (p.vy[0], -0.2), (p.omega[0], 50.0)] {
+        assert!(
+            (got / (start * decay) - 1.0).abs() < 1e-4,
+            "{got} vs {}",
+            start * decay
+        );
+    }
 }
