@@ -52,6 +52,35 @@ fn broad_phases_agree_bit_for_bit() {
     assert_eq!(bits(&bvh), bits(&brute));
 }
 
+/// The Verlet skin only decides how often the list is rebuilt (and when the rebuild is
+/// predicted by the kick): contacts that touch are the same, and are added in the same
+/// canonical order, so the trajectory must not depend on it. A rebuild that comes too late
+/// misses contacts and changes it.
+#[test]
+fn trajectory_does_not_depend_on_the_skin() {
+    let with_skin = |skin: f64| {
+        let (p, w) = scene(9);
+        let params = SimParams {
+            skin,
+            ..SimParams::default()
+        };
+        let mut world = World::new(p, w, Pc04Law::paper(), params).unwrap();
+        world.run(4000).unwrap();
+        (bits(world.particles()), world.neighbors().rebuilds())
+    };
+    let (wide, wide_rebuilds) = with_skin(2e-3);
+    let (narrow, narrow_rebuilds) = with_skin(2e-5);
+    assert!(
+        narrow_rebuilds > 20 * wide_rebuilds.max(1),
+        "{narrow_rebuilds} vs {wide_rebuilds}"
+    );
+    assert!(
+        wide_rebuilds >= 2,
+        "the wide list must be rebuilt too ({wide_rebuilds})"
+    );
+    assert_eq!(wide, narrow);
+}
+
 #[test]
 fn cell_list_handles_an_oversized_projectile() {
     let (mut p, w) = scene(2);
