@@ -81,3 +81,41 @@ fn threads_really_split_the_committed_bed() {
         "{n} particles"
     );
 }
+
+/// The preparation's drag phase (global drag on translation and spin) is cut into ranges
+/// too: 1 and 2 threads give the same bits (each range reads its own slice of masses and
+/// inertias).
+#[test]
+fn drag_phase_is_bit_identical_for_1_and_2_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut w = bed();
+            w.edit_particles(|p| {
+                for k in 0..p.len() {
+                    p.omega[k] = 10.0 * ((k % 7) as f64 - 3.0);
+                    p.vx[k] = 0.01 * ((k % 5) as f64 - 2.0);
+                }
+            })
+            .unwrap();
+            w.set_params(SimParams {
+                drag_rate: 20.0,
+                ..*w.params()
+            })
+            .unwrap();
+            w.run(400).unwrap();
+            let p = w.particles();
+            [&p.x, &p.y, &p.vx, &p.vy, &p.omega]
+                .iter()
+                .flat_map(|v| v.iter().map(|x| x.to_bits()))
+                .collect::<Vec<u64>>()
+        })
+    };
+    assert!(
+        run(1) == run(2),
+        "drag: state differs between 1 and 2 threads"
+    );
+}
