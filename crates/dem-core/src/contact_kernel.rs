@@ -328,12 +328,26 @@ pub fn pair_forces<L: ContactLaw, O: ContactObserver>(
     observer: &mut O,
     stats: &mut KernelStats,
 ) {
+    pair_forces_by(inp, out, pairs, observer, stats, |_, kin, _| law.force(kin));
+}
+
+/// The loop of [`pair_forces`] and [`pair_forces_with_history`]: `force(k, kinematics,
+/// touching)` gives the force of pair k (ignored when it does not touch).
+#[inline(always)]
+fn pair_forces_by<O: ContactObserver>(
+    inp: &KernelInput<'_>,
+    out: &mut KernelOutput<'_>,
+    pairs: &PairInput<'_>,
+    observer: &mut O,
+    stats: &mut KernelStats,
+    mut force: impl FnMut(usize, &ContactKinematics, bool) -> ContactForce,
+) {
     let inp = inp.exact();
     let lo = inp.offset;
     for (k, &[a, b]) in pairs.pairs.iter().enumerate() {
         let (i, j) = (a as usize - lo, b as usize - lo);
         let s = PairState::gather(&inp, i, j, pairs.reduced_mass[k]);
-        let c = pair_contact(law, &s);
+        let c = pair_contact_with(&s, |kin, touching| force(k, kin, touching));
         if !c.touching {
             continue;
         }
@@ -676,8 +690,26 @@ pub fn wall_forces<L: ContactLaw, O: ContactObserver>(
     observer: &mut O,
     stats: &mut KernelStats,
 ) {
-    for c in candidates {
-        let Some((record, li)) = wall_contact(law, inp, walls, c) else {
+    wall_forces_by(inp, out, walls, candidates, observer, stats, |_, kin| {
+        kin.map_or_else(ContactForce::default, |kin| law.force(kin))
+    });
+}
+
+/// The loop of [`wall_forces`] and [`wall_forces_with_history`]: `force(k, Some(kinematics))`
+/// gives the force of touching candidate k; `force(k, None)` tells that k does not touch.
+#[inline(always)]
+fn wall_forces_by<O: ContactObserver>(
+    inp: &KernelInput<'_>,
+    out: &mut KernelOutput<'_>,
+    walls: &[Wall],
+    candidates: &[WallCandidate],
+    observer: &mut O,
+    stats: &mut KernelStats,
+    mut force: impl FnMut(usize, Option<&ContactKinematics>) -> ContactForce,
+) {
+    for (k, c) in candidates.iter().enumerate() {
+        let Some((record, li)) = wall_contact_with(inp, walls, c, |kin| force(k, Some(kin))) else {
+            force(k, None);
             continue;
         };
         let i = c.particle as usize - inp.offset;
@@ -708,37 +740,20 @@ pub fn pair_forces_with_history<L: ContactLaw, O: ContactObserver>(
     observer: &mut O,
     stats: &mut KernelStats,
 ) {
-    let inp = inp.exact();
-    let lo = inp.offset;
-    for ((k, &[a, b]), h) in pairs.pairs.iter().enumerate().zip(history.iter_mut()) {
-        let (i, j) = (a as usize - lo, b as usize - lo);
-        let s = PairState::gather(&inp, i, j, pairs.reduced_mass[k]);
-        let c = pair_contact_with(&s, |kin, touching| {
-            if touching {
-                law.force_with_history(kin, h, dt)
-            } else {
-                *h = L::History::default();
-                ContactForce::default()
-            }
-        });
-        if !c.touching {
-            continue;
+    assert_eq!(
+        history.len(),
+        pairs.pairs.len(),
+        "one history value per pair"
+    );
+    pair_forces_by(inp, out, pairs, observer, stats, |k, kin, touching| {
+        let h = &mut history[k];
+        if touching {
+            law.force_with_history(kin, h, dt)
+        } else {
+            *h = L::History::default();
+            ContactForce::default()
         }
-        let f = c.force;
-        let fx = f.normal * c.nx - f.tangential * c.ny;
-        let fy = f.normal * c.ny + f.tangential * c.nx;
-        out.fx[i] += fx;
-        out.fy[i] += fy;
-        out.torque[i] -= c.li * f.tangential;
-        out.fx[j] -= fx;
-        out.fy[j] -= fy;
-        out.torque[j] -= c.lj * f.tangential;
-        stats.pair_contacts += 1;
-        stats.note_ratio(c.overlap * pairs.inv_min_radius[k]);
-        if O::ENABLED {
-            observer.contact(&c.record(&s, a, b));
-        }
-    }
+    });
 }
 
 /// The wall forces of a law with per-contact history: `history[k]` belongs to candidate k
@@ -755,22 +770,19 @@ pub fn wall_forces_with_history<L: ContactLaw, O: ContactObserver>(
     observer: &mut O,
     stats: &mut KernelStats,
 ) {
-    for (c, h) in candidates.iter().zip(history.iter_mut()) {
-        let Some((record, li)) =
-            wall_contact_with(inp, walls, c, |kin| law.force_with_history(kin, h, dt))
-        else {
-            *h = L::History::default();
-            continue;
-        };
-        let i = c.particle as usize - inp.offset;
-        let [fx, fy] = record.force_on_i();
-        out.fx[i] += fx;
-        out.fy[i] += fy;
-        out.torque[i] -= li * record.force.tangential;
-        stats.wall_contacts += 1;
-        stats.note_ratio(record.overlap / inp.radius[i]);
-        if O::ENABLED {
-            observer.contact(&record);
+    assert_eq!(
+        history.len(),
+        candidates.len(),
+        "one history value per candidate"
+    );
+    wall_forces_by(inp, out, walls, candidates, observer, stats, |k, kin| {
+        let h = &mut history[k];
+        match kin {
+            Some(kin) => law.force_with_history(kin, h, dt),
+            None => {
+                *h = L::History::default();
+                ContactForce::default()
+            }
         }
-    }
+    });
 }

@@ -311,48 +311,32 @@ impl DropRun {
     /// loss) keeps its time series up to the last flush. A write error stops the stream and
     /// becomes a warning of the run; the in-memory record is unaffected.
     pub fn stream_samples(&mut self, out: Box<dyn std::io::Write + Send>) {
-        let rows = self.record.samples.iter().map(DropSample::csv_row);
-        let rows: Vec<String> = rows.collect();
-        self.sample_stream.start(
-            out,
-            SAMPLE_CSV_HEADER,
-            rows.into_iter(),
-            &mut self.record.warnings,
-        );
+        // the record's fields are borrowed apart: rows read, warnings written
+        let rec = &mut self.record;
+        let rows = rec.samples.iter().map(DropSample::csv_row);
+        self.sample_stream
+            .start(out, SAMPLE_CSV_HEADER, rows, &mut rec.warnings);
     }
 
     /// As [`DropRun::stream_samples`], for the per-grain forces on the projectile (Fig. 4
     /// window), in the format of [`ProjectileContact::csv_row`].
     pub fn stream_projectile_contacts(&mut self, out: Box<dyn std::io::Write + Send>) {
-        let rows: Vec<String> = self
-            .record
+        let rec = &mut self.record;
+        let rows = rec
             .projectile_contacts
             .iter()
-            .map(ProjectileContact::csv_row)
-            .collect();
-        self.contact_stream.start(
-            out,
-            PROJECTILE_CONTACT_CSV_HEADER,
-            rows.into_iter(),
-            &mut self.record.warnings,
-        );
+            .map(ProjectileContact::csv_row);
+        self.contact_stream
+            .start(out, PROJECTILE_CONTACT_CSV_HEADER, rows, &mut rec.warnings);
     }
 
     /// As [`DropRun::stream_samples`], for the half-disk force snapshots (Fig. 5), in the
     /// format of [`ForceSample::csv_rows`].
     pub fn stream_force_samples(&mut self, out: Box<dyn std::io::Write + Send>) {
-        let rows: Vec<String> = self
-            .record
-            .force_samples
-            .iter()
-            .flat_map(ForceSample::csv_rows)
-            .collect();
-        self.force_stream.start(
-            out,
-            FORCE_SAMPLE_CSV_HEADER,
-            rows.into_iter(),
-            &mut self.record.warnings,
-        );
+        let rec = &mut self.record;
+        let rows = rec.force_samples.iter().flat_map(ForceSample::csv_rows);
+        self.force_stream
+            .start(out, FORCE_SAMPLE_CSV_HEADER, rows, &mut rec.warnings);
     }
 
     fn flush_stream(&mut self) {

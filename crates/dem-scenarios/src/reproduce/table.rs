@@ -174,19 +174,29 @@ pub struct ReproduceSummary {
 
 /// φ of the distinct beds the members of `variant` at 238 cm/s dropped on.
 fn variant_bed_fraction(results: &[MemberResult], variant: Variant) -> Stat {
-    let mut seen: Vec<String> = Vec::new();
+    let members = results
+        .iter()
+        .filter(|r| r.member.variant == variant && r.member.v0_m_per_s == V238);
     Stat::of(
-        results
+        distinct_beds(members)
             .iter()
-            .filter(|r| r.member.variant == variant && r.member.v0_m_per_s == V238)
-            .filter(|r| {
-                let key = r.member.bed.key();
-                let new = !seen.contains(&key);
-                seen.push(key);
-                new
-            })
             .map(|r| r.bed.area_fraction_bulk),
     )
+}
+
+/// The first member on each distinct bed (by its preparation key), in order.
+fn distinct_beds<'a>(members: impl Iterator<Item = &'a MemberResult>) -> Vec<&'a MemberResult> {
+    let mut seen: Vec<String> = Vec::new();
+    members
+        .filter(|r| {
+            let key = r.member.bed.key();
+            let new = !seen.contains(&key);
+            if new {
+                seen.push(key);
+            }
+            new
+        })
+        .collect()
 }
 
 fn in_band(x: Option<f64>, band: [f64; 2]) -> bool {
@@ -509,20 +519,11 @@ pub fn summarize_campaign(
         s.std / s.mean.abs()
     };
     let kd_spread = [cv(&|k| k.drag_length_m), cv(&|k| k.kappa_n_per_m)];
-    let baseline: Vec<&MemberResult> = results
-        .iter()
-        .filter(|r| r.member.variant == Variant::Baseline)
-        .collect();
-    let mut seen = Vec::new();
-    let beds: Vec<&MemberResult> = baseline
-        .iter()
-        .copied()
-        .filter(|r| {
-            let new = !seen.contains(&r.member.bed.seed);
-            seen.push(r.member.bed.seed);
-            new
-        })
-        .collect();
+    let beds = distinct_beds(
+        results
+            .iter()
+            .filter(|r| r.member.variant == Variant::Baseline),
+    );
     let done: Vec<&str> = results.iter().map(|r| r.member.id.as_str()).collect();
     ReproduceSummary {
         mode: plan.sizes.mode.clone(),
