@@ -5,6 +5,16 @@ use std::fmt::Write as _;
 
 use dem_scenarios::reproduce::table::ReproduceSummary;
 
+/// A relative change and its error as "+1.2 ± 0.3 %" ("n/a" without a value, no "±" without
+/// an error).
+fn percent_pm(x: f64, err: f64) -> String {
+    match (x.is_finite(), err.is_finite()) {
+        (false, _) => "n/a".into(),
+        (true, false) => format!("{:+.1} %", 100.0 * x),
+        (true, true) => format!("{:+.1} ± {:.1} %", 100.0 * x, 100.0 * err),
+    }
+}
+
 fn num(x: Option<f64>) -> String {
     match x {
         Some(v) if v.is_finite() => {
@@ -89,19 +99,21 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         );
     }
     t.push_str(
-        "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | bed φ | α = (A/g)/v₀ (s/cm) | ± | vs baseline |\n|---|---|---|---|---|---|---|\n",
+        "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | bed φ | α = (A/g)/v₀ (s/cm) | ± | vs baseline (ensemble means) | vs baseline, paired by bed (pairs) |\n|---|---|---|---|---|---|---|---|\n",
     );
     for v in &s.variants {
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} | {} | {} | {:+.1} % |",
+            "| {} | {} | {} | {} | {} | {} | {:+.1} % | {} ({}) |",
             v.name,
             v.description,
             v.runs,
             num(Some(v.bed_area_fraction.mean)),
             num(Some(v.alpha_s_per_cm)),
             num(Some(v.alpha_err)),
-            100.0 * v.change_vs_baseline
+            100.0 * v.change_vs_baseline,
+            percent_pm(v.paired_change_vs_baseline, v.paired_change_err),
+            v.paired_runs
         );
     }
     t.push_str(

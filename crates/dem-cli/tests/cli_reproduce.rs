@@ -197,6 +197,9 @@ fn plan_member_resume_and_collect() {
     assert_eq!(variants.len(), 1);
     assert_eq!(variants[0]["name"], "two-sided");
     assert_eq!(variants[0]["runs"], 2);
+    // no baseline run to pair with: no pairs, and the paired change is an honest null
+    assert_eq!(variants[0]["paired_runs"], 0);
+    assert!(variants[0]["paired_change_vs_baseline"].is_null());
     assert!(summary["provenance"]["member_wall_times_s"].is_object());
     assert!(String::from_utf8_lossy(&c.stderr).contains("missing"));
     let _ = std::fs::remove_dir_all(&dir);

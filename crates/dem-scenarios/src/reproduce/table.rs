@@ -72,8 +72,18 @@ pub struct VariantRow {
     pub alpha_s_per_cm: f64,
     /// Its standard error.
     pub alpha_err: f64,
-    /// Change against the baseline at 238 cm/s.
+    /// Change of the ensemble mean against the baseline's at 238 cm/s (unpaired: bed-to-bed
+    /// scatter included while the two ensembles sit on different beds).
     pub change_vs_baseline: f64,
+    /// Runs with a baseline partner at 238 cm/s (same bed seed and impact abscissa).
+    pub paired_runs: usize,
+    /// Mean over those pairs of α_variant/α_baseline − 1: the variant's effect with the
+    /// bed-to-bed scatter cancelled (0 for the baseline itself; NaN without pairs).
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub paired_change_vs_baseline: f64,
+    /// Its standard error over the pairs (NaN below two pairs).
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub paired_change_err: f64,
     /// Ensemble means at 238 cm/s.
     pub accel_over_g: Stat,
     /// Final depth, m.
@@ -182,6 +192,47 @@ fn variant_bed_fraction(results: &[MemberResult], variant: Variant) -> Stat {
             .iter()
             .map(|r| r.bed.area_fraction_bulk),
     )
+}
+
+/// Relative change x_v/x_b − 1 of each variant run against the baseline run with the same
+/// key, for the keys both have (`variant`, `baseline`: (key, x) per run). Unmatched runs are
+/// left out; non-finite changes are not counted.
+fn paired_change<K: PartialEq>(variant: &[(K, f64)], baseline: &[(K, f64)]) -> Stat {
+    Stat::of(variant.iter().filter_map(|(k, x)| {
+        baseline
+            .iter()
+            .find(|(kb, _)| kb == k)
+            .map(|(_, xb)| x / xb - 1.0)
+    }))
+}
+
+/// [`paired_change`] of `value` for the runs of `variant` at 238 cm/s against the baseline
+/// runs there, paired by bed seed and impact abscissa: the pair shares the bed's seeded
+/// preparation (the very same bed for the damping and dt variants), so the bed-to-bed scatter
+/// cancels.
+fn paired_vs_baseline(
+    results: &[MemberResult],
+    variant: Variant,
+    value: fn(&MemberResult) -> f64,
+) -> Stat {
+    let runs = |v: Variant| -> Vec<((u64, f64), f64)> {
+        results
+            .iter()
+            .filter(|r| r.member.variant == v && r.member.v0_m_per_s == V238)
+            .map(|r| ((r.member.bed.seed, r.member.impact_offset_m), value(r)))
+            .collect()
+    };
+    paired_change(&runs(variant), &runs(Variant::Baseline))
+}
+
+/// A/g of the penetration-window parabola.
+fn accel_over_g(r: &MemberResult) -> f64 {
+    r.summary.accel_over_g_parabola
+}
+
+/// Depth at the end of the run, m.
+fn depth_final(r: &MemberResult) -> f64 {
+    r.summary.depth_final_m
 }
 
 /// The first member on each distinct bed (by its preparation key), in order.
@@ -457,28 +508,23 @@ pub fn summarize_campaign(
             )
         }),
     });
-    // P8: dt independence
-    let half = at(Variant::HalfDt, V238);
-    let rel = |a: Stat, b: Stat| (a.mean / b.mean - 1.0).abs();
-    let rel_err =
-        |a: Stat, b: Stat| ((a.sem() / a.mean).powi(2) + (b.sem() / b.mean).powi(2)).sqrt();
-    let (p8, p8_err, p8_runs) = match (half, g238) {
-        (Some(h), Some(b)) => {
-            let da = rel(h.accel_over_g, b.accel_over_g);
-            let dz = rel(h.depth_final_m, b.depth_final_m);
-            let (ours, err) = if da >= dz {
-                (da, rel_err(h.accel_over_g, b.accel_over_g))
-            } else {
-                (dz, rel_err(h.depth_final_m, b.depth_final_m))
-            };
-            (finite(ours), finite(err), h.runs.min(b.runs))
-        }
-        _ => (None, None, 0),
+    // P8: dt independence, paired by bed (the half-dt runs drop on the baseline's beds)
+    let da = paired_vs_baseline(results, Variant::HalfDt, accel_over_g);
+    let dz = paired_vs_baseline(results, Variant::HalfDt, depth_final);
+    let larger = if da.mean.abs() >= dz.mean.abs() || !dz.mean.is_finite() {
+        da
+    } else {
+        dz
     };
+    let (p8, p8_err, p8_runs) = (
+        finite(larger.mean.abs()),
+        finite(larger.sem()),
+        da.n.min(dz.n),
+    );
     let band = [0.0, 0.03];
     rows.push(Row {
         id: "P8".into(),
-        observable: "dt independence: largest relative change of the ensemble means of A/g and z_f at half dt, 238 cm/s".into(),
+        observable: "dt independence: largest mean relative change of A/g and z_f at half dt, paired by bed, 238 cm/s".into(),
         pc04: None,
         pc04_text: "dt below 1 us did not change results".into(),
         ours: p8,
@@ -487,7 +533,7 @@ pub fn summarize_campaign(
         pass: in_band(p8, band) && p8_runs >= 3,
         unit: "1".into(),
         note: format!(
-            "dt {:.2} us vs {:.2} us, {p8_runs} runs each (criterion >= 3); uncertainty: combined standard errors",
+            "dt {:.2} us vs {:.2} us on the same beds and abscissae, {p8_runs} pairs (criterion >= 3); uncertainty: standard error over the pairs",
             0.5 * plan.sizes.dt_s * 1e6,
             plan.sizes.dt_s * 1e6
         ),
@@ -499,6 +545,7 @@ pub fn summarize_campaign(
         .filter_map(|&v| at(v, V238).map(|g| (v, g)))
         .map(|(v, g)| {
             let a = g.accel_over_g.mean / cm(V238);
+            let paired = paired_vs_baseline(results, v, accel_over_g);
             VariantRow {
                 name: v.name().into(),
                 description: v.description().into(),
@@ -506,6 +553,9 @@ pub fn summarize_campaign(
                 alpha_s_per_cm: a,
                 alpha_err: g.accel_over_g.sem() / cm(V238),
                 change_vs_baseline: a / base_alpha - 1.0,
+                paired_runs: paired.n,
+                paired_change_vs_baseline: paired.mean,
+                paired_change_err: paired.sem(),
                 accel_over_g: g.accel_over_g,
                 depth_final_m: g.depth_final_m,
                 t_stop_s: g.t_stop_s,
@@ -552,5 +602,28 @@ pub fn summarize_campaign(
             .map(|m| m.id.clone())
             .collect(),
         provenance,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pairing_cancels_the_bed_scatter() {
+        // three beds whose α differs by a factor 4; the variant is 10 % above on each bed,
+        // and runs on bed 2 only once, plus a bed the baseline never saw
+        let baseline = [(1, 1.0), (2, 2.0), (3, 4.0)];
+        let variant = [(3, 4.4), (1, 1.1), (9, 100.0)];
+        let p = paired_change(&variant, &baseline);
+        assert_eq!(p.n, 2);
+        assert!((p.mean - 0.1).abs() < 1e-12, "{p:?}");
+        assert!(p.std.abs() < 1e-12, "{p:?}");
+        // unpaired, the same runs read +18 % (mean 2.75 vs 2.33, bed 9 left out)
+        let unpaired = (4.4 + 1.1) / 2.0 / ((1.0 + 2.0 + 4.0) / 3.0) - 1.0;
+        assert!(unpaired > 0.15);
+        // a run against itself changes nothing; no partner gives no pair
+        assert_eq!(paired_change(&baseline, &baseline).mean, 0.0);
+        assert_eq!(paired_change(&[(7, 1.0)], &baseline).n, 0);
     }
 }
