@@ -64,7 +64,7 @@ fn bed_then_drop_writes_everything() {
         "--json",
     ]);
     // a bed this small (~250 grains) ends just above the rest criterion; the physics test of
-    // the protocol is tests/i1_i3_scene.rs — here the report must say so honestly
+    // the protocol is tests/physics/i1_i3_scene.rs — here the report must say so honestly
     let ke = v["metrics"]["kinetic_energy_per_grain_over_m1gd1"]
         .as_f64()
         .unwrap();

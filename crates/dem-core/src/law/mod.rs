@@ -5,7 +5,7 @@
 //! [`ContactLaw::force`] for every touching particle–particle and particle–wall pair. The law
 //! is a generic parameter of [`World`](crate::world::World), so every call is monomorphised and
 //! inlined: there is no per-contact dynamic dispatch. A user defines a new law by implementing
-//! this trait in their own crate (see `tests/custom_law.rs`).
+//! this trait in their own crate (see `tests/physics/custom_law.rs`).
 //!
 //! A law may keep state per contact ([`ContactLaw::History`], e.g. the stretch of a
 //! tangential spring): the world then stores one value per candidate pair and wall contact,

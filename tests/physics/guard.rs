@@ -1,8 +1,7 @@
 //! The time-step guard and the run-time checks: refusal with numbers, warnings, and a run
 //! stopped with the particle ids, step and time on a blow-up or an excessive overlap.
 
-mod common;
-use common::*;
+use crate::common::*;
 use dem_core::prelude::*;
 
 fn pair(speed: f64) -> Particles {

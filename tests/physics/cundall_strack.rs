@@ -6,8 +6,7 @@
 //! ω_t² = k_t (1/m + ℓ²/I) = 3k_t/m, so ξ = −(v₀/ω_t) sin ω_t t, and the centre speed
 //! v = v₀ − (v₀/3)(1 − cos ω_t t) swings between v₀ and v₀/3 about the rolling speed 2v₀/3.
 
-mod common;
-use common::*;
+use crate::common::*;
 use dem_core::prelude::*;
 
 const G: f64 = 9.81;

@@ -1,8 +1,7 @@
 //! T5 (rest and bounce on the floor), T7 (projectile resting on one grain), T9 (sliding to
 //! rolling), T10 (incline): single-grain tests against closed-form mechanics.
 
-mod common;
-use common::*;
+use crate::common::*;
 use dem_core::prelude::*;
 
 const G: f64 = 9.81;

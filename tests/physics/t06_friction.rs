@@ -1,8 +1,7 @@
 //! T6 (Coulomb cap and sign of the tangential force at every contact) and T8 (oblique
 //! collision: slip arrest and rolling spin).
 
-mod common;
-use common::*;
+use crate::common::*;
 use dem_core::prelude::*;
 
 #[test]

@@ -1,7 +1,6 @@
 //! T3 (momentum and angular momentum) and T4 (energy of a frictionless elastic gas).
 
-mod common;
-use common::*;
+use crate::common::*;
 use dem_core::prelude::*;
 
 #[test]

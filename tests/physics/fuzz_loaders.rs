@@ -2,7 +2,7 @@
 //! snapshot contents, bed CSV text, TOML scene text. Each mutated input must give `Ok` or an
 //! error — never a panic — and whatever loads must pass the particle-store validation.
 //! Seeded (PCG64), so a failure reproduces; raise `FUZZ_CASES` for a longer campaign:
-//!   FUZZ_CASES=200000 cargo test --release --test fuzz_loaders
+//!   FUZZ_CASES=200000 cargo test --release --test physics fuzz_loaders::
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;

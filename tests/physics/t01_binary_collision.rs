@@ -1,8 +1,7 @@
 //! T1, T2, T12 of physics-spec §6: head-on binary collisions against the analytic values of
 //! spec §2 (the table values are typed in here, independently of the library's own formulas).
 
-mod common;
-use common::*;
+use crate::common::*;
 use dem_core::prelude::*;
 
 /// (name, a, b, e, t_c in s, δ_max/v in s) from the spec §2 table.

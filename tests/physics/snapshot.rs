@@ -1,7 +1,6 @@
 //! Snapshot round trip (bit-identical continuation) and rejection of damaged or foreign files.
 
-mod common;
-use common::*;
+use crate::common::*;
 use dem_core::prelude::*;
 use std::path::PathBuf;
 

@@ -1,8 +1,7 @@
 //! T11: a scene gives bit-identical trajectories every time, whatever broad phase finds the
 //! pairs (the pair list is canonical), and a snapshot restart continues bit-identically.
 
-mod common;
-use common::*;
+use crate::common::*;
 use dem_core::prelude::*;
 
 fn scene(seed: u64) -> (Particles, Vec<Wall>) {
