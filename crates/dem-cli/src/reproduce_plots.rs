@@ -52,8 +52,10 @@ struct Panel {
     curves: Vec<Curve>,
     /// Vertical markers (x, label).
     marks: Vec<(f64, String)>,
-    /// A line of text in the upper left.
+    /// A line of text in the upper left (lower left with `note_low`).
     note: Option<String>,
+    /// Whether the note goes in the lower left, where the data leave room.
+    note_low: bool,
 }
 
 impl Panel {
@@ -65,6 +67,7 @@ impl Panel {
             curves: Vec::new(),
             marks: Vec::new(),
             note: None,
+            note_low: false,
         }
     }
 
@@ -199,7 +202,14 @@ where
     if let Some(n) = &p.note {
         chart.draw_series([Text::new(
             n.clone(),
-            (x0 + 0.03 * (x1 - x0), y1 - 0.1 * (y1 - y0)),
+            (
+                x0 + 0.03 * (x1 - x0),
+                if p.note_low {
+                    y0 + 0.08 * (y1 - y0)
+                } else {
+                    y1 - 0.1 * (y1 - y0)
+                },
+            ),
             ("sans-serif", 15).into_font().color(&BLACK),
         )])?;
     }
@@ -616,9 +626,14 @@ fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
         p.note = Some(format!(
             "{} runs; KS p (t2 vs t3) = {}",
             g.runs,
-            g.ks_p_value_t2_t3
-                .map_or("n/a".into(), |v| format!("{v:.3}"))
+            g.ks_p_value_t2_t3.map_or("n/a".into(), |v| if v < 1e-3 {
+                format!("{v:.1e}")
+            } else {
+                format!("{v:.3}")
+            })
         ));
+        // ln P falls to the right: the lower left is empty
+        p.note_low = true;
     }
     let mut s = Panel::new(
         "F* vs v0 (P(F) pooled over t2 and t3)",
