@@ -56,6 +56,8 @@ struct Panel {
     note: Option<String>,
     /// Whether the note goes in the lower left, where the data leave room.
     note_low: bool,
+    /// Extra room above the data for the legend, as a share of the data's height.
+    headroom: f64,
 }
 
 impl Panel {
@@ -68,6 +70,7 @@ impl Panel {
             marks: Vec::new(),
             note: None,
             note_low: false,
+            headroom: 0.0,
         }
     }
 
@@ -112,7 +115,7 @@ impl Panel {
         };
         let (x0, x1) = pad(x0, x1);
         let (y0, y1) = pad(y0, y1);
-        Some((x0, x1, y0, y1))
+        Some((x0, x1, y0, y1 + self.headroom * (y1 - y0)))
     }
 }
 
@@ -434,6 +437,8 @@ fn fig2(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
         p.curves.retain(|c| !c.points.is_empty());
     }
     let mut a = Panel::new("A/g vs v0 (mean ± standard error)", "v0 (cm/s)", "A/g");
+    // PC04's line ends in the upper right: room above it for the legend
+    a.headroom = 0.3;
     let pts: Vec<(f64, f64)> = summary
         .speeds
         .iter()
@@ -650,6 +655,8 @@ fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
         .iter()
         .filter_map(|r| r.f_star_inflection_mn.map(|f| (r.v0_cm_per_s, f)))
         .collect();
+    // points spread over the whole panel: room above them for the legend
+    s.headroom = 0.3;
     s.curve("breakpoint estimator", 0, Kind::Dots, pts.clone());
     s.curve("inflection estimator", 3, Kind::Dots, inf);
     let xs: Vec<f64> = pts.iter().map(|q| q.0).collect();
