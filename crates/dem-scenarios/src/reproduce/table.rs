@@ -78,7 +78,8 @@ pub struct VariantRow {
     /// Runs with a baseline partner at 238 cm/s (same bed seed and impact abscissa).
     pub paired_runs: usize,
     /// Mean over those pairs of α_variant/α_baseline − 1: the variant's effect with the
-    /// bed-to-bed scatter cancelled (0 for the baseline itself; NaN without pairs).
+    /// bed-to-bed scatter cancelled, the chaotic run-to-run scatter left in its error (0 for
+    /// the baseline itself; NaN without pairs).
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub paired_change_vs_baseline: f64,
     /// Its standard error over the pairs (NaN below two pairs).
@@ -209,7 +210,9 @@ fn paired_change<K: PartialEq>(variant: &[(K, f64)], baseline: &[(K, f64)]) -> S
 /// [`paired_change`] of `value` for the runs of `variant` at 238 cm/s against the baseline
 /// runs there, paired by bed seed and impact abscissa: the pair shares the bed's seeded
 /// preparation (the very same bed for the damping and dt variants), so the bed-to-bed scatter
-/// cancels.
+/// cancels. The chaotic run-to-run scatter does not: another dt or law on the same bed is
+/// another trajectory, and single runs on one bed differ by about as much as runs on
+/// different beds (docs/results/README.md, "reproduction/").
 fn paired_vs_baseline(
     results: &[MemberResult],
     variant: Variant,
