@@ -500,14 +500,18 @@ pub fn summarize_campaign(
         ours,
         uncertainty: fs.map(|f| f.slope_err).and_then(finite),
         band,
-        pass: in_band(ours, band) && xf.len() >= 4,
+        // a slope whose error spans the band says nothing: a pass needs it resolved
+        pass: in_band(ours, band)
+            && xf.len() >= 4
+            && fs.is_some_and(|f| f.slope_err < 0.5 * (band[1] - band[0])),
         unit: "mN s/cm".into(),
         note: fs.map_or("F* found at fewer than two speeds".into(), |f| {
             format!(
-                "F* = {:.1} (+- {:.1}) mN + slope x v0 over {} speeds; uncertainty: fit error",
+                "F* = {:.1} (+- {:.1}) mN + slope x v0 over {} speeds; uncertainty: fit error, which must be below the band's half width ({:.3}) for a pass",
                 f.intercept,
                 f.intercept_err,
-                xf.len()
+                xf.len(),
+                0.5 * (band[1] - band[0])
             )
         }),
     });
