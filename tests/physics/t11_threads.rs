@@ -15,13 +15,26 @@ fn bed() -> World<Pc04Law> {
     load_bed(&path, None).expect("committed bed loads").0
 }
 
-/// Runs the window on `threads` threads; returns every bit it produced.
-fn window(threads: usize, integrator: Integrator) -> (Vec<u64>, String, u64) {
+/// Runs `f` on a pool of `threads` threads.
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
-    pool.install(|| {
+    pool.install(f)
+}
+
+/// The bits of the named per-particle fields, field after field.
+fn bits(fields: &[&Vec<f64>]) -> Vec<u64> {
+    fields
+        .iter()
+        .flat_map(|v| v.iter().map(|x| x.to_bits()))
+        .collect()
+}
+
+/// Runs the window on `threads` threads; returns every bit it produced.
+fn window(threads: usize, integrator: Integrator) -> (Vec<u64>, String, u64) {
+    on_threads(threads, || {
         assert_eq!(rayon::current_num_threads(), threads);
         let config = DropConfig {
             duration_s: 3e-3,
@@ -36,10 +49,7 @@ fn window(threads: usize, integrator: Integrator) -> (Vec<u64>, String, u64) {
         let mut run = DropRun::new(bed(), config).unwrap();
         run.run(&mut Silent).unwrap();
         let p = run.world().particles();
-        let bits = [&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque]
-            .iter()
-            .flat_map(|v| v.iter().map(|x| x.to_bits()))
-            .collect();
+        let bits = bits(&[&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque]);
         // serde_json writes the shortest representation that reads back to the same f64
         let record = serde_json::to_string(run.record()).unwrap();
         (bits, record, run.world().neighbors().rebuilds())
@@ -88,11 +98,7 @@ fn threads_really_split_the_committed_bed() {
 #[test]
 fn drag_phase_is_bit_identical_for_1_and_2_threads() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let mut w = bed();
             w.edit_particles(|p| {
                 for k in 0..p.len() {
@@ -108,10 +114,7 @@ fn drag_phase_is_bit_identical_for_1_and_2_threads() {
             .unwrap();
             w.run(400).unwrap();
             let p = w.particles();
-            [&p.x, &p.y, &p.vx, &p.vy, &p.omega]
-                .iter()
-                .flat_map(|v| v.iter().map(|x| x.to_bits()))
-                .collect::<Vec<u64>>()
+            bits(&[&p.x, &p.y, &p.vx, &p.vy, &p.omega])
         })
     };
     assert!(

@@ -185,14 +185,21 @@ pub struct ReproduceSummary {
 
 /// φ of the distinct beds the members of `variant` at 238 cm/s dropped on.
 fn variant_bed_fraction(results: &[MemberResult], variant: Variant) -> Stat {
-    let members = results
-        .iter()
-        .filter(|r| r.member.variant == variant && r.member.v0_m_per_s == V238);
     Stat::of(
-        distinct_beds(members)
+        distinct_beds(runs_at_238(results, variant))
             .iter()
             .map(|r| r.bed.area_fraction_bulk),
     )
+}
+
+/// The members of `variant` at 238 cm/s, in plan order.
+fn runs_at_238(
+    results: &[MemberResult],
+    variant: Variant,
+) -> impl Iterator<Item = &MemberResult> + '_ {
+    results
+        .iter()
+        .filter(move |r| r.member.variant == variant && r.member.v0_m_per_s == V238)
 }
 
 /// Relative change x_v/x_b − 1 of each variant run against the baseline run with the same
@@ -219,9 +226,7 @@ fn paired_vs_baseline(
     value: fn(&MemberResult) -> f64,
 ) -> Stat {
     let runs = |v: Variant| -> Vec<((u64, f64), f64)> {
-        results
-            .iter()
-            .filter(|r| r.member.variant == v && r.member.v0_m_per_s == V238)
+        runs_at_238(results, v)
             .map(|r| ((r.member.bed.seed, r.member.impact_offset_m), value(r)))
             .collect()
     };
