@@ -628,14 +628,22 @@ fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
         if let Some(f) = g.pdf_penetration.as_ref().and_then(|q| q.f_star_mn) {
             p.marks.push((f, format!("F* = {f:.1} mN (t2+t3)")));
         }
-        p.note = Some(format!(
-            "{} runs; KS p (t2 vs t3) = {}",
-            g.runs,
-            g.ks_p_value_t2_t3.map_or("n/a".into(), |v| if v < 1e-3 {
-                format!("{v:.1e}")
-            } else {
-                format!("{v:.3}")
+        let p_text = |p: Option<f64>| {
+            p.map_or("n/a".into(), |v| {
+                if v < 1e-300 {
+                    "< 1e-300".into()
+                } else if v < 1e-3 {
+                    format!("{v:.1e}")
+                } else {
+                    format!("{v:.3}")
+                }
             })
+        };
+        p.note = Some(format!(
+            "{} runs; KS p (t2 vs t3): {} over runs, {} counting each force",
+            g.runs,
+            p_text(g.ks_p_value_t2_t3_runs),
+            p_text(g.ks_p_value_t2_t3)
         ));
         // ln P falls to the right: the lower left is empty
         p.note_low = true;

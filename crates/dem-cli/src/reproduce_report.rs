@@ -36,12 +36,17 @@ pub fn table(s: &ReproduceSummary) -> String {
     for r in &s.rows {
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} {} | {} | {}–{} | {} | {} |",
+            "| {} | {} | {} | {}{} | {} | {}–{} | {} | {} |",
             r.id,
             r.observable,
             r.pc04_text,
             num(r.ours),
-            r.unit,
+            // "1": dimensionless, no unit to print
+            if r.unit == "1" {
+                String::new()
+            } else {
+                format!(" {}", r.unit)
+            },
             num(r.uncertainty),
             r.band[0],
             r.band[1],

@@ -167,13 +167,78 @@ pub fn ks_counts(a: &[u64], b: &[u64]) -> Option<f64> {
     if na == 0 || nb == 0 {
         return None;
     }
+    Some(ks_p_value(ks_distance(a, b), na as usize, nb as usize))
+}
+
+/// Draws of the run-level permutation test of P(F) stationarity ([`ks_runs_permuted`]).
+pub const KS_PERMUTATIONS: usize = 9_999;
+
+/// Seed of those draws (fixed: a collection gives the same p every time).
+const KS_PERMUTATION_SEED: u64 = 0x5043_3034;
+
+/// Kolmogorov–Smirnov distance of two count histograms on the same bins.
+fn ks_distance(a: &[u64], b: &[u64]) -> f64 {
+    let (na, nb) = (a.iter().sum::<u64>() as f64, b.iter().sum::<u64>() as f64);
     let (mut ca, mut cb, mut d) = (0u64, 0u64, 0.0f64);
     for k in 0..a.len().max(b.len()) {
         ca += a.get(k).copied().unwrap_or(0);
         cb += b.get(k).copied().unwrap_or(0);
-        d = d.max((ca as f64 / na as f64 - cb as f64 / nb as f64).abs());
+        d = d.max((ca as f64 / na - cb as f64 / nb).abs());
     }
-    Some(ks_p_value(d, na as usize, nb as usize))
+    d
+}
+
+/// p-value of "the pooled P(F) is the same at two times", with the *runs* as the independent
+/// samples: the KS distance of the pooled histograms is compared with its distribution when
+/// each run's two histograms are swapped with probability ½ (under stationarity they are
+/// exchangeable). Unlike [`ks_counts`], which treats every pooled force as independent, this
+/// holds when one run's forces are correlated (force chains; snapshots 0.2 ms apart share most
+/// contacts). `pairs` holds (first time, second time) per run; seeded, so deterministic.
+/// Resolution 1/(`draws` + 1). None without two runs or with an empty histogram.
+pub fn ks_runs_permuted(pairs: &[(&[u64], &[u64])], draws: usize) -> Option<f64> {
+    use rand::{RngExt, SeedableRng};
+    if pairs.len() < 2 || draws == 0 {
+        return None;
+    }
+    let len = pairs.iter().map(|(a, b)| a.len().max(b.len())).max()?;
+    let padded = |h: &[u64]| {
+        let mut v = h.to_vec();
+        v.resize(len, 0);
+        v
+    };
+    let runs: Vec<(Vec<u64>, Vec<u64>)> =
+        pairs.iter().map(|(a, b)| (padded(a), padded(b))).collect();
+    let first = pool_counts(runs.iter().map(|(a, _)| a.as_slice()));
+    let second = pool_counts(runs.iter().map(|(_, b)| b.as_slice()));
+    if first.iter().sum::<u64>() == 0 || second.iter().sum::<u64>() == 0 {
+        return None;
+    }
+    let observed = ks_distance(&first, &second);
+    // both times together are fixed by the data: a draw only picks which half is "first"
+    let total: Vec<u64> = first.iter().zip(&second).map(|(a, b)| a + b).collect();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(KS_PERMUTATION_SEED);
+    let (mut drawn_first, mut drawn_second) = (vec![0u64; len], vec![0u64; len]);
+    let mut as_far = 0usize;
+    for _ in 0..draws {
+        drawn_first.iter_mut().for_each(|c| *c = 0);
+        for (a, b) in &runs {
+            let h = if rng.random::<bool>() { b } else { a };
+            for (c, x) in drawn_first.iter_mut().zip(h) {
+                *c += x;
+            }
+        }
+        for ((s, t), f) in drawn_second.iter_mut().zip(&total).zip(&drawn_first) {
+            *s = t - f;
+        }
+        if drawn_first.iter().sum::<u64>() == 0 || drawn_second.iter().sum::<u64>() == 0 {
+            continue;
+        }
+        // the observed split is one of the draws' outcomes: count ties as "as far"
+        if ks_distance(&drawn_first, &drawn_second) >= observed * (1.0 - 1e-12) {
+            as_far += 1;
+        }
+    }
+    Some((as_far + 1) as f64 / (draws + 1) as f64)
 }
 
 /// A pooled P(F) and what is read off it.
@@ -251,8 +316,13 @@ pub struct Group {
     pub pdfs: Vec<PooledPdf>,
     /// P(F) pooled over the penetration times (the second and third), for F*(v₀).
     pub pdf_penetration: Option<PooledPdf>,
-    /// KS p-value of the pooled P(F) at the second vs the third time.
+    /// KS p-value of the pooled P(F) at the second vs the third time, every pooled force
+    /// counted as an independent sample.
     pub ks_p_value_t2_t3: Option<f64>,
+    /// p-value of the same KS distance with the runs as the samples (t2 and t3 swapped
+    /// within random runs, [`ks_runs_permuted`]); None below two runs.
+    #[serde(default)]
+    pub ks_p_value_t2_t3_runs: Option<f64>,
 }
 
 impl Group {
@@ -308,6 +378,14 @@ impl Group {
         let ks = (pooled.len() >= 3)
             .then(|| ks_counts(&pooled[1], &pooled[2]))
             .flatten();
+        let run_pairs: Vec<(&[u64], &[u64])> = members
+            .iter()
+            .filter_map(|m| match (m.force_counts.get(1), m.force_counts.get(2)) {
+                (Some(a), Some(b)) => Some((a.counts.as_slice(), b.counts.as_slice())),
+                _ => None,
+            })
+            .collect();
+        let ks_runs = ks_runs_permuted(&run_pairs, KS_PERMUTATIONS);
         let pdf_penetration = (pooled.len() >= 3)
             .then(|| PooledPdf::new(f64::NAN, pool_counts([&pooled[1][..], &pooled[2][..]])));
         Self {
@@ -332,6 +410,7 @@ impl Group {
                 .collect(),
             pdf_penetration,
             ks_p_value_t2_t3: ks,
+            ks_p_value_t2_t3_runs: ks_runs,
         }
     }
 }
@@ -432,6 +511,70 @@ mod tests {
         assert!(ks_counts(&a, &b).expect("p") < 1e-6);
     }
 
+    /// A synthetic ensemble: per run, `contacts` forces (exponential, mean = the run's own
+    /// scale × `t3_scale` at the second time), each counted `repeats` times as pooled
+    /// snapshots count a persistent contact; binned at 0.5 mN.
+    fn correlated_runs(rng: &mut rand_pcg::Pcg64, t3_scale: f64) -> Vec<(Vec<u64>, Vec<u64>)> {
+        use rand::RngExt;
+        let (runs, contacts, repeats) = (20, 60, 11);
+        let mut hist = |scale: f64| {
+            let mut h = vec![0u64; 400];
+            for _ in 0..contacts {
+                let f = -scale * (1.0 - rng.random::<f64>()).ln();
+                h[((f / BIN_MN) as usize).min(399)] += repeats;
+            }
+            h
+        };
+        (0..runs)
+            .map(|r| {
+                let scale = 20.0 + 2.0 * (r % 5) as f64; // the beds differ
+                (hist(scale), hist(scale * t3_scale))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn run_level_ks_holds_its_size_where_the_pooled_one_does_not() {
+        use rand::SeedableRng;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let (trials, draws) = (100, 199);
+        let (mut pooled_rejects, mut runs_rejects) = (0, 0);
+        for _ in 0..trials {
+            let runs = correlated_runs(&mut rng, 1.0);
+            let pairs: Vec<(&[u64], &[u64])> = runs
+                .iter()
+                .map(|(a, b)| (a.as_slice(), b.as_slice()))
+                .collect();
+            let a = pool_counts(pairs.iter().map(|p| p.0));
+            let b = pool_counts(pairs.iter().map(|p| p.1));
+            pooled_rejects += usize::from(ks_counts(&a, &b).expect("p") < 0.05);
+            runs_rejects += usize::from(ks_runs_permuted(&pairs, draws).expect("p") < 0.05);
+        }
+        // stationary by construction: a calibrated test rejects 5 % (binomial sd 2.2 %); the
+        // pooled test counts each force 11 times and rejects far more often
+        assert!(
+            runs_rejects <= 12,
+            "run-level rejected {runs_rejects} of {trials}"
+        );
+        assert!(
+            pooled_rejects >= 80,
+            "pooled rejected only {pooled_rejects} of {trials}"
+        );
+        // a real change, forces 30 % larger at t3 in every run, is found at the resolution
+        let runs = correlated_runs(&mut rng, 1.3);
+        let pairs: Vec<(&[u64], &[u64])> = runs
+            .iter()
+            .map(|(a, b)| (a.as_slice(), b.as_slice()))
+            .collect();
+        assert_eq!(ks_runs_permuted(&pairs, draws), Some(1.0 / 200.0));
+        // the same ensemble collected twice gives the same p
+        assert_eq!(
+            ks_runs_permuted(&pairs, draws),
+            ks_runs_permuted(&pairs, draws)
+        );
+        assert_eq!(ks_runs_permuted(&pairs[..1], draws), None);
+    }
+
     #[test]
     fn katsuragi_durian_recovers_its_constants() {
         // integrate M dv/dt = M g − M v²/d − κ z exactly enough at 10 µs, then fit the
@@ -470,6 +613,7 @@ mod tests {
             pdfs: Vec::new(),
             pdf_penetration: None,
             ks_p_value_t2_t3: None,
+            ks_p_value_t2_t3_runs: None,
         };
         let fit = katsuragi_durian(&group, g).expect("fit");
         assert!((fit.drag_length_m / d - 1.0).abs() < 0.01, "{fit:?}");

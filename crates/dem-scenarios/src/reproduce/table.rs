@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::reproduce::ensemble::{
     groups, katsuragi_durian, line_fit, origin_fit, Group, KatsuragiDurian, LineFit, Stat,
+    KS_PERMUTATIONS,
 };
 use crate::reproduce::member::MemberResult;
 use crate::reproduce::plan::{Plan, Variant, V112, V238};
@@ -262,6 +263,27 @@ fn in_band(x: Option<f64>, band: [f64; 2]) -> bool {
     x.is_some_and(|v| v >= band[0] && v <= band[1])
 }
 
+/// "none", or how many runs of which speed never reached v ≤ 0.05 v₀ (t_stop undefined).
+fn unstopped_runs(base: &[&Group]) -> String {
+    let list: Vec<String> = base
+        .iter()
+        .filter(|g| g.t_stop_s.n < g.runs)
+        .map(|g| {
+            format!(
+                "{} of {} at {:.0} cm/s",
+                g.runs - g.t_stop_s.n,
+                g.runs,
+                cm(g.v0_m_per_s)
+            )
+        })
+        .collect();
+    if list.is_empty() {
+        "none".into()
+    } else {
+        list.join(", ")
+    }
+}
+
 fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
@@ -380,7 +402,7 @@ pub fn summarize_campaign(
     };
     let band = [0.11, 0.20];
     let ours = finite(ts.mean);
-    let stopped_everywhere = t_stops.len() == base.len() && !base.is_empty();
+    let each_speed_has_t_stop = t_stops.len() == base.len() && !base.is_empty();
     rows.push(Row {
         id: "P2".into(),
         observable: "stopping time t_stop (v <= 0.05 v0), mean over the speeds".into(),
@@ -389,13 +411,12 @@ pub fn summarize_campaign(
         ours,
         uncertainty: finite(ts.std),
         band,
-        pass: in_band(ours, band) && spread <= 0.20 && stopped_everywhere,
+        pass: in_band(ours, band) && spread <= 0.20 && each_speed_has_t_stop,
         unit: "s".into(),
         note: format!(
-            "uncertainty: sigma over the speeds; spread (max - min)/mean = {:.1} % (criterion <= 20 %); {} of {} speeds stopped in every run's record",
+            "uncertainty: sigma over the speeds; spread (max - min)/mean = {:.1} % (criterion <= 20 %); runs still moving at the record's end, left out of their speed's mean (which they bias low): {}",
             100.0 * spread,
-            t_stops.len(),
-            base.len()
+            unstopped_runs(&base)
         ),
     });
     // P3
@@ -466,27 +487,34 @@ pub fn summarize_campaign(
             f4.map_or(0, |s| s.n)
         ),
     });
-    // P6 at 112 cm/s
+    // P6 at 112 cm/s: the runs are the independent samples (one run's forces are correlated)
     let g112 = at(Variant::Baseline, V112);
-    let ks = g112.and_then(|g| g.ks_p_value_t2_t3);
+    let ks_runs = g112.and_then(|g| g.ks_p_value_t2_t3_runs);
+    let ks_pooled = g112.and_then(|g| g.ks_p_value_t2_t3);
     let tail = g112
         .and_then(|g| g.pdf_penetration.as_ref())
         .and_then(|p| p.tail_r_squared);
     let band = [0.05, 1.0];
     rows.push(Row {
         id: "P6".into(),
-        observable: "P(F) stationary in penetration: KS p-value of pooled P(F) at t2 = 0.05 s vs t3 = 0.12 s, 112 cm/s".into(),
+        observable: "P(F) stationary in penetration: p-value of the KS distance between the pooled P(F) at t2 = 0.05 s and t3 = 0.12 s, 112 cm/s, runs as the samples (t2, t3 swapped within random runs)".into(),
         pc04: None,
         pc04_text: "time invariant during penetration, exponential tail".into(),
-        ours: ks,
+        ours: ks_runs,
         uncertainty: None,
         band,
-        pass: ks.is_some_and(|p| p > 0.05) && tail.is_some_and(|r| r >= 0.95),
+        pass: ks_runs.is_some_and(|p| p > 0.05) && tail.is_some_and(|r| r >= 0.95),
         unit: "1".into(),
         note: format!(
-            "also needs ln P linear above F* (R^2 >= 0.95): R^2 = {}; pooled over {} runs",
+            "also needs ln P linear above F* (R^2 >= 0.95): R^2 = {}; {} runs, {} permutations; the KS p counting every pooled force as independent is {} (it is not: force chains, and snapshots 0.2 ms apart share most contacts)",
             tail.map_or("n/a".into(), |r| format!("{r:.3}")),
-            g112.map_or(0, |g| g.runs)
+            g112.map_or(0, |g| g.runs),
+            KS_PERMUTATIONS,
+            ks_pooled.map_or("n/a".into(), |p| if p < 1e-300 {
+                "below 1e-300".into()
+            } else {
+                format!("{p:.1e}")
+            }),
         ),
     });
     // P7: F*(v0)
@@ -637,5 +665,34 @@ mod tests {
         // a run against itself changes nothing; no partner gives no pair
         assert_eq!(paired_change(&baseline, &baseline).mean, 0.0);
         assert_eq!(paired_change(&[(7, 1.0)], &baseline).n, 0);
+    }
+
+    #[test]
+    fn unstopped_runs_are_counted_per_speed() {
+        // a group whose t_stop is known for `stopped` of `runs` members
+        let group = |v0: f64, runs: usize, stopped: usize| Group {
+            variant: Variant::Baseline,
+            v0_m_per_s: v0,
+            runs,
+            accel_over_g: Stat::of([]),
+            accel_over_g_linear: Stat::of([]),
+            mean_accel_over_g: Stat::of([]),
+            t_stop_s: Stat::of((0..runs).map(|k| if k < stopped { 0.2 } else { f64::NAN })),
+            depth_final_m: Stat::of([]),
+            psd_exponent: Stat::of([]),
+            mean_force_fig4_window_n: Stat::of([]),
+            mean_series: [Vec::new(), Vec::new(), Vec::new()],
+            mean_spectrum: [Vec::new(), Vec::new()],
+            pdfs: Vec::new(),
+            pdf_penetration: None,
+            ks_p_value_t2_t3: None,
+            ks_p_value_t2_t3_runs: None,
+        };
+        let (a, b, c) = (group(1.12, 50, 48), group(2.38, 5, 5), group(4.0, 5, 4));
+        assert_eq!(unstopped_runs(&[&b]), "none");
+        assert_eq!(
+            unstopped_runs(&[&a, &b, &c]),
+            "2 of 50 at 112 cm/s, 1 of 5 at 400 cm/s"
+        );
     }
 }
