@@ -52,7 +52,7 @@ struct Panel {
     curves: Vec<Curve>,
     /// Vertical markers (x, label).
     marks: Vec<(f64, String)>,
-    /// A line of text in the upper left (lower left with `note_low`).
+    /// Text in the upper left (lower left with `note_low`), one or more lines.
     note: Option<String>,
     /// Whether the note goes in the lower left, where the data leave room.
     note_low: bool,
@@ -203,18 +203,21 @@ where
         }
     }
     if let Some(n) = &p.note {
-        chart.draw_series([Text::new(
-            n.clone(),
-            (
-                x0 + 0.03 * (x1 - x0),
-                if p.note_low {
-                    y0 + 0.08 * (y1 - y0)
-                } else {
-                    y1 - 0.1 * (y1 - y0)
-                },
-            ),
-            ("sans-serif", 15).into_font().color(&BLACK),
-        )])?;
+        // one text per line, stacked away from the frame's edge
+        let lines: Vec<&str> = n.lines().collect();
+        let step = 0.05 * (y1 - y0);
+        chart.draw_series(lines.iter().enumerate().map(|(k, line)| {
+            let y = if p.note_low {
+                y0 + 0.08 * (y1 - y0) + (lines.len() - 1 - k) as f64 * step
+            } else {
+                y1 - 0.1 * (y1 - y0) - k as f64 * step
+            };
+            Text::new(
+                line.to_string(),
+                (x0 + 0.03 * (x1 - x0), y),
+                ("sans-serif", 15).into_font().color(&BLACK),
+            )
+        }))?;
     }
     chart
         .configure_series_labels()
@@ -640,7 +643,7 @@ fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
             })
         };
         p.note = Some(format!(
-            "{} runs; KS p (t2 vs t3): {} over runs, {} counting each force",
+            "{} runs; KS p of t2 vs t3:\n{} with the runs as samples,\n{} counting each force",
             g.runs,
             p_text(g.ks_p_value_t2_t3_runs),
             p_text(g.ks_p_value_t2_t3)

@@ -85,7 +85,10 @@ pub struct DropSummary {
     pub psd_fits: Vec<PowerLawFit>,
     /// P(F) in the 1.5 D half-disk at the requested times.
     pub force_pdfs: Vec<PdfSummary>,
-    /// KS p-value of P(F) at the second vs the third requested time (stationarity).
+    /// KS p-value of P(F) at the second vs the third requested time (stationarity), every
+    /// pooled force counted as independent: it overstates significance (pooled snapshots
+    /// share contacts, chains correlate forces); an ensemble tests with the runs as samples
+    /// ([`crate::reproduce::ensemble::ks_runs_permuted`]).
     pub pdf_ks_p_value_t2_t3: Option<f64>,
     /// Wall-clock time of the stepping, s.
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
