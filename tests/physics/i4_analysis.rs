@@ -1,7 +1,10 @@
 //! I4 of physics-spec §6: the analysis code on synthetic data with a known answer.
 
-use dem_scenarios::analysis::force_pdf::{crossover, force_histogram, ks_two_sample};
+use dem_scenarios::analysis::force_pdf::{
+    crossover, crossover_breakpoint, force_counts, force_histogram, ks_two_sample,
+};
 use dem_scenarios::analysis::psd::{fit_power_law, welch};
+use dem_scenarios::reproduce::ensemble::{bins_from_counts, f_star_bootstrap_sd, pool_counts};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -120,4 +123,49 @@ fn ks_distinguishes_and_accepts() {
     let c = gaussian_core_exponential_tail(13.0, 3000, 9);
     assert!(ks_two_sample(&a, &b).unwrap().1 > 0.05);
     assert!(ks_two_sample(&a, &c).unwrap().1 < 1e-3);
+}
+
+/// An ensemble of `runs` runs of `forces` forces each (F_c = 10 mN), as per-run histograms.
+fn synthetic_ensemble(runs: usize, forces: usize, seed: u64) -> Vec<Vec<u64>> {
+    (0..runs as u64)
+        .map(|r| {
+            force_counts(&gaussian_core_exponential_tail(
+                10.0,
+                forces,
+                1000 * seed + r,
+            ))
+        })
+        .collect()
+}
+
+fn pooled_f_star(runs: &[Vec<u64>]) -> f64 {
+    let pooled = pool_counts(runs.iter().map(|h| h.as_slice()));
+    crossover_breakpoint(&bins_from_counts(&pooled)).expect("F*")
+}
+
+#[test]
+fn f_star_bootstrap_error_matches_the_scatter_of_independent_ensembles() {
+    // the truth: how far F* of independent ensembles of 20 small runs scatter
+    let f_stars: Vec<f64> = (1..=12)
+        .map(|seed| pooled_f_star(&synthetic_ensemble(20, 150, seed)))
+        .collect();
+    let mean = f_stars.iter().sum::<f64>() / 12.0;
+    let scatter = (f_stars.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / 11.0).sqrt();
+    // the bootstrap from one ensemble alone, averaged over three ensembles
+    let boot: f64 = (1..=3)
+        .map(|seed| f_star_bootstrap_sd(&synthetic_ensemble(20, 150, seed), 100).expect("sd"))
+        .sum::<f64>()
+        / 3.0;
+    println!("F* {mean:.2} mN; scatter of 12 ensembles {scatter:.2} mN, bootstrap {boot:.2} mN");
+    assert!(
+        boot > 0.5 * scatter && boot < 2.0 * scatter,
+        "bootstrap {boot:.2} vs scatter {scatter:.2}"
+    );
+    // ten times the forces per run: a smaller error
+    let large = f_star_bootstrap_sd(&synthetic_ensemble(20, 1500, 1), 100).expect("sd");
+    assert!(large < 0.6 * boot, "{large:.2} vs {boot:.2}");
+    // identical runs fix F* exactly; one run gives no error
+    let same = vec![synthetic_ensemble(1, 3000, 5)[0].clone(); 10];
+    assert_eq!(f_star_bootstrap_sd(&same, 50), Some(0.0));
+    assert_eq!(f_star_bootstrap_sd(&same[..1], 50), None);
 }

@@ -668,7 +668,18 @@ fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
         .collect();
     // points spread over the whole panel: room above them for the legend
     s.headroom = 0.3;
-    s.curve("breakpoint estimator", 0, Kind::Dots, pts.clone());
+    let errs: Vec<f64> = summary
+        .speeds
+        .iter()
+        .filter(|r| r.f_star_mn.is_some())
+        .map(|r| r.f_star_err_mn.unwrap_or(0.0))
+        .collect();
+    s.curve(
+        "breakpoint estimator (± bootstrap sd over the runs)",
+        0,
+        Kind::ErrorBars(errs),
+        pts.clone(),
+    );
     s.curve("inflection estimator", 3, Kind::Dots, inf);
     let xs: Vec<f64> = pts.iter().map(|q| q.0).collect();
     let ys: Vec<f64> = pts.iter().map(|q| q.1).collect();

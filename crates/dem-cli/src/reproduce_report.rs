@@ -143,7 +143,10 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
             pm(r.mean_accel_over_g, 1.0),
             pm(r.t_stop_s, 1.0),
             pm(r.depth_final_m, 100.0),
-            num(r.f_star_mn),
+            match (r.f_star_mn, r.f_star_err_mn) {
+                (Some(f), Some(e)) => format!("{f:.1} ± {e:.1}"),
+                (f, _) => num(f),
+            },
             num(kd.map(|k| 100.0 * k.drag_length_m)),
             num(kd.map(|k| k.kappa_n_per_m)),
         );

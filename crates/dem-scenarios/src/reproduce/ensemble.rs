@@ -241,6 +241,38 @@ pub fn ks_runs_permuted(pairs: &[(&[u64], &[u64])], draws: usize) -> Option<f64>
     Some((as_far + 1) as f64 / (draws + 1) as f64)
 }
 
+/// Bootstrap resamples behind [`f_star_bootstrap_sd`].
+pub const F_STAR_RESAMPLES: usize = 100;
+
+/// Seed of those resamples (fixed: a collection gives the same error every time).
+const F_STAR_BOOTSTRAP_SEED: u64 = 0x4633_3034;
+
+/// How well an ensemble fixes F*: the standard deviation (mN) of the breakpoint F* of the
+/// pooled histogram over `resamples` bootstrap ensembles, each as many runs drawn from `runs`
+/// with replacement (seeded, so deterministic). `runs` holds one count histogram per run.
+/// None below two runs, or when F* is found in fewer than half of the resamples.
+pub fn f_star_bootstrap_sd(runs: &[Vec<u64>], resamples: usize) -> Option<f64> {
+    use rand::{RngExt, SeedableRng};
+    if runs.len() < 2 {
+        return None;
+    }
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(F_STAR_BOOTSTRAP_SEED);
+    let f_stars: Vec<f64> = (0..resamples)
+        .filter_map(|_| {
+            let drawn = (0..runs.len()).map(|_| runs[rng.random_range(0..runs.len())].as_slice());
+            crossover_breakpoint(&bins_from_counts(&pool_counts(drawn)))
+        })
+        .collect();
+    if 2 * f_stars.len() < resamples {
+        return None;
+    }
+    finite(Stat::of(f_stars).std)
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
 /// A pooled P(F) and what is read off it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PooledPdf {
@@ -316,6 +348,9 @@ pub struct Group {
     pub pdfs: Vec<PooledPdf>,
     /// P(F) pooled over the penetration times (the second and third), for F*(v₀).
     pub pdf_penetration: Option<PooledPdf>,
+    /// Bootstrap error of `pdf_penetration`'s F* over the runs, mN ([`f_star_bootstrap_sd`]).
+    #[serde(default)]
+    pub f_star_err_mn: Option<f64>,
     /// KS p-value of the pooled P(F) at the second vs the third time, every pooled force
     /// counted as an independent sample.
     pub ks_p_value_t2_t3: Option<f64>,
@@ -386,6 +421,11 @@ impl Group {
             })
             .collect();
         let ks_runs = ks_runs_permuted(&run_pairs, KS_PERMUTATIONS);
+        let run_penetration: Vec<Vec<u64>> = run_pairs
+            .iter()
+            .map(|&(a, b)| pool_counts([a, b]))
+            .collect();
+        let f_star_err_mn = f_star_bootstrap_sd(&run_penetration, F_STAR_RESAMPLES);
         let pdf_penetration = (pooled.len() >= 3)
             .then(|| PooledPdf::new(f64::NAN, pool_counts([&pooled[1][..], &pooled[2][..]])));
         Self {
@@ -409,6 +449,7 @@ impl Group {
                 .map(|(&t, c)| PooledPdf::new(t, c))
                 .collect(),
             pdf_penetration,
+            f_star_err_mn,
             ks_p_value_t2_t3: ks,
             ks_p_value_t2_t3_runs: ks_runs,
         }
@@ -612,6 +653,7 @@ mod tests {
             mean_spectrum: [Vec::new(), Vec::new()],
             pdfs: Vec::new(),
             pdf_penetration: None,
+            f_star_err_mn: None,
             ks_p_value_t2_t3: None,
             ks_p_value_t2_t3_runs: None,
         };

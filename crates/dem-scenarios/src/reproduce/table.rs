@@ -115,6 +115,9 @@ pub struct SpeedRow {
     pub depth_final_m: Stat,
     /// F* of P(F) pooled over the penetration times, breakpoint estimator, mN.
     pub f_star_mn: Option<f64>,
+    /// Its bootstrap error over the runs, mN.
+    #[serde(default)]
+    pub f_star_err_mn: Option<f64>,
     /// F*, inflection estimator, mN.
     pub f_star_inflection_mn: Option<f64>,
     /// Katsuragi–Durian constants of the ensemble-mean trajectory.
@@ -358,6 +361,7 @@ pub fn summarize_campaign(
                 t_stop_s: g.t_stop_s,
                 depth_final_m: g.depth_final_m,
                 f_star_mn: pen.and_then(|p| p.f_star_mn),
+                f_star_err_mn: g.f_star_err_mn,
                 f_star_inflection_mn: pen.and_then(|p| p.f_star_inflection_mn),
                 katsuragi_durian: katsuragi_durian(g, G),
             }
@@ -539,12 +543,21 @@ pub fn summarize_campaign(
             && fs.is_some_and(|f| f.slope_err < 0.5 * (band[1] - band[0])),
         unit: "mN s/cm".into(),
         note: fs.map_or("F* found at fewer than two speeds".into(), |f| {
+            let errs: Vec<f64> = speeds.iter().filter_map(|s| s.f_star_err_mn).collect();
+            let err_range = if errs.is_empty() {
+                "n/a".to_string()
+            } else {
+                let lo = errs.iter().copied().fold(f64::MAX, f64::min);
+                let hi = errs.iter().copied().fold(f64::MIN, f64::max);
+                format!("{lo:.0}-{hi:.0}")
+            };
             format!(
-                "F* = {:.1} (+- {:.1}) mN + slope x v0 over {} speeds; uncertainty: fit error, which must be below the band's half width ({:.3}) for a pass",
+                "F* = {:.1} (+- {:.1}) mN + slope x v0 over {} speeds; uncertainty: fit error, which must be below the band's half width ({:.3}) for a pass; F* per speed +- {} mN (bootstrap over the runs)",
                 f.intercept,
                 f.intercept_err,
                 xf.len(),
-                0.5 * (band[1] - band[0])
+                0.5 * (band[1] - band[0]),
+                err_range
             )
         }),
     });
@@ -685,6 +698,7 @@ mod tests {
             mean_spectrum: [Vec::new(), Vec::new()],
             pdfs: Vec::new(),
             pdf_penetration: None,
+            f_star_err_mn: None,
             ks_p_value_t2_t3: None,
             ks_p_value_t2_t3_runs: None,
         };
