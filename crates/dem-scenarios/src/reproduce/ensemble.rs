@@ -200,28 +200,21 @@ pub fn ks_runs_permuted(pairs: &[(&[u64], &[u64])], draws: usize) -> Option<f64>
     if pairs.len() < 2 || draws == 0 {
         return None;
     }
-    let len = pairs.iter().map(|(a, b)| a.len().max(b.len())).max()?;
-    let padded = |h: &[u64]| {
-        let mut v = h.to_vec();
-        v.resize(len, 0);
-        v
-    };
-    let runs: Vec<(Vec<u64>, Vec<u64>)> =
-        pairs.iter().map(|(a, b)| (padded(a), padded(b))).collect();
-    let first = pool_counts(runs.iter().map(|(a, _)| a.as_slice()));
-    let second = pool_counts(runs.iter().map(|(_, b)| b.as_slice()));
+    let first = pool_counts(pairs.iter().map(|&(a, _)| a));
+    let second = pool_counts(pairs.iter().map(|&(_, b)| b));
     if first.iter().sum::<u64>() == 0 || second.iter().sum::<u64>() == 0 {
         return None;
     }
     let observed = ks_distance(&first, &second);
     // both times together are fixed by the data: a draw only picks which half is "first"
-    let total: Vec<u64> = first.iter().zip(&second).map(|(a, b)| a + b).collect();
+    let total = pool_counts([first.as_slice(), second.as_slice()]);
+    let len = total.len();
     let mut rng = rand_pcg::Pcg64::seed_from_u64(KS_PERMUTATION_SEED);
     let (mut drawn_first, mut drawn_second) = (vec![0u64; len], vec![0u64; len]);
     let mut as_far = 0usize;
     for _ in 0..draws {
         drawn_first.iter_mut().for_each(|c| *c = 0);
-        for (a, b) in &runs {
+        for &(a, b) in pairs {
             let h = if rng.random::<bool>() { b } else { a };
             for (c, x) in drawn_first.iter_mut().zip(h) {
                 *c += x;
@@ -269,7 +262,8 @@ pub fn f_star_bootstrap_sd(runs: &[Vec<u64>], resamples: usize) -> Option<f64> {
     finite(Stat::of(f_stars).std)
 }
 
-fn finite(x: f64) -> Option<f64> {
+/// `x` if it is finite.
+pub(crate) fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
 
@@ -452,6 +446,32 @@ impl Group {
             f_star_err_mn,
             ks_p_value_t2_t3: ks,
             ks_p_value_t2_t3_runs: ks_runs,
+        }
+    }
+}
+
+#[cfg(test)]
+impl Group {
+    /// A baseline group of `runs` runs at `v0_m_per_s` with no statistics, for tests to fill.
+    pub(crate) fn blank(v0_m_per_s: f64, runs: usize) -> Self {
+        Self {
+            variant: Variant::Baseline,
+            v0_m_per_s,
+            runs,
+            accel_over_g: Stat::of([]),
+            accel_over_g_linear: Stat::of([]),
+            mean_accel_over_g: Stat::of([]),
+            t_stop_s: Stat::of([]),
+            depth_final_m: Stat::of([]),
+            psd_exponent: Stat::of([]),
+            mean_force_fig4_window_n: Stat::of([]),
+            mean_series: [Vec::new(), Vec::new(), Vec::new()],
+            mean_spectrum: [Vec::new(), Vec::new()],
+            pdfs: Vec::new(),
+            pdf_penetration: None,
+            f_star_err_mn: None,
+            ks_p_value_t2_t3: None,
+            ks_p_value_t2_t3_runs: None,
         }
     }
 }
@@ -639,23 +659,8 @@ mod tests {
             v += dt * a(zm, vm);
         }
         let group = Group {
-            variant: Variant::Baseline,
-            v0_m_per_s: 2.0,
-            runs: 1,
-            accel_over_g: Stat::of([]),
-            accel_over_g_linear: Stat::of([]),
-            mean_accel_over_g: Stat::of([]),
-            t_stop_s: Stat::of([]),
-            depth_final_m: Stat::of([]),
-            psd_exponent: Stat::of([]),
-            mean_force_fig4_window_n: Stat::of([]),
             mean_series: series,
-            mean_spectrum: [Vec::new(), Vec::new()],
-            pdfs: Vec::new(),
-            pdf_penetration: None,
-            f_star_err_mn: None,
-            ks_p_value_t2_t3: None,
-            ks_p_value_t2_t3_runs: None,
+            ..Group::blank(2.0, 1)
         };
         let fit = katsuragi_durian(&group, g).expect("fit");
         assert!((fit.drag_length_m / d - 1.0).abs() < 0.01, "{fit:?}");

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::reproduce::ensemble::{
-    groups, katsuragi_durian, line_fit, origin_fit, Group, KatsuragiDurian, LineFit, Stat,
+    finite, groups, katsuragi_durian, line_fit, origin_fit, Group, KatsuragiDurian, LineFit, Stat,
     KS_PERMUTATIONS,
 };
 use crate::reproduce::member::MemberResult;
@@ -285,10 +285,6 @@ fn unstopped_runs(base: &[&Group]) -> String {
     } else {
         list.join(", ")
     }
-}
-
-fn finite(x: f64) -> Option<f64> {
-    x.is_finite().then_some(x)
 }
 
 fn cm(v: f64) -> f64 {
@@ -684,23 +680,8 @@ mod tests {
     fn unstopped_runs_are_counted_per_speed() {
         // a group whose t_stop is known for `stopped` of `runs` members
         let group = |v0: f64, runs: usize, stopped: usize| Group {
-            variant: Variant::Baseline,
-            v0_m_per_s: v0,
-            runs,
-            accel_over_g: Stat::of([]),
-            accel_over_g_linear: Stat::of([]),
-            mean_accel_over_g: Stat::of([]),
             t_stop_s: Stat::of((0..runs).map(|k| if k < stopped { 0.2 } else { f64::NAN })),
-            depth_final_m: Stat::of([]),
-            psd_exponent: Stat::of([]),
-            mean_force_fig4_window_n: Stat::of([]),
-            mean_series: [Vec::new(), Vec::new(), Vec::new()],
-            mean_spectrum: [Vec::new(), Vec::new()],
-            pdfs: Vec::new(),
-            pdf_penetration: None,
-            f_star_err_mn: None,
-            ks_p_value_t2_t3: None,
-            ks_p_value_t2_t3_runs: None,
+            ..Group::blank(v0, runs)
         };
         let (a, b, c) = (group(1.12, 50, 48), group(2.38, 5, 5), group(4.0, 5, 4));
         assert_eq!(unstopped_runs(&[&b]), "none");
