@@ -6,6 +6,8 @@
 pub mod args;
 pub mod commands;
 pub mod drop_figures;
+pub mod equivalence_report;
+pub mod member_pool;
 pub mod output;
 pub mod output_paths;
 pub mod plots;

@@ -204,3 +204,184 @@ fn plan_member_resume_and_collect() {
     assert!(String::from_utf8_lossy(&c.stderr).contains("missing"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A member JSON without what may differ between two runs of it (wall time, threads).
+fn stripped(path: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    let s = v["summary"].as_object_mut().unwrap();
+    for k in ["wall_time_s", "particle_steps_per_s", "threads"] {
+        s.remove(k);
+    }
+    v
+}
+
+#[test]
+fn jobs_are_bit_identical_and_compare_pairs_members() {
+    let (a, b, c, cmp) = (tmp("jobs2"), tmp("jobs1"), tmp("dt4"), tmp("cmp"));
+    let (da, db, dc, dcmp) = (
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        c.to_str().unwrap(),
+        cmp.to_str().unwrap(),
+    );
+    // members 0-1 as two processes side by side, and one after the other in this process
+    ok(&dem(
+        &[
+            "reproduce",
+            "--out",
+            da,
+            "--quick",
+            "--jobs",
+            "2",
+            "--members",
+            "0-1",
+        ],
+        &[],
+    ));
+    ok(&dem(
+        &[
+            "reproduce",
+            "--out",
+            db,
+            "--quick",
+            "--jobs",
+            "1",
+            "--threads",
+            "2",
+            "--members",
+            "0-1",
+        ],
+        &[],
+    ));
+    let (fa, fb) = (member_files(&a), member_files(&b));
+    assert_eq!(fa.len(), 2, "{fa:?}");
+    assert_eq!(
+        fa.iter().map(|p| p.file_name()).collect::<Vec<_>>(),
+        fb.iter().map(|p| p.file_name()).collect::<Vec<_>>()
+    );
+    for (x, y) in fa.iter().zip(&fb) {
+        assert_eq!(
+            stripped(x),
+            stripped(y),
+            "{} differs between --jobs 2 and 1",
+            x.display()
+        );
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["members_done"], 2);
+    assert!(summary["provenance"]["commands"][0]
+        .as_str()
+        .unwrap()
+        .contains("--members 0-1 --jobs 2"));
+    // refusals name what is wrong
+    let e = dem(
+        &[
+            "reproduce",
+            "--out",
+            da,
+            "--quick",
+            "--jobs",
+            "2",
+            "--threads",
+            "2",
+        ],
+        &[],
+    );
+    assert!(!e.status.success());
+    assert!(String::from_utf8_lossy(&e.stderr).contains("--jobs 1 --threads T"));
+    let e = dem(
+        &["reproduce", "--out", da, "--quick", "--members", "3-99"],
+        &[],
+    );
+    assert!(String::from_utf8_lossy(&e.stderr).contains("0..=15"));
+    // another step: same members (ids, beds, abscissae), only dt and integrator change
+    ok(&dem(
+        &[
+            "reproduce",
+            "--out",
+            dc,
+            "--quick",
+            "--members",
+            "0-1",
+            "--dt",
+            "4e-6",
+            "--integrator",
+            "predicted",
+            "--no-figures",
+        ],
+        &[],
+    ));
+    let plan = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("plan.json")).unwrap()).unwrap()
+    };
+    let (pa, pc) = (plan(&a), plan(&c));
+    assert_eq!(pc["sizes"]["dt_s"], 4e-6);
+    assert_eq!(pc["sizes"]["integrator"], "PredictedVelocity");
+    for (ma, mc) in pa["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(pc["members"].as_array().unwrap())
+    {
+        for k in ["id", "bed", "impact_offset_m", "v0_m_per_s", "variant"] {
+            assert_eq!(ma[k], mc[k]);
+        }
+        let half = if ma["variant"] == "half-dt" { 0.5 } else { 1.0 };
+        assert_eq!(mc["dt_s"].as_f64().unwrap(), half * 4e-6);
+        assert_eq!(mc["figure_run"], false);
+    }
+    let fc = member_files(&c);
+    let m: serde_json::Value = serde_json::from_slice(&std::fs::read(&fc[0]).unwrap()).unwrap();
+    assert_eq!(m["summary"]["integrator"], "PredictedVelocity");
+    assert_eq!(m["summary"]["dt_s"], 4e-6);
+    // a campaign against an identical one: every member observable equivalent with a zero
+    // difference; F* needs 10 pairs at 112 cm/s and is not tested; nothing is selected
+    ok(&dem(
+        &[
+            "reproduce",
+            "compare",
+            "--reference",
+            db,
+            "--candidate",
+            da,
+            "--candidate",
+            dc,
+            "--out",
+            dcmp,
+        ],
+        &[],
+    ));
+    let study: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cmp.join("equivalence.json")).unwrap())
+            .unwrap();
+    assert_eq!(study["tests"], 28);
+    assert!(study["fast_dt_s"].is_null());
+    let same = &study["candidates"][0];
+    assert_eq!(same["pairs"], 2);
+    for o in same["observables"].as_array().unwrap() {
+        if o["key"].as_str().unwrap().starts_with("f_star") {
+            assert!(o["pooled"].is_null(), "{o}");
+        } else if !o["pooled"].is_null() {
+            assert_eq!(o["pooled"]["mean"], 0.0, "{o}");
+            assert_eq!(o["pooled"]["equivalent"], true, "{o}");
+        }
+    }
+    // the other step differs somewhere, and is paired by id
+    let other = &study["candidates"][1];
+    assert_eq!(other["pairs"], 2);
+    assert_eq!(other["dt_s"], 4e-6);
+    assert!(other["observables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|o| o["pooled"]["mean"].as_f64().is_some_and(|m| m != 0.0)));
+    let png = std::fs::read(cmp.join("equivalence.png")).unwrap();
+    assert_eq!(&png[..4], b"\x89PNG");
+    assert!(std::fs::read_to_string(cmp.join("README.md"))
+        .unwrap()
+        .contains("TOST"));
+    for d in [a, b, c, cmp] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -109,6 +109,10 @@ pub struct DropSummary {
     /// Time step, s.
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub dt_s: f64,
+    /// Integration scheme (absent in summaries written before it was reported: the
+    /// half-step integrator, the only one a drop then used by default).
+    #[serde(default)]
+    pub integrator: dem_core::integrate::Integrator,
     /// Contact law.
     pub law: String,
     /// "completed", "interrupted: …" or "failed: …".
@@ -227,6 +231,7 @@ pub fn summarize_with_spectrum(
         sleep: world.sleep_params().cloned(),
         sleeping_grains_final: world.sleeping(),
         dt_s: cfg.dt_s,
+        integrator: cfg.integrator,
         law: dem_core::law::ContactLaw::name(world.law()),
         status: status.to_string(),
         warnings: rec.warnings.clone(),

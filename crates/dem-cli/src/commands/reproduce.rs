@@ -15,9 +15,57 @@ use dem_scenarios::reproduce::plan::{Plan, PlanSizes};
 use dem_scenarios::reproduce::table::{summarize_campaign, Provenance, ReproduceSummary};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::args::ThreadArgs;
+use crate::args::{time_step, IntegratorArg, ThreadArgs};
 use crate::progress::Bar;
 use crate::reproduce_plots::write_figures;
+
+/// The drops' time step and integrator, shared by the whole-campaign run and `plan`.
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct StepArgs {
+    /// Time step of the drops, s (the `half-dt` variant runs at half of it); default: the
+    /// plan's (1 us full, 2 us quick). The members keep their ids, beds and abscissae, so a
+    /// campaign at another step pairs member by member with one at the default.
+    #[arg(long, value_parser = time_step, value_name = "S")]
+    dt: Option<f64>,
+    /// Integrator of the drops.
+    #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
+    integrator: IntegratorArg,
+    /// No figure run: no member keeps the Fig. 1/3/4 data (7.5 MB in full mode), for a
+    /// campaign that is only compared with another (`dem reproduce compare`).
+    #[arg(long)]
+    no_figures: bool,
+}
+
+impl StepArgs {
+    /// The plan sizes of the chosen mode at this step.
+    fn sizes(&self, quick: bool) -> PlanSizes {
+        let base = if quick {
+            PlanSizes::quick()
+        } else {
+            PlanSizes::full()
+        };
+        let dt = self.dt.unwrap_or(base.dt_s);
+        PlanSizes {
+            figures: !self.no_figures,
+            ..base.with_step(dt, self.integrator.into())
+        }
+    }
+
+    /// The flags that reproduce this choice on a command line.
+    fn flags(&self) -> String {
+        let mut f = String::new();
+        if let Some(dt) = self.dt {
+            f.push_str(&format!(" --dt {dt:e}"));
+        }
+        if self.integrator != IntegratorArg::HalfStep {
+            f.push_str(" --integrator predicted");
+        }
+        if self.no_figures {
+            f.push_str(" --no-figures");
+        }
+        f
+    }
+}
 
 /// Arguments shared by the whole-campaign run and `plan`.
 #[derive(Debug, clap::Args)]
@@ -25,9 +73,20 @@ pub struct CampaignArgs {
     /// Campaign folder (created; a rerun resumes it).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// The same pipeline on a small scene (30 × 34 d₁ beds, 14 drops): a few minutes.
+    /// The same pipeline on a small scene (30 × 34 d₁ beds, 16 drops): a few minutes.
     #[arg(long)]
     quick: bool,
+    #[command(flatten)]
+    step: StepArgs,
+    /// Members run side by side, each on one thread in its own process (default: the
+    /// number of cores). `--jobs 1` runs them one after the other in this process, on
+    /// `--threads` threads. Results are bit-identical either way.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024), value_name = "N")]
+    jobs: Option<u32>,
+    /// Run only these members (plan indices, e.g. `0-19,25`); `collect` lists the others
+    /// as missing.
+    #[arg(long, value_name = "LIST")]
+    members: Option<String>,
     #[command(flatten)]
     threads: ThreadArgs,
 }
@@ -52,6 +111,24 @@ pub enum Step {
     Member(MemberArgs),
     /// Build the figures and the table from the finished members; list the missing ones.
     Collect(CollectArgs),
+    /// Paired equivalence of campaigns at other time steps against a reference campaign
+    /// (TOST at the margins of docs/coarse_dt_margins.md): equivalence.json, a figure and a
+    /// README in --out.
+    Compare(CompareArgs),
+}
+
+/// Arguments of `dem reproduce compare`.
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// The reference campaign folder.
+    #[arg(long, value_name = "DIR")]
+    reference: PathBuf,
+    /// A candidate campaign folder (repeat for several); members pair by id.
+    #[arg(long, value_name = "DIR", required = true)]
+    candidate: Vec<PathBuf>,
+    /// Where equivalence.json, equivalence.png/.svg and README.md go.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
 }
 
 /// Arguments of `dem reproduce plan`.
@@ -63,6 +140,8 @@ pub struct PlanArgs {
     /// The small pipeline-test campaign.
     #[arg(long)]
     quick: bool,
+    #[command(flatten)]
+    step: StepArgs,
     /// CPUs per Slurm task (the member's threads).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256), value_name = "N")]
     cpus_per_task: Option<u32>,
@@ -95,32 +174,38 @@ pub struct CollectArgs {
 /// Runs the command.
 pub fn run(a: ReproduceArgs) -> Result<()> {
     match a.step {
-        Some(Step::Plan(p)) => plan(&p.out, p.quick, p.cpus_per_task, p.mem_mb).map(|_| ()),
+        Some(Step::Plan(p)) => {
+            plan(&p.out, p.step.sizes(p.quick), p.cpus_per_task, p.mem_mb).map(|_| ())
+        }
         Some(Step::Member(m)) => member(m),
         Some(Step::Collect(c)) => collect(&c.out, &["dem reproduce collect".into()]).map(|_| ()),
+        Some(Step::Compare(c)) => {
+            crate::equivalence_report::compare(&c.reference, &c.candidate, &c.out)
+        }
         None => {
             let c = a.campaign;
             let out = c
                 .out
                 .ok_or_else(|| anyhow!("--out DIR is required (the campaign folder)"))?;
-            c.threads.install()?;
-            local(&out, c.quick)
+            let jobs = c.jobs.map_or_else(
+                || std::thread::available_parallelism().map_or(1, |n| n.get()),
+                |j| j as usize,
+            );
+            if jobs == 1 {
+                c.threads.install()?;
+            } else if c.threads.threads.is_some() {
+                bail!("--threads sets the threads of a member run in this process: with --jobs {jobs} every member runs on one thread of its own process; use --jobs 1 --threads T, or drop --threads");
+            }
+            local(&out, c.quick, c.step, jobs, c.members.as_deref())
         }
     }
 }
 
-fn sizes(quick: bool) -> PlanSizes {
-    if quick {
-        PlanSizes::quick()
-    } else {
-        PlanSizes::full()
-    }
-}
-
 /// Writes plan.json (refusing to replace a different plan) and reproduce.sbatch.
-fn plan(out: &Path, quick: bool, cpus: Option<u32>, mem_mb: Option<u32>) -> Result<Plan> {
+fn plan(out: &Path, sizes: PlanSizes, cpus: Option<u32>, mem_mb: Option<u32>) -> Result<Plan> {
+    let quick = sizes.mode == "quick";
     let dir = CampaignDir::new(out);
-    let plan = Plan::new(sizes(quick));
+    let plan = Plan::new(sizes);
     std::fs::create_dir_all(dir.members())
         .with_context(|| format!("creating {}", dir.members().display()))?;
     if dir.plan().exists() {
@@ -139,10 +224,12 @@ fn plan(out: &Path, quick: bool, cpus: Option<u32>, mem_mb: Option<u32>) -> Resu
             write_atomic(&dir.plan(), serde_json::to_string_pretty(&plan)?.as_bytes())?;
         } else if old != plan {
             bail!(
-                "{} holds a different campaign ({} mode, {} members): use another --out, or delete it to start over",
+                "{} holds a different campaign ({} mode, {} members, dt {} s, {:?}): use another --out, or delete it to start over",
                 out.display(),
                 old.sizes.mode,
-                old.members.len()
+                old.members.len(),
+                old.sizes.dt_s,
+                old.sizes.integrator
             );
         }
     } else {
@@ -281,15 +368,51 @@ impl Drop for BedLock {
 }
 
 /// All three steps on this machine, with a progress bar and ETA over the campaign.
-fn local(out: &Path, quick: bool) -> Result<()> {
-    let plan = plan(out, quick, None, None)?;
+fn local(
+    out: &Path,
+    quick: bool,
+    step: StepArgs,
+    jobs: usize,
+    selection: Option<&str>,
+) -> Result<()> {
+    let plan = plan(out, step.sizes(quick), None, None)?;
+    let chosen: Vec<&dem_scenarios::reproduce::plan::Member> = match selection {
+        None => plan.members.iter().collect(),
+        Some(text) => crate::member_pool::parse_selection(text, plan.members.len())
+            .map_err(|e| anyhow!(e))?
+            .into_iter()
+            .map(|i| &plan.members[i])
+            .collect(),
+    };
+    let command = format!(
+        "dem reproduce --out {}{}{}{}",
+        out.display(),
+        if quick { " --quick" } else { "" },
+        step.flags(),
+        selection.map_or(String::new(), |s| format!(" --members {s}"))
+    );
     let dir = CampaignDir::new(out);
-    let done_before = plan
-        .members
-        .iter()
-        .filter(|m| dir.finished(m).is_some())
-        .count();
-    let bar = ProgressBar::new(plan.members.len() as u64);
+    if jobs > 1 {
+        let outcome = crate::member_pool::run_members(out, &chosen, jobs)?;
+        if outcome.interrupted {
+            bail!(
+                "interrupted: finished members are kept in {}; rerun the same command to resume",
+                dir.members().display()
+            );
+        }
+        collect(out, &[format!("{command} --jobs {jobs}")])?;
+        if !outcome.failed.is_empty() {
+            let ids: Vec<String> = outcome
+                .failed
+                .iter()
+                .map(|(id, log)| format!("{id} ({})", log.display()))
+                .collect();
+            bail!("{} member(s) failed: {}", ids.len(), ids.join(", "));
+        }
+        return Ok(());
+    }
+    let done_before = chosen.iter().filter(|m| dir.finished(m).is_some()).count();
+    let bar = ProgressBar::new(chosen.len() as u64);
     bar.set_style(
         ProgressStyle::with_template(
             "reproduce [{elapsed_precise}] {bar:40} {pos}/{len} members, ETA {eta} {msg}",
@@ -300,7 +423,7 @@ fn local(out: &Path, quick: bool) -> Result<()> {
     bar.reset_eta();
     let mut sink = Bar::new(true);
     let mut failed = Vec::new();
-    for m in &plan.members {
+    for m in chosen {
         bar.set_message(m.id.clone());
         match ensure_member(&dir, m, &mut sink) {
             Ok(_) => {}
@@ -319,12 +442,7 @@ fn local(out: &Path, quick: bool) -> Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let command = format!(
-        "dem reproduce --out {}{}",
-        out.display(),
-        if quick { " --quick" } else { "" }
-    );
-    collect(out, &[command])?;
+    collect(out, &[format!("{command} --jobs 1")])?;
     if !failed.is_empty() {
         bail!("{} member(s) failed: {}", failed.len(), failed.join(", "));
     }

@@ -80,22 +80,6 @@ pub fn polyfit(t: &[f64], y: &[f64], degree: usize) -> Result<PolyFit, ScenarioE
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn recovers_a_parabola_far_from_the_origin() {
-        let t: Vec<f64> = (0..200).map(|k| 0.02 + k as f64 * 1e-3).collect();
-        let y: Vec<f64> = t.iter().map(|&t| 0.1 + 2.0 * t - 7.5 * t * t).collect();
-        let f = polyfit(&t, &y, 2).unwrap();
-        assert!((f.coefficients[2] + 7.5).abs() < 1e-9);
-        assert!((f.coefficients[1] - 2.0).abs() < 1e-9);
-        assert!((f.r_squared - 1.0).abs() < 1e-12);
-        assert!(polyfit(&t[..2], &y[..2], 2).is_err());
-    }
-}
-
 /// Weighted linear least squares: minimises Σ (wᵢ (rowsᵢ·β − yᵢ))². Returns β and the
 /// weighted sum of squared residuals.
 pub fn weighted_least_squares(
@@ -151,4 +135,20 @@ pub fn weighted_least_squares(
         })
         .sum();
     Ok((beta, sse))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_a_parabola_far_from_the_origin() {
+        let t: Vec<f64> = (0..200).map(|k| 0.02 + k as f64 * 1e-3).collect();
+        let y: Vec<f64> = t.iter().map(|&t| 0.1 + 2.0 * t - 7.5 * t * t).collect();
+        let f = polyfit(&t, &y, 2).unwrap();
+        assert!((f.coefficients[2] + 7.5).abs() < 1e-9);
+        assert!((f.coefficients[1] - 2.0).abs() < 1e-9);
+        assert!((f.r_squared - 1.0).abs() < 1e-12);
+        assert!(polyfit(&t[..2], &y[..2], 2).is_err());
+    }
 }

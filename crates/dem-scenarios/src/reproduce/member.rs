@@ -244,6 +244,7 @@ pub fn drop_config(member: &Member, width_m: f64) -> DropConfig {
         impact_x_m: Some(0.5 * width_m + member.impact_offset_m),
         duration_s: member.duration_s,
         dt_s: member.dt_s,
+        integrator: member.integrator,
         normal_damping: Some(member.normal_damping),
         picture_times_s: if member.figure_run {
             vec![0.01, 0.05, 0.2]

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use dem_core::integrate::Integrator;
 use dem_core::law::{NormalDamping, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
 
 use crate::bed::BedConfig;
@@ -127,6 +128,10 @@ pub struct Member {
     pub impact_offset_m: f64,
     /// Time step, s.
     pub dt_s: f64,
+    /// Integration scheme of the drop (absent in members planned before it could change:
+    /// the half-step integrator they used).
+    #[serde(default)]
+    pub integrator: Integrator,
     /// Simulated time after first contact, s.
     pub duration_s: f64,
     /// Normal damping of the drop.
@@ -161,8 +166,20 @@ pub struct PlanSizes {
     pub low_height_d1: f64,
     /// Time step of the baseline, s.
     pub dt_s: f64,
+    /// Integration scheme of every drop (absent in plans written before it could change:
+    /// the half-step integrator).
+    #[serde(default)]
+    pub integrator: Integrator,
     /// Simulated time after first contact, s.
     pub duration_s: f64,
+    /// Whether the first baseline run at 238 cm/s keeps the figure data (Figs. 1, 3, 4);
+    /// off for campaigns that only pair with another one (absent in older plans: on).
+    #[serde(default = "figures_default")]
+    pub figures: bool,
+}
+
+fn figures_default() -> bool {
+    true
 }
 
 impl PlanSizes {
@@ -181,7 +198,9 @@ impl PlanSizes {
             height_d1: None,
             low_height_d1: 65.0,
             dt_s: 1e-6,
+            integrator: Integrator::HalfStepVelocity,
             duration_s: 0.25,
+            figures: true,
         }
     }
 
@@ -201,7 +220,20 @@ impl PlanSizes {
             height_d1: Some(34.0),
             low_height_d1: 29.0,
             dt_s: 2e-6,
+            integrator: Integrator::HalfStepVelocity,
             duration_s: 0.13,
+            figures: true,
+        }
+    }
+
+    /// The same campaign at another time step and integrator: the same members (ids, beds,
+    /// abscissae, speeds, variants), only `dt_s` (halved for the `half-dt` variant) and the
+    /// integrator change, so that its members pair one to one with this plan's.
+    pub fn with_step(self, dt_s: f64, integrator: Integrator) -> Self {
+        Self {
+            dt_s,
+            integrator,
+            ..self
         }
     }
 }
@@ -256,7 +288,7 @@ impl Plan {
                         v0,
                         bed: bed(seed, sizes.height_d1),
                         offset: x,
-                        figure_run: v0 == V238 && seed == 1 && k == n / 2,
+                        figure_run: sizes.figures && v0 == V238 && seed == 1 && k == n / 2,
                     });
                 }
             }
@@ -326,6 +358,7 @@ impl Plan {
                 } else {
                     sizes.dt_s
                 },
+                integrator: sizes.integrator,
                 duration_s: sizes.duration_s,
                 normal_damping: if d.variant == Variant::TwoSided {
                     NormalDamping::TwoSided

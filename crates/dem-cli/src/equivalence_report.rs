@@ -1,0 +1,324 @@
+//! `dem reproduce compare`: the coarse-step equivalence study's outputs — `equivalence.json`,
+//! the figure `equivalence.png`/`.svg` (paired difference ± SE against dt for every
+//! observable, margins drawn) and a README with the per-observable table.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use dem_core::integrate::Integrator;
+use dem_scenarios::reproduce::equivalence::{
+    compare as compare_campaigns, select_fast_step, CandidateResult, DifferenceKind,
+    EquivalenceStudy, ALPHA, OBSERVABLES,
+};
+use dem_scenarios::reproduce::member::{write_atomic, CampaignDir, MemberResult};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::plots::ensure_font;
+
+/// Where the margins were fixed before the study.
+pub const MARGINS_FILE: &str = "docs/coarse_dt_margins.md";
+
+fn finished(dir: &Path) -> Result<(Vec<MemberResult>, usize, f64)> {
+    let c = CampaignDir::new(dir);
+    let plan = c
+        .load_plan()
+        .with_context(|| format!("{}: not a campaign folder", dir.display()))?;
+    let results: Vec<MemberResult> = plan.members.iter().filter_map(|m| c.finished(m)).collect();
+    Ok((results, plan.members.len(), plan.sizes.dt_s))
+}
+
+fn label(dir: &Path) -> String {
+    dir.file_name().map_or_else(
+        || dir.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Runs the comparison and writes its outputs into `out`.
+pub fn compare(reference: &Path, candidates: &[PathBuf], out: &Path) -> Result<()> {
+    let (reference_results, planned, reference_dt) = finished(reference)?;
+    if reference_results.is_empty() {
+        bail!(
+            "{}: the reference has no finished members",
+            reference.display()
+        );
+    }
+    let mut results = Vec::new();
+    for dir in candidates {
+        let (cand, _, _) = finished(dir)?;
+        if cand.is_empty() {
+            bail!("{}: the candidate has no finished members", dir.display());
+        }
+        results.push(compare_campaigns(&label(dir), &reference_results, &cand));
+    }
+    let (fast_dt_s, verdict) = select_fast_step(&results, planned);
+    let study = EquivalenceStudy {
+        margins_file: MARGINS_FILE.into(),
+        alpha: ALPHA,
+        reference: reference.display().to_string(),
+        reference_dt_s: reference_dt,
+        tests: results.len() * OBSERVABLES.len(),
+        candidates: results,
+        fast_dt_s,
+        verdict,
+    };
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    write_atomic(
+        &out.join("equivalence.json"),
+        serde_json::to_string_pretty(&study)?.as_bytes(),
+    )?;
+    figure(out, &study)?;
+    let readme = readme(&study);
+    write_atomic(&out.join("README.md"), readme.as_bytes())?;
+    print!("{}", table(&study));
+    eprintln!("{}", study.verdict);
+    Ok(())
+}
+
+fn integrator_name(i: Integrator) -> &'static str {
+    match i {
+        Integrator::HalfStepVelocity => "half-step",
+        Integrator::PredictedVelocity => "predicted",
+    }
+}
+
+/// Value in the unit the table and figure use: % for relative kinds.
+fn shown(kind: DifferenceKind, x: f64) -> f64 {
+    match kind {
+        DifferenceKind::Absolute => x,
+        _ => 100.0 * x,
+    }
+}
+
+fn unit(kind: DifferenceKind) -> &'static str {
+    match kind {
+        DifferenceKind::Absolute => "",
+        _ => " %",
+    }
+}
+
+/// The per-observable table (Markdown), one block per candidate.
+pub fn table(study: &EquivalenceStudy) -> String {
+    let mut s = String::new();
+    for c in &study.candidates {
+        s.push_str(&format!(
+            "\n### {} — dt {:.3} us, {}, {} pairs: {}\n\n",
+            c.label,
+            c.dt_s * 1e6,
+            integrator_name(c.integrator),
+            c.pairs,
+            if c.passes {
+                "equivalent on every observable".to_string()
+            } else {
+                format!(
+                    "not shown equivalent on {}",
+                    c.not_shown_equivalent.join(", ")
+                )
+            }
+        ));
+        s.push_str("| observable | pairs (left out) | mean difference ± SE | 90 % CI | margin | p (TOST) | equivalent |\n|---|---|---|---|---|---|---|\n");
+        for o in &c.observables {
+            let u = unit(o.kind);
+            match &o.pooled {
+                Some(t) => s.push_str(&format!(
+                    "| {} | {} ({}) | {:+.3} ± {:.3}{u} | [{:+.3}, {:+.3}]{u} | ±{}{u} | {:.3} | {} |\n",
+                    o.label,
+                    t.n,
+                    o.left_out,
+                    shown(o.kind, t.mean),
+                    shown(o.kind, t.se),
+                    shown(o.kind, t.ci90[0]),
+                    shown(o.kind, t.ci90[1]),
+                    shown(o.kind, o.margin),
+                    t.p,
+                    if t.equivalent { "yes" } else { "no" }
+                )),
+                None => s.push_str(&format!(
+                    "| {} | {} ({}) | — | — | ±{}{u} | — | not tested (too few pairs) |\n",
+                    o.label,
+                    o.per_group.iter().map(|g| g.n).sum::<usize>(),
+                    o.left_out,
+                    shown(o.kind, o.margin)
+                )),
+            }
+        }
+    }
+    s
+}
+
+fn readme(study: &EquivalenceStudy) -> String {
+    let mut s = String::from(
+        "# Coarse time step: paired equivalence against the 1 us reference\n\n\
+         Generated by `dem reproduce compare` (see `run.sh` beside this file for the one command \
+         that regenerates everything). Margins, pairing and the decision rule were fixed in \
+         [`docs/coarse_dt_margins.md`](../../coarse_dt_margins.md) before any candidate member \
+         was run. Every ± is a standard error (SE) over pairs; the F* rows use a bootstrap SE \
+         over the 112 cm/s pairs.\n\n",
+    );
+    s.push_str(&format!(
+        "**Verdict:** {}. Tests made: {} ({} observables × {} candidates); the decision is an \
+         intersection–union test (every observable at α = {}).\n\n",
+        study.verdict,
+        study.tests,
+        OBSERVABLES.len(),
+        study.candidates.len(),
+        study.alpha
+    ));
+    s.push_str("| candidate | dt | integrator | pairs | drop wall time (candidate / same members at 1 us) | passes |\n|---|---|---|---|---|---|\n");
+    for c in &study.candidates {
+        s.push_str(&format!(
+            "| {} | {:.3} us | {} | {} | {:.0} s / {:.0} s ({:.2}×) | {} |\n",
+            c.label,
+            c.dt_s * 1e6,
+            integrator_name(c.integrator),
+            c.pairs,
+            c.wall_time_s[0],
+            c.wall_time_s[1],
+            c.wall_time_s[1] / c.wall_time_s[0],
+            if c.passes { "yes" } else { "no" }
+        ));
+    }
+    s.push_str("\n![paired differences against dt](equivalence.png)\n");
+    s.push_str(&table(study));
+    s
+}
+
+fn figure(out: &Path, study: &EquivalenceStudy) -> Result<()> {
+    ensure_font();
+    let size = (1600, 1400);
+    let (png, svg) = (out.join("equivalence.png"), out.join("equivalence.svg"));
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        draw(&root, study)?;
+        root.present()?;
+    }
+    let root = SVGBackend::new(&svg, size).into_drawing_area();
+    draw(&root, study)?;
+    root.present()?;
+    Ok(())
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, study: &EquivalenceStudy) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let (title, body) = root.split_vertically(50);
+    title.draw(&Text::new(
+        "Paired difference (candidate - 1 us reference) against dt: mean ± SE (thick), 90 % CI (thin), margins dashed; filled = equivalent (TOST)",
+        (20, 15),
+        ("sans-serif", 20).into_font(),
+    ))?;
+    let panels = body.split_evenly((4, 4));
+    let mut candidates: Vec<&CandidateResult> = study.candidates.iter().collect();
+    candidates.sort_by(|a, b| a.dt_s.total_cmp(&b.dt_s));
+    let blue = RGBColor(31, 119, 180);
+    let red = RGBColor(214, 39, 40);
+    for (k, obs) in OBSERVABLES.iter().enumerate() {
+        let area = &panels[k];
+        let pts: Vec<(f64, f64, f64, f64, f64, bool)> = candidates
+            .iter()
+            .filter_map(|c| {
+                let o = c.observables.iter().find(|o| o.key == obs.key)?;
+                let t = o.pooled?;
+                Some((
+                    c.dt_s * 1e6,
+                    shown(obs.kind, t.mean),
+                    shown(obs.kind, t.se),
+                    shown(obs.kind, t.ci90[0]),
+                    shown(obs.kind, t.ci90[1]),
+                    t.equivalent,
+                ))
+            })
+            .collect();
+        let m = shown(obs.kind, obs.margin);
+        let (mut lo, mut hi) = (-1.6 * m, 1.6 * m);
+        for p in &pts {
+            lo = lo.min(p.3);
+            hi = hi.max(p.4);
+        }
+        let pad = 0.05 * (hi - lo);
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                format!(
+                    "{} ({}{})",
+                    obs.label,
+                    if obs.kind == DifferenceKind::Absolute {
+                        "abs."
+                    } else {
+                        "rel."
+                    },
+                    unit(obs.kind)
+                ),
+                ("sans-serif", 17),
+            )
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d((0.7f64..23.0).log_scale(), (lo - pad)..(hi + pad))?;
+        chart
+            .configure_mesh()
+            .x_labels(6)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .x_desc("dt (us)")
+            .light_line_style(WHITE)
+            .draw()?;
+        let dashed =
+            |y: f64| DashedLineSeries::new(vec![(0.7, y), (23.0, y)], 6, 4, red.stroke_width(2));
+        chart.draw_series(dashed(m))?;
+        chart.draw_series(dashed(-m))?;
+        chart.draw_series(LineSeries::new(
+            vec![(0.7, 0.0), (23.0, 0.0)],
+            BLACK.mix(0.3),
+        ))?;
+        for &(x, y, se, c_lo, c_hi, eq) in &pts {
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(x, c_lo), (x, c_hi)],
+                blue.mix(0.6).stroke_width(1),
+            )))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(x, y - se), (x, y + se)],
+                blue.stroke_width(4),
+            )))?;
+            let style = if eq { blue.filled() } else { WHITE.filled() };
+            chart.draw_series(std::iter::once(Circle::new((x, y), 6, style)))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (x, y),
+                6,
+                blue.stroke_width(2),
+            )))?;
+        }
+    }
+    // the last two panels: what the points are
+    let notes = [
+        format!(
+            "reference: {} (dt {:.1} us, half-step)",
+            study.reference,
+            study.reference_dt_s * 1e6
+        ),
+        "candidates (predicted velocity):".to_string(),
+    ];
+    let mut lines: Vec<String> = notes.to_vec();
+    for c in &candidates {
+        lines.push(format!(
+            "  {} us: {} pairs, {}",
+            c.dt_s * 1e6,
+            c.pairs,
+            if c.passes {
+                "passes".to_string()
+            } else {
+                format!("fails/untested: {}", c.not_shown_equivalent.len())
+            }
+        ));
+    }
+    lines.push(format!("margins: {MARGINS_FILE}"));
+    for (i, l) in lines.iter().enumerate() {
+        panels[14].draw(&Text::new(
+            l.clone(),
+            (15, 20 + 22 * i as i32),
+            ("sans-serif", 16).into_font(),
+        ))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,202 @@
+//! `dem reproduce --jobs N`: independent members side by side, each a `dem reproduce member
+//! --threads 1` child process, under one progress bar.
+//!
+//! A member is computed by exactly the code path of `dem reproduce member`, so its result is
+//! bit-identical to a member run alone (or on a Slurm node). Members whose bed is missing and
+//! already being prepared by a running child wait in the queue instead of preparing it a
+//! second time; the children's own bed locks cover other processes.
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use dem_scenarios::reproduce::member::CampaignDir;
+use dem_scenarios::reproduce::plan::Member;
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// What a pool run ended with.
+#[derive(Debug, Default)]
+pub struct PoolOutcome {
+    /// Members whose child failed, with the log that says why.
+    pub failed: Vec<(String, PathBuf)>,
+    /// Ctrl-C, SIGTERM or SIGHUP stopped the run (children were stopped; finished members
+    /// are kept).
+    pub interrupted: bool,
+}
+
+struct Running<'a> {
+    child: Child,
+    member: &'a Member,
+    /// The bed this child prepares (missing when it started).
+    preparing: Option<String>,
+    log: PathBuf,
+}
+
+fn spawn(out: &Path, member: &Member, log: &Path) -> Result<Child> {
+    let exe = std::env::current_exe().context("locating the dem binary")?;
+    let file = std::fs::File::create(log).with_context(|| format!("creating {}", log.display()))?;
+    let err = file.try_clone()?;
+    Command::new(exe)
+        .args(["reproduce", "member", "--out"])
+        .arg(out)
+        .args(["--index", &member.index.to_string(), "--threads", "1"])
+        .stdin(Stdio::null())
+        .stdout(file)
+        .stderr(err)
+        .spawn()
+        .with_context(|| format!("starting member {}", member.id))
+}
+
+/// Runs `members` of the campaign in `out`, `jobs` at a time; members already finished are
+/// skipped. Logs of failed members stay in `DIR/logs/`.
+pub fn run_members(out: &Path, members: &[&Member], jobs: usize) -> Result<PoolOutcome> {
+    let dir = CampaignDir::new(out);
+    let logs = out.join("logs");
+    std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    // a handler installed already (a test harness) leaves Ctrl-C to the default action
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+
+    let mut pending: VecDeque<&Member> = members
+        .iter()
+        .copied()
+        .filter(|m| dir.finished(m).is_none())
+        .collect();
+    let bar = ProgressBar::new(members.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "reproduce [{elapsed_precise}] {bar:40} {pos}/{len} members, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_position((members.len() - pending.len()) as u64);
+    bar.reset_eta();
+    let mut running: Vec<Running> = Vec::new();
+    let mut outcome = PoolOutcome::default();
+    loop {
+        if stop.load(Ordering::SeqCst) {
+            for r in &mut running {
+                let _ = r.child.kill();
+                let _ = r.child.wait();
+            }
+            bar.abandon();
+            outcome.interrupted = true;
+            return Ok(outcome);
+        }
+        while running.len() < jobs.max(1) {
+            let ready = pending.iter().position(|m| {
+                let key = m.bed.key();
+                dir.beds().join(format!("{key}.snap")).exists()
+                    || !running.iter().any(|r| r.preparing.as_deref() == Some(&key))
+            });
+            let Some(k) = ready else { break };
+            let Some(m) = pending.remove(k) else { break };
+            let key = m.bed.key();
+            let preparing = (!dir.beds().join(format!("{key}.snap")).exists()).then_some(key);
+            let log = logs.join(format!("{}.log", m.id));
+            let child = spawn(out, m, &log)?;
+            running.push(Running {
+                child,
+                member: m,
+                preparing,
+                log,
+            });
+        }
+        if running.is_empty() && pending.is_empty() {
+            break;
+        }
+        bar.set_message(
+            running
+                .iter()
+                .map(|r| r.member.id.as_str())
+                .collect::<Vec<_>>()
+                .join(" "),
+        );
+        let mut k = 0;
+        while k < running.len() {
+            match running[k].child.try_wait() {
+                Ok(Some(status)) => {
+                    let r = running.swap_remove(k);
+                    if status.success() && dir.finished(r.member).is_some() {
+                        let _ = std::fs::remove_file(&r.log);
+                    } else {
+                        bar.println(format!(
+                            "member {} failed ({status}); see {}",
+                            r.member.id,
+                            r.log.display()
+                        ));
+                        outcome.failed.push((r.member.id.clone(), r.log));
+                    }
+                    bar.inc(1);
+                }
+                Ok(None) => k += 1,
+                Err(e) => {
+                    let r = running.swap_remove(k);
+                    outcome
+                        .failed
+                        .push((format!("{} ({e})", r.member.id), r.log));
+                }
+            }
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    bar.finish_and_clear();
+    Ok(outcome)
+}
+
+/// Parses a member selection such as `0-19,25,30-32` against a plan of `len` members.
+pub fn parse_selection(text: &str, len: usize) -> Result<Vec<usize>, String> {
+    let mut out = Vec::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (a, b) = match part.split_once('-') {
+            Some((a, b)) => (a.trim(), b.trim()),
+            None => (part, part),
+        };
+        let parse = |s: &str| {
+            s.parse::<usize>().map_err(|_| {
+                format!(
+                    "--members: '{s}' in '{part}' is not a member index (0..={})",
+                    len.saturating_sub(1)
+                )
+            })
+        };
+        let (a, b) = (parse(a)?, parse(b)?);
+        if a > b || b >= len {
+            return Err(format!(
+                "--members: '{part}' is out of range: indices lie in 0..={} and a range runs low-high",
+                len.saturating_sub(1)
+            ));
+        }
+        out.extend(a..=b);
+    }
+    if out.is_empty() {
+        return Err("--members: empty selection (e.g. 0-19,25)".into());
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_selection;
+
+    #[test]
+    fn selections_parse_and_refuse_with_the_range() {
+        assert_eq!(
+            parse_selection("0-3,7, 2", 10).unwrap(),
+            vec![0, 1, 2, 3, 7]
+        );
+        assert_eq!(parse_selection("9", 10).unwrap(), vec![9]);
+        let e = parse_selection("5-10", 10).unwrap_err();
+        assert!(e.contains("0..=9") && e.contains("5-10"), "{e}");
+        assert!(parse_selection("3-1", 10).is_err());
+        assert!(parse_selection("a", 10).unwrap_err().contains("'a'"));
+        assert!(parse_selection(",", 10).is_err());
+    }
+}
