@@ -33,7 +33,9 @@ pub struct DropConfig {
     pub gap_m: f64,
     /// Simulated time after first contact, s.
     pub duration_s: f64,
-    /// Cadence of the time series (forces block-averaged over it), s.
+    /// Requested cadence of the time series (forces block-averaged over it), s. The record
+    /// samples every whole number of steps nearest to it (at least one step): see
+    /// [`DropConfig::actual_sample_interval_s`].
     pub sample_interval_s: f64,
     /// The projectile.
     pub projectile: DiskKind,
@@ -104,6 +106,24 @@ fn drop_key(name: &str) -> String {
 }
 
 impl DropConfig {
+    /// Steps per sample of the time series: the whole number nearest to
+    /// `sample_interval_s / dt_s`, at least 1.
+    pub fn steps_per_sample(&self) -> u64 {
+        (self.sample_interval_s / self.dt_s).round().max(1.0) as u64
+    }
+
+    /// The cadence the record really has, s: `steps_per_sample() · dt_s`, or exactly
+    /// `sample_interval_s` when that product equals it to round-off. A spectrum must use this,
+    /// not the request (at dt = 4 µs a 10 µs request samples every 3 steps, 12 µs).
+    pub fn actual_sample_interval_s(&self) -> f64 {
+        let actual = self.steps_per_sample() as f64 * self.dt_s;
+        if ((actual - self.sample_interval_s) / self.sample_interval_s).abs() < 1e-9 {
+            self.sample_interval_s
+        } else {
+            actual
+        }
+    }
+
     /// Checks the fields; errors name the field and the allowed range.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let pos = |name: &str, v: f64| ScenarioError::require_positive(&drop_key(name), v);
@@ -124,13 +144,6 @@ impl DropConfig {
                 drop_key("relax_s"),
                 self.relax_s,
                 "finite and >= 0",
-            ));
-        }
-        if self.sample_interval_s < self.dt_s {
-            return Err(ScenarioError::invalid(
-                drop_key("sample_interval_s"),
-                self.sample_interval_s,
-                format!(">= dt_s = {}", dem_core::error::readable(self.dt_s)),
             ));
         }
         if self.duration_s < self.sample_interval_s {
@@ -435,6 +448,18 @@ impl DropRun {
         let projectile = bed.edit_particles(|p| p.push(spec))??;
         bed.edit_particles(|p| p.id[projectile] = p.id.iter().copied().max().unwrap_or(0) + 1)?;
         let ids = bed.particles().id.clone();
+        let mut record = DropRecord::default();
+        let cadence = config.actual_sample_interval_s();
+        if cadence != config.sample_interval_s {
+            record.warnings.push(format!(
+                "the time series samples every {} step(s) of {} s, i.e. every {} s, not the requested {} ({} s); the spectrum uses the actual cadence",
+                config.steps_per_sample(),
+                dem_core::error::readable(config.dt_s),
+                dem_core::error::readable(cadence),
+                drop_key("sample_interval_s"),
+                dem_core::error::readable(config.sample_interval_s),
+            ));
+        }
         if let Some(mut sleep) = config.sleep.clone() {
             sleep.keep_awake.push(ids[projectile]);
             bed.set_sleep(Some(sleep))?;
@@ -446,7 +471,7 @@ impl DropRun {
             ids,
             surface,
             impact_x,
-            record: DropRecord::default(),
+            record,
             contact_step: None,
             wall_time_s: 0.0,
             steps_run: 0,
@@ -584,7 +609,7 @@ impl DropRun {
             self.push_sample(0.0, self.contact_force().y);
         }
         let contact_step = self.contact_step.expect("set above");
-        let per_sample = (self.config.sample_interval_s / dt).round().max(1.0) as u64;
+        let per_sample = self.config.steps_per_sample();
         let total = (self.config.duration_s / dt).round() as u64;
         let pdf_steps = self.pdf_steps();
         let picture_steps: Vec<(u64, f64)> = self
@@ -782,4 +807,29 @@ fn wall_extent(world: &World<Pc04Law>) -> (f64, f64) {
         }
     }
     (left, right)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DropConfig;
+
+    #[test]
+    fn the_record_cadence_is_a_whole_number_of_steps() {
+        let at = |dt_s: f64| DropConfig {
+            dt_s,
+            ..DropConfig::default()
+        };
+        // the default 10 µs at 1 µs: exactly the request (the reference arithmetic)
+        assert_eq!(at(1e-6).steps_per_sample(), 10);
+        assert_eq!(at(1e-6).actual_sample_interval_s(), 1e-5);
+        assert_eq!(at(2e-6).actual_sample_interval_s(), 1e-5);
+        // 10 µs is 2.5 steps of 4 µs: 3 steps are sampled, and the spectrum must know it
+        assert_eq!(at(4e-6).steps_per_sample(), 3);
+        assert!((at(4e-6).actual_sample_interval_s() - 12e-6).abs() < 1e-18);
+        assert!((at(8e-6).actual_sample_interval_s() - 8e-6).abs() < 1e-18);
+        // a step longer than the request: one sample per step (no longer refused)
+        assert_eq!(at(16e-6).steps_per_sample(), 1);
+        assert!(at(16e-6).validate().is_ok());
+        assert!((at(16e-6).actual_sample_interval_s() - 16e-6).abs() < 1e-18);
+    }
 }

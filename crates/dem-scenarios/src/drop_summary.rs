@@ -12,8 +12,9 @@ use crate::bed_metrics::SurfaceHeights;
 use crate::drop::DropRun;
 use crate::error::ScenarioError;
 
-/// Welch segment length for the force spectrum (40.96 ms at 100 kHz).
-pub const PSD_SEGMENT: usize = 4096;
+/// Welch segment length for the force spectrum, s (4096 samples at the default 100 kHz); at
+/// another cadence the segment keeps this duration, and so the frequency resolution.
+pub const PSD_SEGMENT_S: f64 = 0.04096;
 
 /// P(F) pooled around one time.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -124,13 +125,15 @@ pub struct DropSummary {
 /// The force spectrum of F_y over the penetration window, if the record covers it.
 pub fn force_spectrum(run: &DropRun) -> Option<Spectrum> {
     let s = &run.record().samples;
-    let fs = 1.0 / run.config().sample_interval_s;
+    let interval = run.config().actual_sample_interval_s();
+    let fs = 1.0 / interval;
+    let segment = (PSD_SEGMENT_S / interval).round() as usize;
     let f: Vec<f64> = s
         .iter()
         .filter(|x| x.t_s >= PENETRATION_START_S && x.t_s < PENETRATION_END_S)
         .map(|x| x.force_y_n)
         .collect();
-    welch(&f, fs, PSD_SEGMENT.min(f.len() / 2).max(8)).ok()
+    welch(&f, fs, segment.min(f.len() / 2).max(8)).ok()
 }
 
 /// Builds the summary of `run` with a status line.
