@@ -59,6 +59,7 @@ pub fn compare(reference: &Path, candidates: &[PathBuf], out: &Path) -> Result<(
         reference: reference.display().to_string(),
         reference_dt_s: reference_dt,
         tests: results.len() * OBSERVABLES.len(),
+        deciding_tests: results.len() * OBSERVABLES.iter().filter(|o| o.decides).count(),
         candidates: results,
         fast_dt_s,
         verdict,
@@ -132,7 +133,12 @@ pub fn table(study: &EquivalenceStudy) -> String {
                     shown(o.kind, t.ci90[1]),
                     shown(o.kind, o.margin),
                     t.p,
-                    if t.equivalent { "yes" } else { "no" }
+                    match (t.equivalent, o.decides) {
+                        (true, true) => "yes",
+                        (false, true) => "no",
+                        (true, false) => "yes (reported, not deciding)",
+                        (false, false) => "no (reported, not deciding)",
+                    }
                 )),
                 None => s.push_str(&format!(
                     "| {} | {} ({}) | — | — | ±{}{u} | — | not tested (too few pairs) |\n",
@@ -157,12 +163,14 @@ fn readme(study: &EquivalenceStudy) -> String {
          over the 112 cm/s pairs.\n\n",
     );
     s.push_str(&format!(
-        "**Verdict:** {}. Tests made: {} ({} observables × {} candidates); the decision is an \
-         intersection–union test (every observable at α = {}).\n\n",
+        "**Verdict:** {}. Tests made: {} ({} observables × {} candidates), {} of them deciding \
+         (the max overlap ratio is reported only: see the margins file's amendment); the \
+         decision is an intersection–union test (every deciding observable at α = {}).\n\n",
         study.verdict,
         study.tests,
         OBSERVABLES.len(),
         study.candidates.len(),
+        study.deciding_tests,
         study.alpha
     ));
     s.push_str("| candidate | dt | integrator | pairs | drop wall time (candidate / same members at 1 us) | passes |\n|---|---|---|---|---|---|\n");

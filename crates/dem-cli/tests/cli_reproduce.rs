@@ -356,6 +356,7 @@ fn jobs_are_bit_identical_and_compare_pairs_members() {
         serde_json::from_str(&std::fs::read_to_string(cmp.join("equivalence.json")).unwrap())
             .unwrap();
     assert_eq!(study["tests"], 28);
+    assert_eq!(study["deciding_tests"], 26);
     assert!(study["fast_dt_s"].is_null());
     let same = &study["candidates"][0];
     assert_eq!(same["pairs"], 2);

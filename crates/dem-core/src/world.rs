@@ -377,9 +377,16 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         self.step
     }
 
-    /// Largest overlap / smaller radius seen in any step so far.
+    /// Largest overlap / smaller radius seen in any step so far (since the world was made or
+    /// [`World::reset_max_overlap_ratio_seen`]; a snapshot carries it).
     pub fn max_overlap_ratio_seen(&self) -> f64 {
         self.max_overlap_ratio_seen
+    }
+
+    /// Starts [`World::max_overlap_ratio_seen`] afresh, e.g. when a drop starts on a bed whose
+    /// preparation (a collapse from a loose fill) overlapped more than the drop will.
+    pub fn reset_max_overlap_ratio_seen(&mut self) {
+        self.max_overlap_ratio_seen = 0.0;
     }
 
     /// Statistics of the last step.

@@ -381,6 +381,8 @@ impl DropRun {
             time_step_guard: config.time_step_guard,
             ..*bed.params()
         })?;
+        // the drop's own largest overlap: not the bed preparation's, which a snapshot carries
+        bed.reset_max_overlap_ratio_seen();
         if config.relax_s > 0.0 {
             run_for(&mut bed, config.relax_s)?;
         }

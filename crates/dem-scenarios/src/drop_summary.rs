@@ -74,7 +74,9 @@ pub struct DropSummary {
     /// Impact abscissa, m.
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub impact_x_m: f64,
-    /// Largest overlap / smaller radius of the run.
+    /// Largest overlap / smaller radius during the drop (its relaxation, approach and
+    /// penetration). Summaries written before 2026-12-17 also counted the bed's
+    /// preparation, whose collapse can overlap more than a slow impact.
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub max_overlap_ratio: f64,
     /// Peak |F_y| on the projectile, N.

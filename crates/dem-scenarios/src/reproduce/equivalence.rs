@@ -52,6 +52,8 @@ pub struct Observable {
     value: fn(&MemberResult) -> Option<f64>,
     /// For ensemble observables: the P(F) time whose pooled counts it reads, s.
     pdf_time_s: f64,
+    /// Whether its test enters the decision (see the amendment in the margins file).
+    pub decides: bool,
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -79,6 +81,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.02,
         value: |r| finite(r.summary.accel_over_g_parabola),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "accel_over_g_whole_stop",
@@ -87,6 +90,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.02,
         value: |r| r.summary.t_stop_s.and(finite(r.summary.mean_accel_over_g)),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "t_stop",
@@ -95,6 +99,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.02,
         value: |r| r.summary.t_stop_s.and_then(finite),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "depth_at_0p1s",
@@ -103,6 +108,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.02,
         value: |r| r.summary.depth_at_0p1s_m.and_then(finite),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "depth_final",
@@ -111,6 +117,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.02,
         value: |r| finite(r.summary.depth_final_m),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "psd_exponent",
@@ -119,6 +126,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.1,
         value: |r| r.summary.psd_fits.first().and_then(|f| finite(f.exponent)),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "mean_force_fig4_window",
@@ -127,6 +135,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.05,
         value: |r| r.summary.mean_force_fig4_window_n.and_then(finite),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "mean_force_t2",
@@ -135,6 +144,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.03,
         value: |r| pdf_at(r, T2_S).and_then(|p| finite(p.mean_force_n)),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "mean_force_t3",
@@ -143,6 +153,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.03,
         value: |r| pdf_at(r, T3_S).and_then(|p| finite(p.mean_force_n)),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "contacts_t2",
@@ -151,6 +162,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.03,
         value: |r| pdf_at(r, T2_S).map(|p| p.contacts as f64),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "contacts_t3",
@@ -159,6 +171,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.03,
         value: |r| pdf_at(r, T3_S).map(|p| p.contacts as f64),
         pdf_time_s: f64::NAN,
+        decides: true,
     },
     Observable {
         key: "f_star_t2",
@@ -167,6 +180,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.05,
         value: |_| None,
         pdf_time_s: T2_S,
+        decides: true,
     },
     Observable {
         key: "f_star_t3",
@@ -175,6 +189,7 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.05,
         value: |_| None,
         pdf_time_s: T3_S,
+        decides: true,
     },
     Observable {
         key: "max_overlap_ratio",
@@ -183,6 +198,9 @@ pub const OBSERVABLES: [Observable; 14] = [
         margin: 0.05,
         value: |r| finite(r.summary.max_overlap_ratio),
         pdf_time_s: f64::NAN,
+        // the committed reference's values include its beds' preparation (see the margins
+        // file's amendment): reported, not decisive
+        decides: false,
     },
 ];
 
@@ -465,6 +483,8 @@ pub struct ObservableResult {
     pub margin: f64,
     /// Pairs left out because the value is undefined in either run.
     pub left_out: usize,
+    /// Whether this test enters the decision.
+    pub decides: bool,
     /// The pooled test (`null`: too few pairs).
     pub pooled: Option<Tost>,
     /// Per group (not tested).
@@ -484,9 +504,9 @@ pub struct CandidateResult {
     pub pairs: usize,
     /// Every observable.
     pub observables: Vec<ObservableResult>,
-    /// Every observable's pooled TOST passes.
+    /// Every deciding observable's pooled TOST passes.
     pub passes: bool,
-    /// Keys of the observables that fail or could not be tested.
+    /// Keys of the deciding observables that fail or could not be tested.
     pub not_shown_equivalent: Vec<String>,
     /// Wall time of the candidate's drops, s, and of the same members in the reference.
     pub wall_time_s: [f64; 2],
@@ -573,6 +593,7 @@ fn member_observable(
         kind: obs.kind,
         margin: obs.margin,
         left_out,
+        decides: obs.decides,
         pooled: tost(&d, obs.margin),
         per_group,
     }
@@ -647,6 +668,7 @@ pub fn compare(
                     kind: obs.kind,
                     margin: obs.margin,
                     left_out: 0,
+                    decides: obs.decides,
                     pooled,
                     per_group: vec![GroupDifference {
                         variant: Variant::Baseline,
@@ -662,7 +684,7 @@ pub fn compare(
         .collect();
     let not_shown_equivalent: Vec<String> = observables
         .iter()
-        .filter(|o| !o.pooled.is_some_and(|t| t.equivalent))
+        .filter(|o| o.decides && !o.pooled.is_some_and(|t| t.equivalent))
         .map(|o| o.key.clone())
         .collect();
     let baseline = |r: &MemberResult| r.member.variant != Variant::HalfDt;
@@ -701,8 +723,10 @@ pub struct EquivalenceStudy {
     pub reference_dt_s: f64,
     /// Candidates in the order given.
     pub candidates: Vec<CandidateResult>,
-    /// Tests made (observables × candidates).
+    /// Tests made (observables × candidates), deciding or not.
     pub tests: usize,
+    /// Of those, the tests that enter the decision.
+    pub deciding_tests: usize,
     /// The largest candidate dt that passes on the whole plan, every smaller full candidate
     /// passing too (`null`: none).
     pub fast_dt_s: Option<f64>,
