@@ -126,3 +126,24 @@ for b in "$work/cluster/beds/"*.snap; do
   cmp "$b" "$work/local/beds/$(basename "$b")" || { echo "bed $(basename "$b") differs between cluster and local" >&2; exit 1; }
 done
 echo "bed snapshots identical between cluster and local"
+
+# 4. the fast preset (--fast): members side by side (--jobs 2) and one after the other on two
+# threads (--jobs 1 --threads 2) give the same summary outside provenance, which names the preset
+for j in 2 1; do
+  mkdir -p "$work/fast$j/beds" && cp "$work/local/beds/"*.snap "$work/fast$j/beds/"
+done
+"$dem" reproduce --out "$work/fast2" --quick --fast --jobs 2 > /dev/null
+"$dem" reproduce --out "$work/fast1" --quick --fast --jobs 1 --threads 2 > /dev/null
+python3 - "$work" <<'PY'
+import json, sys
+work = sys.argv[1]
+a, b = (json.load(open(f"{work}/fast{j}/summary.json")) for j in (2, 1))
+plan = json.load(open(f"{work}/fast2/plan.json"))
+preset = a["provenance"]["preset"]
+assert preset["name"] == "fast" and plan["sizes"]["dt_s"] == preset["dt_s"], preset
+assert plan["sizes"]["integrator"] == preset["integrator"] == "PredictedVelocity"
+assert a["members_done"] == a["members_planned"], a["missing"]
+a.pop("provenance"); b.pop("provenance")
+assert a == b, "--fast: --jobs 2 and --jobs 1 summaries differ outside provenance"
+print(f"fast check passed: {a['members_done']} members at dt {preset['dt_s']} s; --jobs 2 and --jobs 1 agree")
+PY

@@ -122,3 +122,49 @@ fn drag_phase_is_bit_identical_for_1_and_2_threads() {
         "drag: state differs between 1 and 2 threads"
     );
 }
+
+/// The `--fast` preset's step and integrator: a drop window through the impact on 1 and 2
+/// threads gives the same bits (state and every recorded sample).
+#[test]
+fn fast_preset_window_is_bit_identical_for_1_and_2_threads() {
+    use dem_scenarios::step_preset::FAST;
+    let run = |threads: usize| {
+        on_threads(threads, || {
+            let config = DropConfig {
+                duration_s: 0.02,
+                dt_s: FAST.dt_s,
+                integrator: FAST.integrator,
+                preset: Some(FAST.record()),
+                pdf_times_s: vec![0.01],
+                contact_window_s: [0.005, 0.008],
+                picture_times_s: Vec::new(),
+                ..DropConfig::default()
+            };
+            let mut run = DropRun::new(bed(), config).unwrap();
+            run.run(&mut Silent).unwrap();
+            let p = run.world().particles();
+            let summary = dem_scenarios::drop_summary::summarize(&run, "completed");
+            assert_eq!(summary.preset, Some(FAST.record()));
+            assert_eq!(summary.dt_s, FAST.dt_s);
+            (
+                bits(&[&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque]),
+                serde_json::to_string(run.record()).unwrap(),
+                run.world().neighbors().rebuilds(),
+            )
+        })
+    };
+    let (bits1, record1, rebuilds) = run(1);
+    assert!(
+        rebuilds > 2,
+        "the window must rebuild the list ({rebuilds})"
+    );
+    let (bits2, record2, _) = run(2);
+    assert!(
+        bits1 == bits2,
+        "fast preset: state differs between 1 and 2 threads"
+    );
+    assert!(
+        record1 == record2,
+        "fast preset: record differs between 1 and 2 threads"
+    );
+}

@@ -181,5 +181,21 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         "\n## Provenance\n\nversion {}, collected {} on {}; members' drop wall time {:.0} s in all.",
         p.version, p.date, p.machine, p.members_wall_time_s
     );
+    match (&p.preset, p.step) {
+        (Some(pr), _) => {
+            let _ = writeln!(
+                t,
+                "Drops at the step preset '{}': dt = {} us, {:?} integrator (validated: {}).",
+                pr.name,
+                pr.dt_s * 1e6,
+                pr.integrator,
+                pr.evidence
+            );
+        }
+        (None, Some((dt, i))) => {
+            let _ = writeln!(t, "Drops at dt = {} us, {i:?} integrator.", dt * 1e6);
+        }
+        (None, None) => {}
+    }
     t
 }

@@ -43,6 +43,9 @@ pub struct DropConfig {
     pub dt_s: f64,
     /// Integration scheme.
     pub integrator: Integrator,
+    /// The named preset `dt_s` and `integrator` come from, if any (e.g. `--fast`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub preset: Option<crate::step_preset::PresetRecord>,
     /// Override of the bed law's normal damping (`None`: keep the bed's).
     pub normal_damping: Option<NormalDamping>,
     /// Relaxation of the bed at the drop's law and dt before launch, s.
@@ -75,6 +78,7 @@ impl Default for DropConfig {
             projectile: PROJECTILE,
             dt_s: 1e-6,
             integrator: Integrator::HalfStepVelocity,
+            preset: None,
             normal_damping: None,
             relax_s: 0.0,
             pdf_times_s: vec![0.02, 0.05, 0.12, 0.20],

@@ -116,6 +116,9 @@ pub struct DropSummary {
     /// half-step integrator, the only one a drop then used by default).
     #[serde(default)]
     pub integrator: dem_core::integrate::Integrator,
+    /// The named step preset of the run (`null`: dt and integrator chosen by hand).
+    #[serde(default)]
+    pub preset: Option<crate::step_preset::PresetRecord>,
     /// Contact law.
     pub law: String,
     /// "completed", "interrupted: …" or "failed: …".
@@ -237,6 +240,7 @@ pub fn summarize_with_spectrum(
         sleeping_grains_final: world.sleeping(),
         dt_s: cfg.dt_s,
         integrator: cfg.integrator,
+        preset: cfg.preset.clone(),
         law: dem_core::law::ContactLaw::name(world.law()),
         status: status.to_string(),
         warnings: rec.warnings.clone(),

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use dem_scenarios::bed_file::{load_bed, BedSource};
 use dem_scenarios::drop::{DropConfig, DropRun};
+use dem_scenarios::step_preset::FAST;
 use dem_scenarios::ScenarioError;
 
 use crate::args::{
@@ -44,6 +45,10 @@ pub struct DropArgs {
     /// Integration scheme.
     #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
     integrator: IntegratorArg,
+    /// The validated fast step (dem_scenarios::step_preset::FAST: its dt and integrator,
+    /// shown equivalent to 1 us on ensembles of drops; see docs/results/coarse_dt).
+    #[arg(long, conflicts_with_all = ["dt", "integrator"])]
+    fast: bool,
     /// Impact abscissa, m (default: middle of the box).
     #[arg(long, value_name = "M")]
     impact_x: Option<f64>,
@@ -87,8 +92,13 @@ pub fn run(a: DropArgs) -> Result<()> {
     let config = DropConfig {
         v0_m_per_s: a.v0,
         duration_s: a.duration,
-        dt_s: a.dt,
-        integrator: a.integrator.into(),
+        dt_s: if a.fast { FAST.dt_s } else { a.dt },
+        integrator: if a.fast {
+            FAST.integrator
+        } else {
+            a.integrator.into()
+        },
+        preset: a.fast.then(|| FAST.record()),
         impact_x_m: a.impact_x,
         normal_damping: a.normal_damping.map(Into::into),
         relax_s: a
@@ -157,6 +167,20 @@ pub fn run(a: DropArgs) -> Result<()> {
 pub fn print_summary(s: &dem_scenarios::drop_summary::DropSummary) {
     let cm = 100.0;
     println!("status              {}", s.status);
+    match &s.preset {
+        Some(p) => println!(
+            "step                dt = {} us, {:?} (preset '{}', validated: {})",
+            p.dt_s * 1e6,
+            p.integrator,
+            p.name,
+            p.evidence
+        ),
+        None => println!(
+            "step                dt = {} us, {:?}",
+            s.dt_s * 1e6,
+            s.integrator
+        ),
+    }
     for w in &s.warnings {
         println!("warning             {w}");
     }

@@ -18,6 +18,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::args::{time_step, IntegratorArg, ThreadArgs};
 use crate::progress::Bar;
 use crate::reproduce_plots::write_figures;
+use dem_scenarios::step_preset::FAST;
 
 /// The drops' time step and integrator, shared by the whole-campaign run and `plan`.
 #[derive(Clone, Copy, Debug, clap::Args)]
@@ -30,6 +31,11 @@ pub struct StepArgs {
     /// Integrator of the drops.
     #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
     integrator: IntegratorArg,
+    /// The validated fast step for the drops (dem_scenarios::step_preset::FAST: its dt and
+    /// integrator, shown equivalent to 1 us on the reference ensembles; the beds are
+    /// prepared as usual).
+    #[arg(long, conflicts_with_all = ["dt", "integrator"])]
+    fast: bool,
     /// No figure run: no member keeps the Fig. 1/3/4 data (7.5 MB in full mode), for a
     /// campaign that is only compared with another (`dem reproduce compare`).
     #[arg(long)]
@@ -45,15 +51,23 @@ impl StepArgs {
             PlanSizes::full()
         };
         let dt = self.dt.unwrap_or(base.dt_s);
+        let stepped = if self.fast {
+            base.with_preset(&FAST)
+        } else {
+            base.with_step(dt, self.integrator.into())
+        };
         PlanSizes {
             figures: !self.no_figures,
-            ..base.with_step(dt, self.integrator.into())
+            ..stepped
         }
     }
 
     /// The flags that reproduce this choice on a command line.
     fn flags(&self) -> String {
         let mut f = String::new();
+        if self.fast {
+            f.push_str(" --fast");
+        }
         if let Some(dt) = self.dt {
             f.push_str(&format!(" --dt {dt:e}"));
         }
@@ -511,6 +525,8 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<ReproduceSummary> {
             .collect(),
         machine: machine(),
         date: iso_date(SystemTime::now()),
+        step: Some((plan.sizes.dt_s, plan.sizes.integrator)),
+        preset: plan.sizes.preset.clone(),
     };
     let summary = summarize_campaign(&plan, &results, provenance);
     write_atomic(

@@ -245,6 +245,7 @@ pub fn drop_config(member: &Member, width_m: f64) -> DropConfig {
         duration_s: member.duration_s,
         dt_s: member.dt_s,
         integrator: member.integrator,
+        preset: member.preset.clone(),
         normal_damping: Some(member.normal_damping),
         picture_times_s: if member.figure_run {
             vec![0.01, 0.05, 0.2]

@@ -9,6 +9,7 @@ use dem_core::law::{NormalDamping, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
 
 use crate::bed::BedConfig;
 use crate::grains::{PROJECTILE, SMALL_GRAIN};
+use crate::step_preset::{PresetRecord, StepPreset};
 
 /// PC04's impact speeds, m/s (Fig. 2).
 pub const PC04_SPEEDS_M_PER_S: [f64; 7] = [1.12, 1.50, 2.00, 2.38, 3.00, 3.63, 4.00];
@@ -132,6 +133,9 @@ pub struct Member {
     /// the half-step integrator they used).
     #[serde(default)]
     pub integrator: Integrator,
+    /// The named preset of `dt_s` and `integrator`, if any (`--fast`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<PresetRecord>,
     /// Simulated time after first contact, s.
     pub duration_s: f64,
     /// Normal damping of the drop.
@@ -170,6 +174,9 @@ pub struct PlanSizes {
     /// the half-step integrator).
     #[serde(default)]
     pub integrator: Integrator,
+    /// The named preset of `dt_s` and `integrator`, if any (`--fast`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<PresetRecord>,
     /// Simulated time after first contact, s.
     pub duration_s: f64,
     /// Whether the first baseline run at 238 cm/s keeps the figure data (Figs. 1, 3, 4);
@@ -199,6 +206,7 @@ impl PlanSizes {
             low_height_d1: 65.0,
             dt_s: 1e-6,
             integrator: Integrator::HalfStepVelocity,
+            preset: None,
             duration_s: 0.25,
             figures: true,
         }
@@ -221,6 +229,7 @@ impl PlanSizes {
             low_height_d1: 29.0,
             dt_s: 2e-6,
             integrator: Integrator::HalfStepVelocity,
+            preset: None,
             duration_s: 0.13,
             figures: true,
         }
@@ -233,7 +242,16 @@ impl PlanSizes {
         Self {
             dt_s,
             integrator,
+            preset: None,
             ..self
+        }
+    }
+
+    /// The same campaign at a named preset's step and integrator (see [`Self::with_step`]).
+    pub fn with_preset(self, preset: &StepPreset) -> Self {
+        Self {
+            preset: Some(preset.record()),
+            ..self.with_step(preset.dt_s, preset.integrator)
         }
     }
 }
@@ -359,6 +377,7 @@ impl Plan {
                     sizes.dt_s
                 },
                 integrator: sizes.integrator,
+                preset: sizes.preset.clone(),
                 duration_s: sizes.duration_s,
                 normal_damping: if d.variant == Variant::TwoSided {
                     NormalDamping::TwoSided

@@ -155,6 +155,12 @@ pub struct Provenance {
     pub machine: String,
     /// When it was collected (UTC, ISO 8601).
     pub date: String,
+    /// The drops' baseline time step, s, and integrator (from the plan).
+    #[serde(default)]
+    pub step: Option<(f64, dem_core::integrate::Integrator)>,
+    /// The named step preset of the campaign (`--fast`), if any.
+    #[serde(default)]
+    pub preset: Option<crate::step_preset::PresetRecord>,
 }
 
 /// `summary.json` of `dem reproduce`.
