@@ -3,6 +3,7 @@
 //! which is most of the suite's compile time. Each module is one concept, named as before
 //! (`cargo test --test physics t05_single_grain::` runs one of them).
 
+mod committed_campaign;
 mod common;
 mod cundall_strack;
 mod custom_law;

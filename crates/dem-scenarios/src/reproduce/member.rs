@@ -1,7 +1,7 @@
 //! One ensemble member: prepare (or reuse) its bed, drop, and keep a compact result that the
 //! collection step needs — nothing else, so that results of a whole campaign stay small.
 
-use std::io::Write as _;
+use std::io::{Read as _, Write as _};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -118,9 +118,25 @@ impl CampaignDir {
     pub fn beds(&self) -> PathBuf {
         self.root.join("beds")
     }
-    /// Result file of `member`.
+    /// Result file of `member`: `ID.json`, or `ID.json.gz` for the figure run, whose
+    /// Fig. 1/3/4 data make it 7.5 MB of JSON (1.4 MB compressed), small enough to commit.
     pub fn result(&self, member: &Member) -> PathBuf {
-        self.members().join(format!("{}.json", member.id))
+        let ext = if member.figure_run { "json.gz" } else { "json" };
+        self.members().join(format!("{}.{ext}", member.id))
+    }
+
+    /// Reads a result file, decompressing a `.gz` one.
+    fn read_result(path: &Path) -> Option<Vec<u8>> {
+        let bytes = std::fs::read(path).ok()?;
+        if path.extension().is_some_and(|e| e == "gz") {
+            let mut out = Vec::new();
+            flate2::read::GzDecoder::new(bytes.as_slice())
+                .read_to_end(&mut out)
+                .ok()?;
+            Some(out)
+        } else {
+            Some(bytes)
+        }
     }
     /// Loads `plan.json`.
     pub fn load_plan(&self) -> Result<Plan, ScenarioError> {
@@ -135,8 +151,11 @@ impl CampaignDir {
     /// The finished result of `member`, if its file is complete and belongs to this member
     /// (a half-written or foreign file counts as not done).
     pub fn finished(&self, member: &Member) -> Option<MemberResult> {
-        let text = std::fs::read_to_string(self.result(member)).ok()?;
-        let r: MemberResult = serde_json::from_str(&text).ok()?;
+        // a figure run written before it was compressed is still found
+        let plain = self.members().join(format!("{}.json", member.id));
+        let bytes =
+            Self::read_result(&self.result(member)).or_else(|| Self::read_result(&plain))?;
+        let r: MemberResult = serde_json::from_slice(&bytes).ok()?;
         (r.member == *member).then_some(r)
     }
 }
@@ -336,6 +355,15 @@ pub fn ensure_member(
     let (result, _) = run_member(dir, member, progress)?;
     let json = serde_json::to_vec(&result)
         .map_err(|e| ScenarioError::Analysis(format!("serialising {}: {e}", member.id)))?;
-    write_atomic(&dir.result(member), &json)?;
+    let path = dir.result(member);
+    if path.extension().is_some_and(|e| e == "gz") {
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+        gz.write_all(&json)
+            .and_then(|()| gz.finish())
+            .map_err(|e| ScenarioError::io(&path, e))
+            .and_then(|bytes| write_atomic(&path, &bytes))?;
+    } else {
+        write_atomic(&path, &json)?;
+    }
     Ok((result, true))
 }
