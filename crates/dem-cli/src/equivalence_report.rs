@@ -118,12 +118,12 @@ pub fn table(study: &EquivalenceStudy) -> String {
                 )
             }
         ));
-        s.push_str("| observable | pairs (left out) | mean difference ± SE | 90 % CI | margin | p (TOST) | equivalent |\n|---|---|---|---|---|---|---|\n");
+        s.push_str("| observable | pairs (left out) | mean difference ± SE | 90 % CI | margin | p (TOST) | equivalent | SD of a pair | pairs for 80 % power |\n|---|---|---|---|---|---|---|---|---|\n");
         for o in &c.observables {
             let u = unit(o.kind);
             match &o.pooled {
                 Some(t) => s.push_str(&format!(
-                    "| {} | {} ({}) | {:+.3} ± {:.3}{u} | [{:+.3}, {:+.3}]{u} | ±{}{u} | {:.3} | {} |\n",
+                    "| {} | {} ({}) | {:+.3} ± {:.3}{u} | [{:+.3}, {:+.3}]{u} | ±{}{u} | {:.3} | {} | {:.2}{u} | {:.0} |\n",
                     o.label,
                     t.n,
                     o.left_out,
@@ -138,10 +138,12 @@ pub fn table(study: &EquivalenceStudy) -> String {
                         (false, true) => "no",
                         (true, false) => "yes (reported, not deciding)",
                         (false, false) => "no (reported, not deciding)",
-                    }
+                    },
+                    shown(o.kind, t.sd),
+                    t.pairs_for_80_percent_power
                 )),
                 None => s.push_str(&format!(
-                    "| {} | {} ({}) | — | — | ±{}{u} | — | not tested (too few pairs) |\n",
+                    "| {} | {} ({}) | — | — | ±{}{u} | — | not tested (too few pairs) | — | — |\n",
                     o.label,
                     o.per_group.iter().map(|g| g.n).sum::<usize>(),
                     o.left_out,
@@ -149,8 +151,45 @@ pub fn table(study: &EquivalenceStudy) -> String {
                 )),
             }
         }
+        per_group(&mut s, c);
     }
     s
+}
+
+/// The per-group (variant, v₀) means ± SE of one candidate: reported, not tested.
+fn per_group(s: &mut String, c: &CandidateResult) {
+    let Some(first) = c.observables.iter().find(|o| o.per_group.len() > 1) else {
+        return;
+    };
+    let groups: Vec<String> = first
+        .per_group
+        .iter()
+        .map(|g| format!("{} {:.0}", g.variant.name(), g.v0_m_per_s * 100.0))
+        .collect();
+    s.push_str(&format!(
+        "\nPer group (variant, v0 in cm/s; mean ± SE over its pairs, not tested):\n\n| observable | {} |\n|---|{}\n",
+        groups.join(" | "),
+        "---|".repeat(groups.len())
+    ));
+    for o in c.observables.iter().filter(|o| o.per_group.len() > 1) {
+        let cells: Vec<String> = o
+            .per_group
+            .iter()
+            .map(|g| {
+                if g.se.is_finite() {
+                    format!("{:+.2} ± {:.2}", shown(o.kind, g.mean), shown(o.kind, g.se))
+                } else {
+                    format!("{:+.2} (n = {})", shown(o.kind, g.mean), g.n)
+                }
+            })
+            .collect();
+        s.push_str(&format!(
+            "| {}{} | {} |\n",
+            o.label,
+            unit(o.kind),
+            cells.join(" | ")
+        ));
+    }
 }
 
 fn readme(study: &EquivalenceStudy) -> String {
@@ -231,7 +270,7 @@ where
                 let o = c.observables.iter().find(|o| o.key == obs.key)?;
                 let t = o.pooled?;
                 Some((
-                    c.dt_s * 1e6,
+                    (c.dt_s * 1e6).log2(),
                     shown(obs.kind, t.mean),
                     shown(obs.kind, t.se),
                     shown(obs.kind, t.ci90[0]),
@@ -250,34 +289,35 @@ where
         let mut chart = ChartBuilder::on(area)
             .caption(
                 format!(
-                    "{} ({}{})",
+                    "{} ({}{}){}",
                     obs.label,
                     if obs.kind == DifferenceKind::Absolute {
                         "abs."
                     } else {
                         "rel."
                     },
-                    unit(obs.kind)
+                    unit(obs.kind),
+                    if obs.decides { "" } else { ", not deciding" }
                 ),
                 ("sans-serif", 17),
             )
             .margin(8)
             .x_label_area_size(30)
             .y_label_area_size(50)
-            .build_cartesian_2d((0.7f64..23.0).log_scale(), (lo - pad)..(hi + pad))?;
+            .build_cartesian_2d(-0.5f64..4.5, (lo - pad)..(hi + pad))?;
         chart
             .configure_mesh()
             .x_labels(6)
-            .x_label_formatter(&|x| format!("{x:.0}"))
+            .x_label_formatter(&|x| format!("{:.0}", x.exp2()))
             .x_desc("dt (us)")
             .light_line_style(WHITE)
             .draw()?;
         let dashed =
-            |y: f64| DashedLineSeries::new(vec![(0.7, y), (23.0, y)], 6, 4, red.stroke_width(2));
+            |y: f64| DashedLineSeries::new(vec![(-0.5, y), (4.5, y)], 6, 4, red.stroke_width(2));
         chart.draw_series(dashed(m))?;
         chart.draw_series(dashed(-m))?;
         chart.draw_series(LineSeries::new(
-            vec![(0.7, 0.0), (23.0, 0.0)],
+            vec![(-0.5, 0.0), (4.5, 0.0)],
             BLACK.mix(0.3),
         ))?;
         for &(x, y, se, c_lo, c_hi, eq) in &pts {

@@ -399,7 +399,17 @@ pub struct Tost {
     pub p: f64,
     /// p < [`ALPHA`]: equivalent within ±δ.
     pub equivalent: bool,
+    /// The scatter of one pair's difference, SE·√n (an SD).
+    pub sd: f64,
+    /// Pairs this scatter needs for an 80 % chance to show equivalence when the true
+    /// difference is zero: (z₀.₉₅ + z₀.₉)² SD² / δ² — the test's power, said as a count.
+    pub pairs_for_80_percent_power: f64,
 }
+
+/// (z₀.₉₅ + z₀.₉)², the sample-size factor of a TOST at α = 0.05 with 80 % power at a true
+/// difference of zero.
+const POWER_FACTOR: f64 =
+    (1.644_853_626_951 + 1.281_551_565_545) * (1.644_853_626_951 + 1.281_551_565_545);
 
 /// TOST of mean `mean` with standard error `se` at margin `margin`; `dof = None` uses the
 /// normal law. An SE of zero (every difference the same, e.g. a campaign against itself)
@@ -433,6 +443,8 @@ pub fn tost_from(mean: f64, se: f64, n: usize, dof: Option<f64>, margin: f64) ->
         p_upper,
         p,
         equivalent: p < ALPHA,
+        sd: se * (n as f64).sqrt(),
+        pairs_for_80_percent_power: POWER_FACTOR * se * se * n as f64 / (margin * margin),
     })
 }
 
@@ -824,6 +836,9 @@ mod tests {
             .collect();
         let t = tost(&d, 1.0).unwrap();
         assert!((t.mean - 0.5).abs() < 1e-12 && (t.se - 0.25).abs() < 1e-12);
+        // SD 1 at δ = 1: 8.56 pairs for 80 % power
+        assert!((t.sd - 1.0).abs() < 1e-12);
+        assert!((t.pairs_for_80_percent_power - 8.5638).abs() < 1e-3);
         assert!((t.p_upper - 0.031_97).abs() < 1e-4, "{}", t.p_upper);
         assert!(t.p_lower < 1e-4 && t.equivalent);
         let q = 1.753_050;
