@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use dem_core::integrate::Integrator;
 use dem_scenarios::reproduce::equivalence::{
-    compare as compare_campaigns, select_fast_step, CandidateResult, DifferenceKind,
-    EquivalenceStudy, ALPHA, OBSERVABLES,
+    compare as compare_campaigns, select_fast_step, select_fast_step_resolvable, CandidateResult,
+    DifferenceKind, EquivalenceStudy, ALPHA, OBSERVABLES,
 };
 use dem_scenarios::reproduce::member::{write_atomic, CampaignDir, MemberResult};
 use plotters::coord::Shift;
@@ -36,7 +36,12 @@ fn label(dir: &Path) -> String {
 }
 
 /// Runs the comparison and writes its outputs into `out`.
-pub fn compare(reference: &Path, candidates: &[PathBuf], out: &Path) -> Result<()> {
+pub fn compare(
+    reference: &Path,
+    candidates: &[PathBuf],
+    controls: &[PathBuf],
+    out: &Path,
+) -> Result<()> {
     let (reference_results, planned, reference_dt) = finished(reference)?;
     if reference_results.is_empty() {
         bail!(
@@ -45,14 +50,24 @@ pub fn compare(reference: &Path, candidates: &[PathBuf], out: &Path) -> Result<(
         );
     }
     let mut results = Vec::new();
-    for dir in candidates {
+    let all = candidates
+        .iter()
+        .map(|d| (d, false))
+        .chain(controls.iter().map(|d| (d, true)));
+    for (dir, control) in all {
         let (cand, _, _) = finished(dir)?;
         if cand.is_empty() {
             bail!("{}: the candidate has no finished members", dir.display());
         }
-        results.push(compare_campaigns(&label(dir), &reference_results, &cand));
+        results.push(compare_campaigns(
+            &label(dir),
+            &reference_results,
+            &cand,
+            control,
+        ));
     }
     let (fast_dt_s, verdict) = select_fast_step(&results, planned);
+    let (fast_dt_s_resolvable, verdict_resolvable) = select_fast_step_resolvable(&results, planned);
     let study = EquivalenceStudy {
         margins_file: MARGINS_FILE.into(),
         alpha: ALPHA,
@@ -63,6 +78,8 @@ pub fn compare(reference: &Path, candidates: &[PathBuf], out: &Path) -> Result<(
         candidates: results,
         fast_dt_s,
         verdict,
+        fast_dt_s_resolvable,
+        verdict_resolvable,
     };
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     write_atomic(
@@ -74,6 +91,10 @@ pub fn compare(reference: &Path, candidates: &[PathBuf], out: &Path) -> Result<(
     write_atomic(&out.join("README.md"), readme.as_bytes())?;
     print!("{}", table(&study));
     eprintln!("{}", study.verdict);
+    eprintln!(
+        "over the resolvable observables: {}",
+        study.verdict_resolvable
+    );
     Ok(())
 }
 
@@ -104,8 +125,9 @@ pub fn table(study: &EquivalenceStudy) -> String {
     let mut s = String::new();
     for c in &study.candidates {
         s.push_str(&format!(
-            "\n### {} — dt {:.3} us, {}, {} pairs: {}\n\n",
+            "\n### {}{} — dt {:.3} us, {}, {} pairs: {}\n\n",
             c.label,
+            if c.control { " (control)" } else { "" },
             c.dt_s * 1e6,
             integrator_name(c.integrator),
             c.pairs,
@@ -118,12 +140,12 @@ pub fn table(study: &EquivalenceStudy) -> String {
                 )
             }
         ));
-        s.push_str("| observable | pairs (left out) | mean difference ± SE | 90 % CI | margin | p (TOST) | equivalent | SD of a pair | pairs for 80 % power |\n|---|---|---|---|---|---|---|---|---|\n");
+        s.push_str("| observable | pairs (left out) | mean difference ± SE | 90 % CI | margin | p (TOST) | equivalent | SD of a pair | pairs for 80 % power | reference run SD | pairs for 80 % power if uncorrelated | resolvable at these pairs |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         for o in &c.observables {
             let u = unit(o.kind);
             match &o.pooled {
                 Some(t) => s.push_str(&format!(
-                    "| {} | {} ({}) | {:+.3} ± {:.3}{u} | [{:+.3}, {:+.3}]{u} | ±{}{u} | {:.3} | {} | {:.2}{u} | {:.0} |\n",
+                    "| {} | {} ({}) | {:+.3} ± {:.3}{u} | [{:+.3}, {:+.3}]{u} | ±{}{u} | {:.3} | {} | {:.2}{u} | {:.0} | {} | {} | {} |\n",
                     o.label,
                     t.n,
                     o.left_out,
@@ -140,10 +162,15 @@ pub fn table(study: &EquivalenceStudy) -> String {
                         (false, false) => "no (reported, not deciding)",
                     },
                     shown(o.kind, t.sd),
-                    t.pairs_for_80_percent_power
+                    t.pairs_for_80_percent_power,
+                    o.reference_run_sd
+                        .map_or("—".into(), |x| format!("{:.2}{u}", shown(o.kind, x))),
+                    o.decorrelated_pairs_for_80_percent_power
+                        .map_or("—".into(), |x| format!("{x:.0}")),
+                    if o.resolvable { "yes" } else { "no" }
                 )),
                 None => s.push_str(&format!(
-                    "| {} | {} ({}) | — | — | ±{}{u} | — | not tested (too few pairs) | — | — |\n",
+                    "| {} | {} ({}) | — | — | ±{}{u} | — | not tested (too few pairs) | — | — | — | — | — |\n",
                     o.label,
                     o.per_group.iter().map(|g| g.n).sum::<usize>(),
                     o.left_out,
@@ -211,6 +238,12 @@ fn readme(study: &EquivalenceStudy) -> String {
         study.candidates.len(),
         study.deciding_tests,
         study.alpha
+    ));
+    s.push_str(&format!(
+        "**Over the observables this ensemble can resolve** (chaos alone, from the reference's \
+         own run-to-run scatter, leaves an 80 % power at the pairs at hand; a rule added after \
+         the first candidate was seen, see the margins file's second amendment): {}.\n\n",
+        study.verdict_resolvable
     ));
     s.push_str("| candidate | dt | integrator | pairs | drop wall time (candidate / same members at 1 us) | passes |\n|---|---|---|---|---|---|\n");
     for c in &study.candidates {

@@ -137,9 +137,14 @@ pub struct CompareArgs {
     /// The reference campaign folder.
     #[arg(long, value_name = "DIR")]
     reference: PathBuf,
-    /// A candidate campaign folder (repeat for several); members pair by id.
+    /// A candidate campaign folder (repeat for several); members pair by id. The fast step
+    /// is chosen among these; each must hold every member of the reference's plan.
     #[arg(long, value_name = "DIR", required = true)]
     candidate: Vec<PathBuf>,
+    /// A control campaign (e.g. the reference step with another integrator, on a subset):
+    /// compared the same way, never selected.
+    #[arg(long, value_name = "DIR")]
+    control: Vec<PathBuf>,
     /// Where equivalence.json, equivalence.png/.svg and README.md go.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
@@ -194,7 +199,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         Some(Step::Member(m)) => member(m),
         Some(Step::Collect(c)) => collect(&c.out, &["dem reproduce collect".into()]).map(|_| ()),
         Some(Step::Compare(c)) => {
-            crate::equivalence_report::compare(&c.reference, &c.candidate, &c.out)
+            crate::equivalence_report::compare(&c.reference, &c.candidate, &c.control, &c.out)
         }
         None => {
             let c = a.campaign;

@@ -501,6 +501,28 @@ pub struct ObservableResult {
     pub pooled: Option<Tost>,
     /// Per group (not tested).
     pub per_group: Vec<GroupDifference>,
+    /// The reference's own run-to-run scatter within a group (pooled SD over the groups,
+    /// in the difference's unit): what chaos alone puts between two runs of one group.
+    pub reference_run_sd: Option<f64>,
+    /// Pairs an 80 % power would need if the candidate run were uncorrelated with its
+    /// reference run (pair SD = √2 × `reference_run_sd`): computed from the reference alone,
+    /// so a bad candidate cannot make an observable look untestable.
+    pub decorrelated_pairs_for_80_percent_power: Option<f64>,
+    /// `decorrelated_pairs_for_80_percent_power` ≤ the pairs at hand: the test can resolve
+    /// this observable at this ensemble size whatever the candidate.
+    pub resolvable: bool,
+}
+
+impl ObservableResult {
+    fn with_floor(mut self, reference_run_sd: Option<f64>, pairs: usize) -> Self {
+        self.reference_run_sd = reference_run_sd;
+        self.decorrelated_pairs_for_80_percent_power =
+            reference_run_sd.map(|sd| POWER_FACTOR * 2.0 * sd * sd / (self.margin * self.margin));
+        self.resolvable = self
+            .decorrelated_pairs_for_80_percent_power
+            .is_some_and(|n| n <= pairs as f64);
+        self
+    }
 }
 
 /// One candidate campaign against the reference.
@@ -514,12 +536,21 @@ pub struct CandidateResult {
     pub integrator: Integrator,
     /// Members paired with the reference.
     pub pairs: usize,
+    /// A control (e.g. the reference step with another integrator, on a subset): reported
+    /// with the same arithmetic, never selected.
+    pub control: bool,
     /// Every observable.
     pub observables: Vec<ObservableResult>,
     /// Every deciding observable's pooled TOST passes.
     pub passes: bool,
     /// Keys of the deciding observables that fail or could not be tested.
     pub not_shown_equivalent: Vec<String>,
+    /// Every deciding observable the test can resolve at this ensemble size
+    /// ([`ObservableResult::resolvable`]) passes (a rule added after the first candidate's
+    /// numbers were seen: see the margins file's second amendment).
+    pub passes_resolvable: bool,
+    /// Keys of the deciding, resolvable observables that fail.
+    pub resolvable_not_shown_equivalent: Vec<String>,
     /// Wall time of the candidate's drops, s, and of the same members in the reference.
     pub wall_time_s: [f64; 2],
 }
@@ -608,7 +639,32 @@ fn member_observable(
         decides: obs.decides,
         pooled: tost(&d, obs.margin),
         per_group,
+        reference_run_sd: None,
+        decorrelated_pairs_for_80_percent_power: None,
+        resolvable: false,
     }
+    .with_floor(reference_run_sd(&defined, &scales), defined.len())
+}
+
+/// Pooled within-group SD of the reference values, in the unit of the differences (divided
+/// by the group's reference mean for relative kinds; `scales` holds that divisor).
+fn reference_run_sd(defined: &[PairValues], scales: &[((Variant, u64), f64)]) -> Option<f64> {
+    let mut ss = 0.0;
+    let mut dof = 0usize;
+    for &(g, scale) in scales {
+        let rs: Vec<f64> = defined
+            .iter()
+            .filter(|v| v.2 == g)
+            .map(|v| v.0 / scale)
+            .collect();
+        if rs.len() < 2 {
+            continue;
+        }
+        let m = rs.iter().sum::<f64>() / rs.len() as f64;
+        ss += rs.iter().map(|x| (x - m).powi(2)).sum::<f64>();
+        dof += rs.len() - 1;
+    }
+    (dof > 0).then(|| (ss / dof as f64).sqrt())
 }
 
 fn counts_at(r: &MemberResult, t: f64) -> Option<&[u64]> {
@@ -632,7 +688,7 @@ pub fn ensemble_f_star(
     pairs: &[(&MemberResult, &MemberResult)],
     t: f64,
     margin: f64,
-) -> (usize, Option<Tost>) {
+) -> (usize, Option<Tost>, Option<f64>) {
     use rand::{RngExt, SeedableRng};
     let hist: Vec<(&[u64], &[u64])> = pairs
         .iter()
@@ -641,25 +697,42 @@ pub fn ensemble_f_star(
         .collect();
     let n = hist.len();
     if n < MIN_ENSEMBLE_PAIRS {
-        return (n, None);
+        return (n, None, None);
     }
     let Some(mean) = f_star_change(&hist) else {
-        return (n, None);
+        return (n, None, None);
     };
-    let draws: Vec<f64> = (0..ENSEMBLE_RESAMPLES)
-        .filter_map(|i| {
-            let mut rng = rand_pcg::Pcg64::seed_from_u64(i);
-            let drawn: Vec<(&[u64], &[u64])> =
-                (0..n).map(|_| hist[rng.random_range(0..n)]).collect();
-            f_star_change(&drawn)
-        })
-        .collect();
-    if 2 * draws.len() < ENSEMBLE_RESAMPLES as usize {
-        return (n, None);
+    let f_ref = |h: &[(&[u64], &[u64])]| {
+        crossover_breakpoint(&bins_from_counts(&pool_counts(h.iter().map(|p| p.0))))
+    };
+    let reference_all = f_ref(&hist);
+    let mut draws = Vec::new();
+    let mut reference_draws = Vec::new();
+    for i in 0..ENSEMBLE_RESAMPLES {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(i);
+        let drawn: Vec<(&[u64], &[u64])> = (0..n).map(|_| hist[rng.random_range(0..n)]).collect();
+        if let Some(d) = f_star_change(&drawn) {
+            draws.push(d);
+        }
+        if let (Some(r), Some(all)) = (f_ref(&drawn), reference_all) {
+            reference_draws.push(r / all - 1.0);
+        }
     }
-    let m = draws.iter().sum::<f64>() / draws.len() as f64;
-    let se = (draws.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (draws.len() - 1) as f64).sqrt();
-    (n, tost_from(mean, se, n, None, margin))
+    let sd = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    };
+    // the reference ensemble's own F* scatter, said per run (SE·√n) like a member observable's
+    let reference_run_sd = (2 * reference_draws.len() >= ENSEMBLE_RESAMPLES as usize)
+        .then(|| sd(&reference_draws) * (n as f64).sqrt());
+    if 2 * draws.len() < ENSEMBLE_RESAMPLES as usize {
+        return (n, None, reference_run_sd);
+    }
+    (
+        n,
+        tost_from(mean, sd(&draws), n, None, margin),
+        reference_run_sd,
+    )
 }
 
 /// Compares `candidate` with `reference` on every observable of [`OBSERVABLES`].
@@ -667,13 +740,14 @@ pub fn compare(
     label: &str,
     reference: &[MemberResult],
     candidate: &[MemberResult],
+    control: bool,
 ) -> CandidateResult {
     let pairs = pairs(reference, candidate);
     let observables: Vec<ObservableResult> = OBSERVABLES
         .iter()
         .map(|obs| match obs.kind {
             DifferenceKind::EnsembleRelative => {
-                let (n, pooled) = ensemble_f_star(&pairs, obs.pdf_time_s, obs.margin);
+                let (n, pooled, floor) = ensemble_f_star(&pairs, obs.pdf_time_s, obs.margin);
                 ObservableResult {
                     key: obs.key.into(),
                     label: obs.label.into(),
@@ -689,7 +763,11 @@ pub fn compare(
                         mean: pooled.map_or(f64::NAN, |t| t.mean),
                         se: pooled.map_or(f64::NAN, |t| t.se),
                     }],
+                    reference_run_sd: None,
+                    decorrelated_pairs_for_80_percent_power: None,
+                    resolvable: false,
                 }
+                .with_floor(floor, n)
             }
             _ => member_observable(obs, &pairs),
         })
@@ -697,6 +775,11 @@ pub fn compare(
     let not_shown_equivalent: Vec<String> = observables
         .iter()
         .filter(|o| o.decides && !o.pooled.is_some_and(|t| t.equivalent))
+        .map(|o| o.key.clone())
+        .collect();
+    let resolvable_not_shown_equivalent: Vec<String> = observables
+        .iter()
+        .filter(|o| o.decides && o.resolvable && !o.pooled.is_some_and(|t| t.equivalent))
         .map(|o| o.key.clone())
         .collect();
     let baseline = |r: &MemberResult| r.member.variant != Variant::HalfDt;
@@ -712,8 +795,11 @@ pub fn compare(
         dt_s,
         integrator,
         pairs: pairs.len(),
+        control,
         passes: not_shown_equivalent.is_empty() && !pairs.is_empty(),
         not_shown_equivalent,
+        passes_resolvable: resolvable_not_shown_equivalent.is_empty() && !pairs.is_empty(),
+        resolvable_not_shown_equivalent,
         observables,
         wall_time_s: [
             pairs.iter().map(|p| p.1.summary.wall_time_s).sum(),
@@ -744,28 +830,61 @@ pub struct EquivalenceStudy {
     pub fast_dt_s: Option<f64>,
     /// Why, in one sentence.
     pub verdict: String,
+    /// The same selection over the observables the test can resolve at the reference's size
+    /// (a rule added after the first candidate was seen; see the margins file).
+    pub fast_dt_s_resolvable: Option<f64>,
+    /// Why, in one sentence.
+    pub verdict_resolvable: String,
 }
 
-/// Picks the fast step from `candidates`: the largest dt that passes, among candidates with
-/// `full_pairs` pairs, with every smaller such candidate passing as well.
+/// Picks the fast step from `candidates`: the largest dt that passes, every smaller
+/// deciding (non-control) candidate passing as well; none while a deciding candidate has
+/// fewer than `full_pairs` pairs.
 pub fn select_fast_step(
     candidates: &[CandidateResult],
     full_pairs: usize,
 ) -> (Option<f64>, String) {
+    select_by(candidates, full_pairs, |c| {
+        (c.passes, &c.not_shown_equivalent)
+    })
+}
+
+/// [`select_fast_step`] over the resolvable observables only.
+pub fn select_fast_step_resolvable(
+    candidates: &[CandidateResult],
+    full_pairs: usize,
+) -> (Option<f64>, String) {
+    select_by(candidates, full_pairs, |c| {
+        (c.passes_resolvable, &c.resolvable_not_shown_equivalent)
+    })
+}
+
+fn select_by(
+    candidates: &[CandidateResult],
+    full_pairs: usize,
+    verdict_of: impl Fn(&CandidateResult) -> (bool, &Vec<String>),
+) -> (Option<f64>, String) {
     let mut full: Vec<&CandidateResult> = candidates
         .iter()
-        .filter(|c| c.pairs >= full_pairs && c.dt_s.is_finite())
+        .filter(|c| !c.control && c.dt_s.is_finite())
         .collect();
     full.sort_by(|a, b| a.dt_s.total_cmp(&b.dt_s));
     if full.is_empty() {
+        return (None, "no deciding candidate: nothing is selected".into());
+    }
+    if let Some(c) = full.iter().find(|c| c.pairs < full_pairs) {
         return (
             None,
-            format!("no candidate has all {full_pairs} members yet: nothing is selected"),
+            format!(
+                "the selection waits for {} ({} of {full_pairs} members paired)",
+                c.label, c.pairs
+            ),
         );
     }
     let mut best = None;
     for c in &full {
-        if c.passes {
+        let (passes, failing) = verdict_of(c);
+        if passes {
             best = Some(c.dt_s);
         } else {
             let verdict = match best {
@@ -773,12 +892,12 @@ pub fn select_fast_step(
                     "fast step {:.0} us: the next candidate, {:.0} us, fails on {}",
                     dt * 1e6,
                     c.dt_s * 1e6,
-                    c.not_shown_equivalent.join(", ")
+                    failing.join(", ")
                 ),
                 None => format!(
                     "no candidate above the reference passes: the smallest, {:.0} us, is not shown equivalent on {}",
                     c.dt_s * 1e6,
-                    c.not_shown_equivalent.join(", ")
+                    failing.join(", ")
                 ),
             };
             return (best, verdict);
@@ -896,6 +1015,7 @@ mod tests {
             dt_s: dt,
             integrator: Integrator::PredictedVelocity,
             pairs,
+            control: pairs < 100,
             observables: Vec::new(),
             passes,
             not_shown_equivalent: if passes {
@@ -903,6 +1023,8 @@ mod tests {
             } else {
                 vec!["t_stop".into()]
             },
+            passes_resolvable: true,
+            resolvable_not_shown_equivalent: Vec::new(),
             wall_time_s: [0.0; 2],
         };
         let (dt, _) = select_fast_step(
@@ -914,9 +1036,44 @@ mod tests {
         let (dt, v) = select_fast_step(&[c(4e-6, 100, false), c(8e-6, 100, true)], 100);
         assert_eq!(dt, None);
         assert!(v.contains("t_stop"), "{v}");
-        // the 20-member controls do not decide
+        // the 20-member controls do not decide; an incomplete deciding candidate blocks
         let (dt, _) = select_fast_step(&[c(2e-6, 20, false), c(4e-6, 100, true)], 100);
         assert_eq!(dt, Some(4e-6));
         assert_eq!(select_fast_step(&[c(4e-6, 20, true)], 100).0, None);
+        let mut partial = c(4e-6, 45, true);
+        partial.control = false;
+        let (dt, v) = select_fast_step(&[partial, c(8e-6, 100, true)], 100);
+        assert_eq!(dt, None);
+        assert!(v.contains("waits for") && v.contains("45 of 100"), "{v}");
+        // over the resolvable observables: what fails there is named
+        let mut bad = c(8e-6, 100, false);
+        bad.passes_resolvable = false;
+        bad.resolvable_not_shown_equivalent = vec!["z_f".into()];
+        let (dt, v) = select_fast_step_resolvable(&[c(4e-6, 100, false), bad], 100);
+        assert_eq!(dt, Some(4e-6));
+        assert!(v.contains("z_f") && v.contains("8 us"), "{v}");
+    }
+
+    #[test]
+    fn an_observable_is_resolvable_when_chaos_alone_leaves_power() {
+        let o = |margin: f64| ObservableResult {
+            key: "x".into(),
+            label: "x".into(),
+            kind: DifferenceKind::Relative,
+            margin,
+            left_out: 0,
+            decides: true,
+            pooled: None,
+            per_group: Vec::new(),
+            reference_run_sd: None,
+            decorrelated_pairs_for_80_percent_power: None,
+            resolvable: false,
+        };
+        // run SD 5 %, uncorrelated pairs: SD 7.07 %; at δ = 2 %: 8.56 × 50 / 4 = 107 pairs
+        let r = o(0.02).with_floor(Some(0.05), 100);
+        assert!((r.decorrelated_pairs_for_80_percent_power.unwrap() - 107.05).abs() < 0.1);
+        assert!(!r.resolvable);
+        assert!(o(0.03).with_floor(Some(0.05), 100).resolvable);
+        assert!(!o(0.03).with_floor(None, 100).resolvable);
     }
 }
