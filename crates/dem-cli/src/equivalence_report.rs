@@ -8,7 +8,7 @@ use anyhow::{bail, Context, Result};
 use dem_core::integrate::Integrator;
 use dem_scenarios::reproduce::equivalence::{
     compare as compare_campaigns, select_fast_step, select_fast_step_resolvable, CandidateResult,
-    DifferenceKind, EquivalenceStudy, ALPHA, OBSERVABLES,
+    DifferenceKind, EquivalenceStudy, Selection, ALPHA, OBSERVABLES,
 };
 use dem_scenarios::reproduce::member::{write_atomic, CampaignDir, MemberResult};
 use plotters::coord::Shift;
@@ -76,10 +76,11 @@ pub fn compare(
         tests: results.len() * OBSERVABLES.len(),
         deciding_tests: results.len() * OBSERVABLES.iter().filter(|o| o.decides).count(),
         candidates: results,
-        fast_dt_s,
-        verdict,
-        fast_dt_s_resolvable,
-        verdict_resolvable,
+        selection: Selection { fast_dt_s, verdict },
+        selection_resolvable: Selection {
+            fast_dt_s: fast_dt_s_resolvable,
+            verdict: verdict_resolvable,
+        },
     };
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     write_atomic(
@@ -90,10 +91,10 @@ pub fn compare(
     let readme = readme(&study);
     write_atomic(&out.join("README.md"), readme.as_bytes())?;
     print!("{}", table(&study));
-    eprintln!("{}", study.verdict);
+    eprintln!("{}", study.selection.verdict);
     eprintln!(
         "over the resolvable observables: {}",
-        study.verdict_resolvable
+        study.selection_resolvable.verdict
     );
     Ok(())
 }
@@ -131,13 +132,10 @@ pub fn table(study: &EquivalenceStudy) -> String {
             c.dt_s * 1e6,
             integrator_name(c.integrator),
             c.pairs,
-            if c.passes {
+            if c.every.passes {
                 "equivalent on every observable".to_string()
             } else {
-                format!(
-                    "not shown equivalent on {}",
-                    c.not_shown_equivalent.join(", ")
-                )
+                format!("not shown equivalent on {}", c.every.failing.join(", "))
             }
         ));
         s.push_str("| observable | pairs (left out) | mean difference ± SE | 90 % CI | margin | p (TOST) | equivalent | SD of a pair | pairs for 80 % power | reference run SD | pairs for 80 % power if uncorrelated | resolvable at these pairs |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -232,7 +230,7 @@ fn readme(study: &EquivalenceStudy) -> String {
         "**Verdict:** {}. Tests made: {} ({} observables × {} candidates), {} of them deciding \
          (the max overlap ratio is reported only: see the margins file's amendment); the \
          decision is an intersection–union test (every deciding observable at α = {}).\n\n",
-        study.verdict,
+        study.selection.verdict,
         study.tests,
         OBSERVABLES.len(),
         study.candidates.len(),
@@ -243,7 +241,7 @@ fn readme(study: &EquivalenceStudy) -> String {
         "**Over the observables this ensemble can resolve** (chaos alone, from the reference's \
          own run-to-run scatter, leaves an 80 % power at the pairs at hand; a rule added after \
          the first candidate was seen, see the margins file's second amendment): {}.\n\n",
-        study.verdict_resolvable
+        study.selection_resolvable.verdict
     ));
     s.push_str("| candidate | dt | integrator | pairs | drop wall time (candidate / same members at 1 us) | passes |\n|---|---|---|---|---|---|\n");
     for c in &study.candidates {
@@ -256,7 +254,7 @@ fn readme(study: &EquivalenceStudy) -> String {
             c.wall_time_s[0],
             c.wall_time_s[1],
             c.wall_time_s[1] / c.wall_time_s[0],
-            if c.passes { "yes" } else { "no" }
+            if c.every.passes { "yes" } else { "no" }
         ));
     }
     s.push_str("\n![paired differences against dt](equivalence.png)\n");
@@ -386,10 +384,10 @@ where
             "  {} us: {} pairs, {}",
             c.dt_s * 1e6,
             c.pairs,
-            if c.passes {
+            if c.every.passes {
                 "passes".to_string()
             } else {
-                format!("fails/untested: {}", c.not_shown_equivalent.len())
+                format!("fails/untested: {}", c.every.failing.len())
             }
         ));
     }

@@ -357,7 +357,11 @@ fn jobs_are_bit_identical_and_compare_pairs_members() {
             .unwrap();
     assert_eq!(study["tests"], 28);
     assert_eq!(study["deciding_tests"], 26);
-    assert!(study["fast_dt_s"].is_null());
+    assert!(study["selection"]["fast_dt_s"].is_null());
+    assert!(study["selection"]["verdict"]
+        .as_str()
+        .unwrap()
+        .contains("waits for"));
     let same = &study["candidates"][0];
     assert_eq!(same["pairs"], 2);
     for o in same["observables"].as_array().unwrap() {

@@ -231,42 +231,42 @@ fn ln_gamma(x: f64) -> f64 {
     0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
 }
 
+/// One step of the modified Lentz algorithm for a continued fraction with partial
+/// numerator `aa` and partial denominator 1: updates `c` and `d`, returns the factor of the
+/// convergent.
+fn lentz_step(aa: f64, c: &mut f64, d: &mut f64) -> f64 {
+    const TINY: f64 = 1e-300;
+    *d = 1.0 + aa * *d;
+    if d.abs() < TINY {
+        *d = TINY;
+    }
+    *c = 1.0 + aa / *c;
+    if c.abs() < TINY {
+        *c = TINY;
+    }
+    *d = 1.0 / *d;
+    *c * *d
+}
+
 /// Continued fraction of the incomplete beta function (modified Lentz).
 fn beta_cf(a: f64, b: f64, x: f64) -> f64 {
-    const TINY: f64 = 1e-300;
     let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
     let mut c = 1.0;
     let mut d = 1.0 - qab * x / qap;
-    if d.abs() < TINY {
-        d = TINY;
+    if d.abs() < 1e-300 {
+        d = 1e-300;
     }
     d = 1.0 / d;
     let mut h = d;
     for m in 1..=300 {
         let m = m as f64;
         let m2 = 2.0 * m;
-        let aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
-        h *= d * c;
-        let aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
-        let del = d * c;
+        h *= lentz_step(m * (b - m) * x / ((qam + m2) * (a + m2)), &mut c, &mut d);
+        let del = lentz_step(
+            -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2)),
+            &mut c,
+            &mut d,
+        );
         h *= del;
         if (del - 1.0).abs() < 1e-15 {
             break;
@@ -541,18 +541,45 @@ pub struct CandidateResult {
     pub control: bool,
     /// Every observable.
     pub observables: Vec<ObservableResult>,
-    /// Every deciding observable's pooled TOST passes.
-    pub passes: bool,
-    /// Keys of the deciding observables that fail or could not be tested.
-    pub not_shown_equivalent: Vec<String>,
-    /// Every deciding observable the test can resolve at this ensemble size
-    /// ([`ObservableResult::resolvable`]) passes (a rule added after the first candidate's
-    /// numbers were seen: see the margins file's second amendment).
-    pub passes_resolvable: bool,
-    /// Keys of the deciding, resolvable observables that fail.
-    pub resolvable_not_shown_equivalent: Vec<String>,
+    /// Over every deciding observable (the pre-registered rule).
+    pub every: Verdict,
+    /// Over the deciding observables the test can resolve at this ensemble size
+    /// ([`ObservableResult::resolvable`]; a rule added after the first candidate's numbers
+    /// were seen: see the margins file's second amendment).
+    pub resolvable: Verdict,
     /// Wall time of the candidate's drops, s, and of the same members in the reference.
     pub wall_time_s: [f64; 2],
+}
+
+/// Whether a candidate passes over a set of observables.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// Every observable of the set passes its pooled TOST.
+    pub passes: bool,
+    /// Keys of those that fail or could not be tested.
+    pub failing: Vec<String>,
+}
+
+impl Verdict {
+    fn of<'a>(observables: impl Iterator<Item = &'a ObservableResult>, pairs: usize) -> Self {
+        let failing: Vec<String> = observables
+            .filter(|o| !o.pooled.is_some_and(|t| t.equivalent))
+            .map(|o| o.key.clone())
+            .collect();
+        Self {
+            passes: failing.is_empty() && pairs > 0,
+            failing,
+        }
+    }
+}
+
+/// The step a selection rule picks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Selection {
+    /// The selected time step, s (`null`: none).
+    pub fast_dt_s: Option<f64>,
+    /// Why, in one sentence.
+    pub verdict: String,
 }
 
 fn group_key(r: &MemberResult) -> (Variant, u64) {
@@ -772,16 +799,9 @@ pub fn compare(
             _ => member_observable(obs, &pairs),
         })
         .collect();
-    let not_shown_equivalent: Vec<String> = observables
-        .iter()
-        .filter(|o| o.decides && !o.pooled.is_some_and(|t| t.equivalent))
-        .map(|o| o.key.clone())
-        .collect();
-    let resolvable_not_shown_equivalent: Vec<String> = observables
-        .iter()
-        .filter(|o| o.decides && o.resolvable && !o.pooled.is_some_and(|t| t.equivalent))
-        .map(|o| o.key.clone())
-        .collect();
+    let deciding = || observables.iter().filter(|o| o.decides);
+    let every = Verdict::of(deciding(), pairs.len());
+    let resolvable = Verdict::of(deciding().filter(|o| o.resolvable), pairs.len());
     let baseline = |r: &MemberResult| r.member.variant != Variant::HalfDt;
     let dt_s = candidate
         .iter()
@@ -796,10 +816,8 @@ pub fn compare(
         integrator,
         pairs: pairs.len(),
         control,
-        passes: not_shown_equivalent.is_empty() && !pairs.is_empty(),
-        not_shown_equivalent,
-        passes_resolvable: resolvable_not_shown_equivalent.is_empty() && !pairs.is_empty(),
-        resolvable_not_shown_equivalent,
+        every,
+        resolvable,
         observables,
         wall_time_s: [
             pairs.iter().map(|p| p.1.summary.wall_time_s).sum(),
@@ -825,16 +843,12 @@ pub struct EquivalenceStudy {
     pub tests: usize,
     /// Of those, the tests that enter the decision.
     pub deciding_tests: usize,
-    /// The largest candidate dt that passes on the whole plan, every smaller full candidate
-    /// passing too (`null`: none).
-    pub fast_dt_s: Option<f64>,
-    /// Why, in one sentence.
-    pub verdict: String,
-    /// The same selection over the observables the test can resolve at the reference's size
-    /// (a rule added after the first candidate was seen; see the margins file).
-    pub fast_dt_s_resolvable: Option<f64>,
-    /// Why, in one sentence.
-    pub verdict_resolvable: String,
+    /// The largest deciding candidate dt that passes on the whole plan, every smaller one
+    /// passing too (the pre-registered rule).
+    pub selection: Selection,
+    /// The same over the observables the test can resolve at the reference's size (a rule
+    /// added after the first candidate was seen; see the margins file).
+    pub selection_resolvable: Selection,
 }
 
 /// Picks the fast step from `candidates`: the largest dt that passes, every smaller
@@ -844,9 +858,7 @@ pub fn select_fast_step(
     candidates: &[CandidateResult],
     full_pairs: usize,
 ) -> (Option<f64>, String) {
-    select_by(candidates, full_pairs, |c| {
-        (c.passes, &c.not_shown_equivalent)
-    })
+    select_by(candidates, full_pairs, |c| &c.every)
 }
 
 /// [`select_fast_step`] over the resolvable observables only.
@@ -854,15 +866,13 @@ pub fn select_fast_step_resolvable(
     candidates: &[CandidateResult],
     full_pairs: usize,
 ) -> (Option<f64>, String) {
-    select_by(candidates, full_pairs, |c| {
-        (c.passes_resolvable, &c.resolvable_not_shown_equivalent)
-    })
+    select_by(candidates, full_pairs, |c| &c.resolvable)
 }
 
 fn select_by(
     candidates: &[CandidateResult],
     full_pairs: usize,
-    verdict_of: impl Fn(&CandidateResult) -> (bool, &Vec<String>),
+    verdict_of: impl Fn(&CandidateResult) -> &Verdict,
 ) -> (Option<f64>, String) {
     let mut full: Vec<&CandidateResult> = candidates
         .iter()
@@ -883,8 +893,8 @@ fn select_by(
     }
     let mut best = None;
     for c in &full {
-        let (passes, failing) = verdict_of(c);
-        if passes {
+        let Verdict { passes, failing } = verdict_of(c);
+        if *passes {
             best = Some(c.dt_s);
         } else {
             let verdict = match best {
@@ -1017,14 +1027,18 @@ mod tests {
             pairs,
             control: pairs < 100,
             observables: Vec::new(),
-            passes,
-            not_shown_equivalent: if passes {
-                vec![]
-            } else {
-                vec!["t_stop".into()]
+            every: Verdict {
+                passes,
+                failing: if passes {
+                    vec![]
+                } else {
+                    vec!["t_stop".into()]
+                },
             },
-            passes_resolvable: true,
-            resolvable_not_shown_equivalent: Vec::new(),
+            resolvable: Verdict {
+                passes: true,
+                failing: Vec::new(),
+            },
             wall_time_s: [0.0; 2],
         };
         let (dt, _) = select_fast_step(
@@ -1047,8 +1061,10 @@ mod tests {
         assert!(v.contains("waits for") && v.contains("45 of 100"), "{v}");
         // over the resolvable observables: what fails there is named
         let mut bad = c(8e-6, 100, false);
-        bad.passes_resolvable = false;
-        bad.resolvable_not_shown_equivalent = vec!["z_f".into()];
+        bad.resolvable = Verdict {
+            passes: false,
+            failing: vec!["z_f".into()],
+        };
         let (dt, v) = select_fast_step_resolvable(&[c(4e-6, 100, false), bad], 100);
         assert_eq!(dt, Some(4e-6));
         assert!(v.contains("z_f") && v.contains("8 us"), "{v}");
