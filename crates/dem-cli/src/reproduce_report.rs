@@ -185,10 +185,11 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         (Some(pr), _) => {
             let _ = writeln!(
                 t,
-                "Drops at the step preset '{}': dt = {} us, {:?} integrator (validated: {}).",
+                "Drops at the step preset '{}': dt = {} us, {:?} integrator ({}; {}).",
                 pr.name,
                 pr.dt_s * 1e6,
                 pr.integrator,
+                pr.status,
                 pr.evidence
             );
         }

@@ -16,17 +16,26 @@ pub struct StepPreset {
     pub integrator: Integrator,
     /// The study that validates it (a path in the repository).
     pub evidence: &'static str,
+    /// How far that validation has got, in a few words.
+    pub status: &'static str,
 }
 
-/// The fast step: the largest time step whose drop ensembles are equivalent to the 1 µs
-/// reference on every deciding observable of `docs/coarse_dt_margins.md` (paired TOST on the
-/// 100 reference members, `docs/results/coarse_dt/`). It applies to the drop on a bed
-/// prepared as usual.
+/// The fast step for the drop (on a bed prepared as usual), chosen by the paired
+/// equivalence study against the 1 µs reference (`docs/results/coarse_dt/`, margins fixed in
+/// `docs/coarse_dt_margins.md`).
+///
+/// **Status: provisional.** At 8 and 16 µs every kinematic observable (A/g, v₀/(g t_stop),
+/// t_stop, z(0.1 s), z_f, PSD exponent) and the contact count at t₃ are shown equivalent on
+/// 100 pairs; the P(F) observables (⟨F⟩, contacts at t₂, ⟨F_y⟩ in the Fig. 4 window, F*)
+/// are not, for lack of power at 100 pairs (the pairs they would need are in the study).
+/// The selection over the resolvable observables waits for the 4 µs candidate and the 1 µs
+/// integrator control; until then the preset is the smaller of the two passing steps.
 pub const FAST: StepPreset = StepPreset {
     name: "fast",
     dt_s: 8e-6,
     integrator: Integrator::PredictedVelocity,
     evidence: "docs/results/coarse_dt/equivalence.json",
+    status: "provisional: kinematics shown equivalent at 8 and 16 us on 100 pairs; P(F) observables not resolvable at 100 pairs; 4 us candidate and 1 us control pending",
 };
 
 /// What a summary records of the preset a run used.
@@ -40,6 +49,9 @@ pub struct PresetRecord {
     pub integrator: Integrator,
     /// Where its validation is.
     pub evidence: String,
+    /// How far that validation has got (absent in records written before it was kept).
+    #[serde(default)]
+    pub status: String,
 }
 
 impl StepPreset {
@@ -50,19 +62,21 @@ impl StepPreset {
             dt_s: self.dt_s,
             integrator: self.integrator,
             evidence: self.evidence.into(),
+            status: self.status.into(),
         }
     }
 
     /// One line for text output.
     pub fn describe(&self) -> String {
         format!(
-            "preset '{}': dt = {} us, {} integrator (validated: {})",
+            "preset '{}': dt = {} us, {} integrator ({}; {})",
             self.name,
             self.dt_s * 1e6,
             match self.integrator {
                 Integrator::HalfStepVelocity => "half-step velocity",
                 Integrator::PredictedVelocity => "predicted-velocity",
             },
+            self.status,
             self.evidence
         )
     }

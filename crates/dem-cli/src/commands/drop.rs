@@ -45,8 +45,9 @@ pub struct DropArgs {
     /// Integration scheme.
     #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
     integrator: IntegratorArg,
-    /// The validated fast step (dem_scenarios::step_preset::FAST: its dt and integrator,
-    /// shown equivalent to 1 us on ensembles of drops; see docs/results/coarse_dt).
+    /// The fast step (dem_scenarios::step_preset::FAST: its dt and integrator, equivalent
+    /// to 1 us on ensembles of drops as far as docs/results/coarse_dt has got, which the
+    /// summary states).
     #[arg(long, conflicts_with_all = ["dt", "integrator"])]
     fast: bool,
     /// Impact abscissa, m (default: middle of the box).
@@ -169,10 +170,11 @@ pub fn print_summary(s: &dem_scenarios::drop_summary::DropSummary) {
     println!("status              {}", s.status);
     match &s.preset {
         Some(p) => println!(
-            "step                dt = {} us, {:?} (preset '{}', validated: {})",
+            "step                dt = {} us, {:?} (preset '{}': {}; {})",
             p.dt_s * 1e6,
             p.integrator,
             p.name,
+            p.status,
             p.evidence
         ),
         None => println!(

@@ -31,9 +31,9 @@ pub struct StepArgs {
     /// Integrator of the drops.
     #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
     integrator: IntegratorArg,
-    /// The validated fast step for the drops (dem_scenarios::step_preset::FAST: its dt and
-    /// integrator, shown equivalent to 1 us on the reference ensembles; the beds are
-    /// prepared as usual).
+    /// The fast step for the drops (dem_scenarios::step_preset::FAST: its dt and integrator,
+    /// equivalent to 1 us on the reference ensembles as far as docs/results/coarse_dt has
+    /// got, which the summary states; the beds are prepared as usual).
     #[arg(long, conflicts_with_all = ["dt", "integrator"])]
     fast: bool,
     /// No figure run: no member keeps the Fig. 1/3/4 data (7.5 MB in full mode), for a
