@@ -99,7 +99,18 @@ pub fn run_members(out: &Path, members: &[&Member], jobs: usize) -> Result<PoolO
             let key = m.bed.key();
             let preparing = (!dir.beds().join(format!("{key}.snap")).exists()).then_some(key);
             let log = logs.join(format!("{}.log", m.id));
-            let child = spawn(out, m, &log)?;
+            let child = match spawn(out, m, &log) {
+                Ok(c) => c,
+                Err(e) => {
+                    // leave no member running behind an error
+                    for r in &mut running {
+                        let _ = r.child.kill();
+                        let _ = r.child.wait();
+                    }
+                    bar.abandon();
+                    return Err(e);
+                }
+            };
             running.push(Running {
                 child,
                 member: m,
@@ -124,6 +135,9 @@ pub fn run_members(out: &Path, members: &[&Member], jobs: usize) -> Result<PoolO
                     let r = running.swap_remove(k);
                     if status.success() && dir.finished(r.member).is_some() {
                         let _ = std::fs::remove_file(&r.log);
+                    } else if stop.load(Ordering::SeqCst) {
+                        // stopped by the same Ctrl-C: not a failure; the loop ends next turn
+                        continue;
                     } else {
                         bar.println(format!(
                             "member {} failed ({status}); see {}",
