@@ -7,6 +7,7 @@ mod committed_campaign;
 mod common;
 mod cundall_strack;
 mod custom_law;
+mod fast_preset_evidence;
 mod fuzz_loaders;
 mod guard;
 mod i1_i3_scene;
