@@ -34,16 +34,7 @@ fn every_planned_member_is_committed_and_recollects_to_the_summary() {
         results.iter().any(|r| r.figure.is_some()),
         "the figure run holds its data"
     );
-    let provenance = Provenance {
-        version: String::new(),
-        commands: Vec::new(),
-        members_wall_time_s: 0.0,
-        member_wall_times_s: Default::default(),
-        machine: String::new(),
-        date: String::new(),
-        step: None,
-        preset: None,
-    };
+    let provenance = Provenance::default();
     let mut ours = serde_json::to_value(summarize_campaign(&plan, &results, provenance)).unwrap();
     let text = std::fs::read_to_string(dir.root.join("summary.json")).unwrap();
     let mut committed: serde_json::Value = serde_json::from_str(&text).unwrap();

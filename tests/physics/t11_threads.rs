@@ -168,3 +168,37 @@ fn fast_preset_window_is_bit_identical_for_1_and_2_threads() {
         "fast preset: record differs between 1 and 2 threads"
     );
 }
+
+/// `--fast` bed preparation (every phase at the preset's step and integrator) on 1 and 2
+/// threads gives the same bed, bit for bit, and really runs at the preset's step.
+#[test]
+fn fast_bed_preparation_is_bit_identical_for_1_and_2_threads() {
+    use dem_scenarios::bed::BedConfig;
+    use dem_scenarios::step_preset::FAST;
+    let config = BedConfig {
+        collapse_min_s: 0.05,
+        collapse_max_s: 0.08,
+        drag_s: 0.03,
+        relax_s: 0.01,
+        relax_max_s: 0.01,
+        ..BedConfig::scaled(3, 60.0, 40.0).with_preset(&FAST)
+    };
+    let run = |threads: usize| {
+        on_threads(threads, || {
+            let (w, phases) = config.prepare_logged(&mut Silent).unwrap();
+            for ph in &phases {
+                assert_eq!(ph.dt_s, FAST.dt_s, "{}", ph.phase);
+            }
+            assert_eq!(w.params().integrator, FAST.integrator);
+            let p = w.particles();
+            // large enough to be cut in two
+            assert!(
+                p.len() >= 2 * dem_core::parallel::MIN_PARTICLES_PER_THREAD,
+                "{}",
+                p.len()
+            );
+            bits(&[&p.x, &p.y, &p.vx, &p.vy, &p.omega])
+        })
+    };
+    assert!(run(1) == run(2), "fast bed differs between 1 and 2 threads");
+}

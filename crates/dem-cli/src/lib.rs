@@ -4,6 +4,7 @@
 #![warn(missing_docs)]
 
 pub mod args;
+pub mod bed_equivalence_report;
 pub mod commands;
 pub mod drop_figures;
 pub mod equivalence_report;

@@ -387,3 +387,79 @@ fn signals_keep_the_outputs() {
         assert!(files.iter().any(|f| f == "summary.json"), "{manifest}");
     }
 }
+
+/// `dem bed --fast`: every phase at the preset's step and integrator, the preset in the
+/// report; `dem reproduce compare-beds` pairs it with the usual bed of the same seed and
+/// writes its study (one pair: no test can pass, and it says so).
+#[test]
+fn fast_bed_and_its_comparison() {
+    use dem_scenarios::step_preset::FAST;
+    let dir = tmp("fastbed");
+    let (reference, candidate) = (dir.join("reference"), dir.join("candidate"));
+    std::fs::create_dir_all(&reference).unwrap();
+    std::fs::create_dir_all(&candidate).unwrap();
+    let small = [
+        "--seed",
+        "2",
+        "--width-d1",
+        "24",
+        "--height-d1",
+        "16",
+        "--json",
+    ];
+    let usual = reference.join("w24_h16_seed2.snap");
+    let fast = candidate.join("w24_h16_seed2_fast.snap");
+    dem_json(&[&["bed", "--out", usual.to_str().unwrap()], &small[..]].concat());
+    let v = dem_json(
+        &[
+            &["bed", "--fast", "--out", fast.to_str().unwrap()],
+            &small[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(v["preset"]["name"], FAST.name);
+    assert_eq!(v["preset"]["dt_s"].as_f64().unwrap(), FAST.dt_s);
+    assert_eq!(v["config"]["settle_dt_s"].as_f64().unwrap(), FAST.dt_s);
+    assert_eq!(v["config"]["relax_dt_s"].as_f64().unwrap(), FAST.dt_s);
+    assert_eq!(v["config"]["integrator"], "PredictedVelocity");
+    for p in v["phases"].as_array().unwrap() {
+        assert_eq!(p["dt_s"].as_f64().unwrap(), FAST.dt_s);
+    }
+    let z = v["contacts"]["mean_coordination"].as_f64().unwrap();
+    assert!(z > 2.0 && z < 6.0, "coordination {z}");
+    // --fast fixes the step: --settle-dt with it is refused
+    let out = dem(&[
+        "bed",
+        "--fast",
+        "--settle-dt",
+        "1e-6",
+        "--out",
+        fast.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let study = dir.join("study");
+    let out = dem(&[
+        "reproduce",
+        "compare-beds",
+        "--reference",
+        reference.to_str().unwrap(),
+        "--candidate",
+        candidate.to_str().unwrap(),
+        "--out",
+        study.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(study.join("bed_equivalence.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["pairs"], serde_json::json!(["w24_h16_seed2"]));
+    assert_eq!(s["passes"], false);
+    assert!(s["verdict"].as_str().unwrap().contains("1 pairs"));
+    assert!(std::fs::read_to_string(study.join("README.md"))
+        .unwrap()
+        .contains("w24_h16_seed2"));
+}

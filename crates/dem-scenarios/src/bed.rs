@@ -30,6 +30,8 @@ use crate::grains::{
     DiskKind, LARGE_GRAIN, M1_G_D1, PC04_WIDTH, SMALL_GRAIN, SPECIES_LARGE, SPECIES_SMALL,
 };
 use crate::progress::{Control, ProgressInfo, ProgressSink};
+use crate::step_preset::StepPreset;
+use dem_core::integrate::Integrator;
 
 /// Everything that defines a prepared bed. Same config (seed included) ⇒ same bed, bit for bit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -76,6 +78,9 @@ pub struct BedConfig {
     /// k_t / k of a Cundall–Strack tangential spring during collapse and drag (0: the paper's
     /// law throughout, the default; LAMMPS's usual ratio is 2/7).
     pub settle_tangential_stiffness_ratio: f64,
+    /// Integration scheme of every phase (absent in configs written before it could change:
+    /// the half-step integrator they used).
+    pub integrator: Integrator,
 }
 
 impl Default for BedConfig {
@@ -108,7 +113,25 @@ impl BedConfig {
             relax_ke_over_m1gd1: 5e-5,
             relax_max_s: 0.1,
             settle_tangential_stiffness_ratio: 0.0,
+            integrator: Integrator::HalfStepVelocity,
         }
+    }
+
+    /// The same preparation with every phase (collapse, drag, relaxation) at time step
+    /// `dt_s` (s) and with `integrator`; durations and rest criteria unchanged.
+    pub fn with_step(self, dt_s: f64, integrator: Integrator) -> Self {
+        Self {
+            settle_dt_s: dt_s,
+            relax_dt_s: dt_s,
+            integrator,
+            ..self
+        }
+    }
+
+    /// The same preparation at a named preset's step and integrator (`--fast`), see
+    /// [`Self::with_step`].
+    pub fn with_preset(self, preset: &StepPreset) -> Self {
+        self.with_step(preset.dt_s, preset.integrator)
     }
 
     /// A smaller bed with the same composition (84 % small by number) and grain sizes:
@@ -243,6 +266,7 @@ impl BedConfig {
         let particles = self.fill()?;
         let params = SimParams {
             dt: self.settle_dt_s,
+            integrator: self.integrator,
             ..SimParams::default()
         };
         let mut log = Vec::new();

@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod bed;
+pub mod bed_contacts;
 pub mod bed_file;
 pub mod bed_metrics;
 mod csv_stream;

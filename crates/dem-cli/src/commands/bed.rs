@@ -6,8 +6,10 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use dem_core::observe::{Body, ContactRecord};
 use dem_scenarios::bed::{BedConfig, PhaseLog};
+use dem_scenarios::bed_contacts::{bed_contacts, BedContacts};
 use dem_scenarios::bed_file::save_bed;
 use dem_scenarios::bed_metrics::{bed_metrics, BedMetrics};
+use dem_scenarios::step_preset::{PresetRecord, FAST};
 use serde::Serialize;
 
 use crate::args::{non_negative, positive, time_step, ThreadArgs};
@@ -34,6 +36,11 @@ pub struct BedArgs {
     /// Time step of the collapse and drag phases, s.
     #[arg(long, value_parser = time_step, default_value_t = 5e-6, value_name = "S")]
     settle_dt: f64,
+    /// Prepare every phase (collapse, drag, relaxation) at the fast preset's step and
+    /// integrator (dem_scenarios::step_preset::FAST, printed with its validation status),
+    /// instead of 5 us then 1 us half-step; durations and rest criteria unchanged.
+    #[arg(long, conflicts_with = "settle_dt")]
+    fast: bool,
     /// Settle with static friction: a Cundall-Strack tangential spring k_t = RATIO x k during
     /// collapse and drag (LAMMPS's usual ratio: 0.2857 = 2/7), for a looser bed; the final
     /// relaxation uses the paper's law. 0 (default): the paper's law throughout.
@@ -58,6 +65,11 @@ struct BedReport {
     wall_time_s: f64,
     /// Simulated time, steps and wall time of each preparation phase.
     phases: Vec<PhaseLog>,
+    /// The bed's contact network as saved (coordination, normal-force distribution).
+    contacts: BedContacts,
+    /// The step preset the bed was prepared at (`--fast`), if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    preset: Option<PresetRecord>,
     config: BedConfig,
 }
 
@@ -107,7 +119,15 @@ pub fn run(a: BedArgs) -> Result<()> {
             ..BedConfig::pc04(a.seed)
         },
     };
+    let config = if a.fast {
+        config.with_preset(&FAST)
+    } else {
+        config
+    };
     config.validate()?;
+    if a.fast && !a.json {
+        println!("{}", FAST.describe());
+    }
     // the side files are derived from --out: check all three before the preparation
     let picture = a.out.with_extension("png");
     let json_path = a.out.with_extension("json");
@@ -140,6 +160,7 @@ pub fn run(a: BedArgs) -> Result<()> {
         stats.kernel.max_overlap.ratio,
     );
     save_bed(&world, &a.out)?;
+    let contacts = bed_contacts(&mut world);
     let p = world.particles();
     force_chain_picture(
         &picture,
@@ -169,6 +190,8 @@ pub fn run(a: BedArgs) -> Result<()> {
         note,
         wall_time_s: start.elapsed().as_secs_f64(),
         phases,
+        contacts,
+        preset: a.fast.then(|| FAST.record()),
         config,
     };
     let json = serde_json::to_string_pretty(&report)?;
@@ -202,6 +225,16 @@ pub fn run(a: BedArgs) -> Result<()> {
             m.kinetic_energy_per_grain_over_m1gd1
         );
         println!("max overlap/R {:.4}", m.max_overlap_ratio);
+        let c = &report.contacts;
+        println!(
+            "contacts  Z = {:.3} ({} grain-grain, {} wall); <F> = {:.3e} N, P(F > 2<F>) = {:.3}, P(F < <F>/2) = {:.3}",
+            c.mean_coordination,
+            c.particle_contacts,
+            c.wall_contacts,
+            c.mean_normal_force_n,
+            c.fraction_above_twice_mean,
+            c.fraction_below_half_mean
+        );
         for p in &report.phases {
             println!(
                 "phase {:>8}: {:.3} s simulated at dt = {:.0e} s ({} steps), {:.1} s wall, KE/N {:.2e} m1 g d1",

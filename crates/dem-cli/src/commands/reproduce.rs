@@ -12,7 +12,9 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use anyhow::{anyhow, bail, Context, Result};
 use dem_scenarios::reproduce::member::{ensure_member, write_atomic, CampaignDir, MemberResult};
 use dem_scenarios::reproduce::plan::{Plan, PlanSizes};
-use dem_scenarios::reproduce::table::{summarize_campaign, Provenance, ReproduceSummary};
+use dem_scenarios::reproduce::table::{
+    summarize_campaign, CampaignRun, Provenance, ReproduceSummary,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::args::{time_step, IntegratorArg, ThreadArgs};
@@ -31,11 +33,17 @@ pub struct StepArgs {
     /// Integrator of the drops.
     #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
     integrator: IntegratorArg,
-    /// The fast step for the drops (dem_scenarios::step_preset::FAST: its dt and integrator,
-    /// equivalent to 1 us on the reference ensembles as far as docs/results/coarse_dt has
-    /// got, which the summary states; the beds are prepared as usual).
+    /// The fast step (dem_scenarios::step_preset::FAST: its dt and integrator, equivalent
+    /// to 1 us on the reference ensembles as far as docs/results/coarse_dt has got, which the
+    /// summary states), for the drops and for the beds' preparation (bed files KEY_fast.snap).
     #[arg(long, conflicts_with_all = ["dt", "integrator"])]
     fast: bool,
+    /// The paper at full statistical strength: 50 runs at each of 112, 238, 300 and
+    /// 400 cm/s, 10 at 150, 200 and 363, each variant 20 runs paired with baseline runs on
+    /// the same beds and abscissae (310 drops on 18 beds). Default: the paper's campaign
+    /// (100 drops). Meant with --fast.
+    #[arg(long, conflicts_with = "quick")]
+    strength: bool,
     /// No figure run: no member keeps the Fig. 1/3/4 data (7.5 MB in full mode), for a
     /// campaign that is only compared with another (`dem reproduce compare`).
     #[arg(long)]
@@ -47,6 +55,8 @@ impl StepArgs {
     fn sizes(&self, quick: bool) -> PlanSizes {
         let base = if quick {
             PlanSizes::quick()
+        } else if self.strength {
+            PlanSizes::strength()
         } else {
             PlanSizes::full()
         };
@@ -67,6 +77,9 @@ impl StepArgs {
         let mut f = String::new();
         if self.fast {
             f.push_str(" --fast");
+        }
+        if self.strength {
+            f.push_str(" --strength");
         }
         if let Some(dt) = self.dt {
             f.push_str(&format!(" --dt {dt:e}"));
@@ -129,6 +142,23 @@ pub enum Step {
     /// (TOST at the margins of docs/coarse_dt_margins.md): equivalence.json, a figure and a
     /// README in --out.
     Compare(CompareArgs),
+    /// Beds prepared at the fast step against the reference beds of the same seeds (TOST
+    /// at the margins of docs/coarse_dt_margins.md): bed_equivalence.json and a README in --out.
+    CompareBeds(CompareBedsArgs),
+}
+
+/// Arguments of `dem reproduce compare-beds`.
+#[derive(Debug, clap::Args)]
+pub struct CompareBedsArgs {
+    /// Folder of the reference beds (KEY.snap).
+    #[arg(long, value_name = "DIR")]
+    reference: PathBuf,
+    /// Folder of the candidate beds (KEY_fast.snap, paired with the reference's KEY.snap).
+    #[arg(long, value_name = "DIR")]
+    candidate: PathBuf,
+    /// Where bed_equivalence.json and README.md go.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
 }
 
 /// Arguments of `dem reproduce compare`.
@@ -137,9 +167,10 @@ pub struct CompareArgs {
     /// The reference campaign folder.
     #[arg(long, value_name = "DIR")]
     reference: PathBuf,
-    /// A candidate campaign folder (repeat for several); members pair by id. The fast step
+    /// A candidate campaign folder (repeat for several); members pair by variant, v0, bed
+    /// seed and kind, and abscissa (the same ids in plans of the same sizes). The fast step
     /// is chosen among these; each must hold every member of the reference's plan.
-    #[arg(long, value_name = "DIR", required = true)]
+    #[arg(long, value_name = "DIR", required_unless_present = "control")]
     candidate: Vec<PathBuf>,
     /// A control campaign (e.g. the reference step with another integrator, on a subset):
     /// compared the same way, never selected.
@@ -201,6 +232,13 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         Some(Step::Compare(c)) => {
             crate::equivalence_report::compare(&c.reference, &c.candidate, &c.control, &c.out)
         }
+        Some(Step::CompareBeds(c)) => crate::bed_equivalence_report::compare(
+            &c.reference,
+            &c.candidate,
+            &format!("_{}", FAST.name),
+            &c.out,
+        )
+        .map(|_| ()),
         None => {
             let c = a.campaign;
             let out = c
@@ -411,8 +449,30 @@ fn local(
         selection.map_or(String::new(), |s| format!(" --members {s}"))
     );
     let dir = CampaignDir::new(out);
+    let started = SystemTime::now();
+    let clock = Instant::now();
+    let finished_before = chosen.iter().filter(|m| dir.finished(m).is_some()).count();
+    let log_run = |incomplete: bool| -> Result<()> {
+        let finished = chosen.iter().filter(|m| dir.finished(m).is_some()).count();
+        let run = CampaignRun {
+            command: format!("{command} --jobs {jobs}"),
+            started: iso_date(started),
+            wall_s: clock.elapsed().as_secs_f64(),
+            jobs,
+            members_finished: finished.saturating_sub(finished_before),
+            incomplete,
+        };
+        append_run(&dir, &run)
+    };
     if jobs > 1 {
-        let outcome = crate::member_pool::run_members(out, &chosen, jobs)?;
+        let outcome = match crate::member_pool::run_members(out, &chosen, jobs) {
+            Ok(o) => o,
+            Err(e) => {
+                let _ = log_run(true);
+                return Err(e);
+            }
+        };
+        log_run(outcome.interrupted || !outcome.failed.is_empty())?;
         if outcome.interrupted {
             bail!(
                 "interrupted: finished members are kept in {}; rerun the same command to resume",
@@ -442,12 +502,13 @@ fn local(
     bar.reset_eta();
     let mut sink = Bar::new(true);
     let mut failed = Vec::new();
-    for m in chosen {
+    for &m in &chosen {
         bar.set_message(m.id.clone());
         match ensure_member(&dir, m, &mut sink) {
             Ok(_) => {}
             Err(dem_scenarios::ScenarioError::Interrupted { .. }) => {
                 bar.abandon();
+                log_run(true)?;
                 bail!(
                     "interrupted: finished members are kept in {}; rerun the same command to resume",
                     dir.members().display()
@@ -461,11 +522,74 @@ fn local(
         bar.inc(1);
     }
     bar.finish_and_clear();
+    log_run(!failed.is_empty())?;
     collect(out, &[format!("{command} --jobs 1")])?;
     if !failed.is_empty() {
         bail!("{} member(s) failed: {}", failed.len(), failed.join(", "));
     }
     Ok(())
+}
+
+/// Appends `run` to the campaign's run log (one JSON object a line).
+fn append_run(dir: &CampaignDir, run: &CampaignRun) -> Result<()> {
+    let path = dir.runs_log();
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    writeln!(f, "{}", serde_json::to_string(run)?)
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+/// The campaign's run log; lines that do not parse are skipped with a warning.
+fn read_runs(dir: &CampaignDir) -> Vec<CampaignRun> {
+    let path = dir.runs_log();
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Vec::new();
+    };
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .filter_map(|l| match serde_json::from_str(l) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                eprintln!(
+                    "warning: {}: a line that is not a run record ({e}), skipped",
+                    path.display()
+                );
+                None
+            }
+        })
+        .collect()
+}
+
+/// Sum of the plan's bed reports' wall times (`beds/KEY.json` from `dem bed`), if every
+/// bed has one.
+fn beds_wall_time_s(dir: &CampaignDir, plan: &Plan) -> Option<f64> {
+    plan.beds()
+        .iter()
+        .map(|b| {
+            let text =
+                std::fs::read_to_string(dir.beds().join(format!("{}.json", b.key()))).ok()?;
+            serde_json::from_str::<serde_json::Value>(&text)
+                .ok()?
+                .get("wall_time_s")?
+                .as_f64()
+        })
+        .sum()
+}
+
+/// The CPU's model name from /proc/cpuinfo ("unknown" elsewhere).
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
 }
 
 fn iso_date(t: SystemTime) -> String {
@@ -515,6 +639,7 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<ReproduceSummary> {
             out.join("reproduce.sbatch").display()
         );
     }
+    let runs = read_runs(&dir);
     let provenance = Provenance {
         version: env!("CARGO_PKG_VERSION").into(),
         commands: commands.to_vec(),
@@ -532,6 +657,10 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<ReproduceSummary> {
         date: iso_date(SystemTime::now()),
         step: Some((plan.sizes.dt_s, plan.sizes.integrator)),
         preset: plan.sizes.preset.clone(),
+        cpu_model: cpu_model(),
+        runs_wall_time_s: runs.iter().map(|r| r.wall_s).sum(),
+        runs,
+        beds_wall_time_s: beds_wall_time_s(&dir, &plan),
     };
     let summary = summarize_campaign(&plan, &results, provenance);
     write_atomic(

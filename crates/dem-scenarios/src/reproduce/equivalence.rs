@@ -586,7 +586,8 @@ fn group_key(r: &MemberResult) -> (Variant, u64) {
     (r.member.variant, r.member.v0_m_per_s.to_bits())
 }
 
-/// The pairs: (reference, candidate) with the same member id, in the candidate's order.
+/// The pairs: (reference, candidate) with the same [`Member::pair_key`] (the same id in
+/// plans of the same sizes), in the candidate's order.
 pub fn pairs<'a>(
     reference: &'a [MemberResult],
     candidate: &'a [MemberResult],
@@ -596,7 +597,7 @@ pub fn pairs<'a>(
         .filter_map(|c| {
             reference
                 .iter()
-                .find(|r| r.member.id == c.member.id)
+                .find(|r| r.member.pair_key() == c.member.pair_key())
                 .map(|r| (r, c))
         })
         .collect()

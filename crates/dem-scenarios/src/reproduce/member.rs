@@ -118,6 +118,11 @@ impl CampaignDir {
     pub fn beds(&self) -> PathBuf {
         self.root.join("beds")
     }
+    /// One JSON line per local run of the campaign (`dem reproduce`): what it cost in wall
+    /// time, for the provenance.
+    pub fn runs_log(&self) -> PathBuf {
+        self.root.join("runs.jsonl")
+    }
     /// Result file of `member`: `ID.json`, or `ID.json.gz` for the figure run, whose
     /// Fig. 1/3/4 data make it 7.5 MB of JSON (1.4 MB compressed), small enough to commit.
     pub fn result(&self, member: &Member) -> PathBuf {

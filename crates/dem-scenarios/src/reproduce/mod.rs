@@ -3,6 +3,7 @@
 //! and the P1–P8 table; the paired equivalence of two campaigns (another time step). Members are written atomically, so a campaign can be killed and
 //! resumed, or spread over a batch scheduler, and collected into the same table.
 
+pub mod bed_equivalence;
 pub mod ensemble;
 pub mod equivalence;
 pub mod member;

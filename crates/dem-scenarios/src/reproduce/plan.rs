@@ -83,6 +83,10 @@ pub struct BedSpec {
     /// k_t / k of the tangential spring during collapse and drag (0: the paper's law).
     #[serde(default)]
     pub settle_tangential_spring: f64,
+    /// The named step preset every preparation phase runs at (`--fast`); `None`: the
+    /// spec's preparation (collapse and drag at 5 µs, relaxation at 1 µs, half-step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<PresetRecord>,
 }
 
 impl BedSpec {
@@ -92,14 +96,29 @@ impl BedSpec {
             None => BedConfig::pc04(self.seed),
             Some(h) => BedConfig::scaled(self.seed, self.width_d1, h),
         };
-        BedConfig {
+        let config = BedConfig {
             settle_tangential_stiffness_ratio: self.settle_tangential_spring,
             ..base
+        };
+        match &self.preset {
+            Some(p) => config.with_step(p.dt_s, p.integrator),
+            None => config,
         }
     }
 
     /// File stem of the bed's snapshot, unique per preparation.
     pub fn key(&self) -> String {
+        let preset = self
+            .preset
+            .as_ref()
+            .map(|p| format!("_{}", p.name))
+            .unwrap_or_default();
+        format!("{}{preset}", self.reference_key())
+    }
+
+    /// The key of the same bed prepared the spec's way (without the preset's suffix): what
+    /// pairs a bed made at a preset's step with the reference bed of the same seed.
+    pub fn reference_key(&self) -> String {
         let spring = if self.settle_tangential_spring > 0.0 {
             format!("_cs{:.3}", self.settle_tangential_spring)
         } else {
@@ -145,6 +164,22 @@ pub struct Member {
     pub figure_run: bool,
 }
 
+impl Member {
+    /// What pairs this member with one of another campaign: variant, v₀, the bed's seed and
+    /// kind ([`BedSpec::reference_key`], whatever step it was prepared at) and the impact
+    /// abscissa. Plans of the same sizes at other steps pair one to one (the same ids);
+    /// a `strength` campaign pairs with the members of a `full` one it contains.
+    pub fn pair_key(&self) -> String {
+        format!(
+            "{}_v{:.0}_{}_x{:+.0}mm",
+            self.variant.name(),
+            self.v0_m_per_s * 100.0,
+            self.bed.reference_key(),
+            self.impact_offset_m * 1e3
+        )
+    }
+}
+
 /// Sizes of a campaign.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlanSizes {
@@ -183,6 +218,19 @@ pub struct PlanSizes {
     /// off for campaigns that only pair with another one (absent in older plans: on).
     #[serde(default = "figures_default")]
     pub figures: bool,
+    /// Speeds besides 112 cm/s that get `seeds_112` × `abscissae_112` runs (the `strength`
+    /// campaign: 238, 300 and 400 cm/s); absent in older plans: none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub strong_speeds_m_per_s: Vec<f64>,
+    /// Bed seeds of each variant at 238 cm/s (absent: `seeds_other`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds_variant: Option<u64>,
+    /// Impact abscissae per bed of each variant (absent: `abscissae_other`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub abscissae_variant: Option<usize>,
+    /// The named preset the beds are prepared at (`--fast`; absent: the spec's preparation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bed_preset: Option<PresetRecord>,
 }
 
 fn figures_default() -> bool {
@@ -209,6 +257,28 @@ impl PlanSizes {
             preset: None,
             duration_s: 0.25,
             figures: true,
+            strong_speeds_m_per_s: Vec::new(),
+            seeds_variant: None,
+            abscissae_variant: None,
+            bed_preset: None,
+        }
+    }
+
+    /// The paper at full statistical strength (issue 15): 10 beds × 5 abscissae (50 runs)
+    /// at each of 112, 238, 300 and 400 cm/s; 10 beds × 1 abscissa at 150, 200 and 363 cm/s;
+    /// each variant on beds 1–4 × 5 abscissae (20 runs), every one paired by bed seed and
+    /// abscissa with a baseline run at 238 cm/s. 310 drops on 18 beds.
+    pub fn strength() -> Self {
+        Self {
+            mode: "strength".into(),
+            seeds_112: 10,
+            abscissae_112: 5,
+            seeds_other: 10,
+            abscissae_other: 1,
+            strong_speeds_m_per_s: vec![2.38, 3.00, 4.00],
+            seeds_variant: Some(4),
+            abscissae_variant: Some(5),
+            ..Self::full()
         }
     }
 
@@ -232,6 +302,10 @@ impl PlanSizes {
             preset: None,
             duration_s: 0.13,
             figures: true,
+            strong_speeds_m_per_s: Vec::new(),
+            seeds_variant: None,
+            abscissae_variant: None,
+            bed_preset: None,
         }
     }
 
@@ -247,10 +321,12 @@ impl PlanSizes {
         }
     }
 
-    /// The same campaign at a named preset's step and integrator (see [`Self::with_step`]).
+    /// The same campaign at a named preset's step and integrator (see [`Self::with_step`]),
+    /// its beds prepared at that step too (their keys gain the preset's name).
     pub fn with_preset(self, preset: &StepPreset) -> Self {
         Self {
             preset: Some(preset.record()),
+            bed_preset: Some(preset.record()),
             ..self.with_step(preset.dt_s, preset.integrator)
         }
     }
@@ -290,10 +366,11 @@ impl Plan {
             width_d1: sizes.width_d1,
             height_d1: height,
             settle_tangential_spring: 0.0,
+            preset: sizes.bed_preset.clone(),
         };
         let mut ensembles: Vec<Vec<Draft>> = Vec::new();
         for &v0 in &sizes.speeds_m_per_s {
-            let (seeds, n) = if v0 == V112 {
+            let (seeds, n) = if v0 == V112 || sizes.strong_speeds_m_per_s.contains(&v0) {
                 (sizes.seeds_112, sizes.abscissae_112)
             } else {
                 (sizes.seeds_other, sizes.abscissae_other)
@@ -312,6 +389,11 @@ impl Plan {
             }
             ensembles.push(e);
         }
+        let variant_seeds = sizes.seeds_variant.unwrap_or(sizes.seeds_other);
+        let variant_offsets = offsets(
+            sizes.abscissae_variant.unwrap_or(sizes.abscissae_other),
+            sizes.abscissa_spacing_m,
+        );
         for variant in [Variant::TwoSided, Variant::Height65, Variant::HalfDt] {
             let height = if variant == Variant::Height65 {
                 Some(sizes.low_height_d1)
@@ -319,8 +401,8 @@ impl Plan {
                 sizes.height_d1
             };
             let mut e = Vec::new();
-            for seed in 1..=sizes.seeds_other {
-                for &x in &offsets(sizes.abscissae_other, sizes.abscissa_spacing_m) {
+            for seed in 1..=variant_seeds {
+                for &x in &variant_offsets {
                     e.push(Draft {
                         variant,
                         v0: V238,
@@ -335,8 +417,8 @@ impl Plan {
         // added after the first campaigns: last, so that the earlier members keep their
         // indices and names (a campaign folder of the shorter plan resumes into this one)
         let mut loose = Vec::new();
-        for seed in 1..=sizes.seeds_other {
-            for &x in &offsets(sizes.abscissae_other, sizes.abscissa_spacing_m) {
+        for seed in 1..=variant_seeds {
+            for &x in &variant_offsets {
                 loose.push(Draft {
                     variant: Variant::LooseCs,
                     v0: V238,
@@ -482,5 +564,61 @@ mod tests {
         }
         // ten baseline beds, five low ones, five loose ones
         assert_eq!(plan.beds().len(), 20);
+    }
+
+    #[test]
+    fn strength_plan_has_the_issue_ensembles_and_pairs() {
+        let plan = Plan::new(PlanSizes::strength().with_preset(&crate::step_preset::FAST));
+        let count = |v: Variant, v0: f64| {
+            plan.members
+                .iter()
+                .filter(|m| m.variant == v && m.v0_m_per_s == v0)
+                .count()
+        };
+        for v0 in [1.12, 2.38, 3.00, 4.00] {
+            assert_eq!(count(Variant::Baseline, v0), 50, "{v0}");
+        }
+        for v0 in [1.50, 2.00, 3.63] {
+            assert_eq!(count(Variant::Baseline, v0), 10, "{v0}");
+        }
+        for v in &Variant::ALL[1..] {
+            assert_eq!(count(*v, V238), 20, "{v:?}");
+        }
+        assert_eq!(plan.members.len(), 310);
+        // 10 PC04 beds, 4 low ones, 4 loose ones, all prepared at the fast step
+        let beds = plan.beds();
+        assert_eq!(beds.len(), 18);
+        assert!(beds.iter().all(|b| b.key().ends_with("_fast")
+            && b.config().relax_dt_s == crate::step_preset::FAST.dt_s
+            && b.config().settle_dt_s == crate::step_preset::FAST.dt_s));
+        // every variant run has its own baseline run: same seed and abscissa at 238 cm/s
+        for m in plan
+            .members
+            .iter()
+            .filter(|m| m.variant != Variant::Baseline)
+        {
+            let partner = plan.members.iter().find(|b| {
+                b.variant == Variant::Baseline
+                    && b.v0_m_per_s == V238
+                    && b.bed.seed == m.bed.seed
+                    && b.impact_offset_m == m.impact_offset_m
+            });
+            assert!(partner.is_some(), "{} has no paired baseline run", m.id);
+        }
+        // the paper's campaign is contained in it, but for the variants' fifth seed
+        let full = Plan::new(PlanSizes::full());
+        let keys: Vec<String> = plan.members.iter().map(Member::pair_key).collect();
+        let contained = full
+            .members
+            .iter()
+            .filter(|m| keys.contains(&m.pair_key()))
+            .count();
+        assert_eq!(contained, 96);
+        // the same plan at another step pairs one to one, by id and by key
+        let other = Plan::new(PlanSizes::full().with_step(8e-6, Default::default()));
+        for (a, b) in full.members.iter().zip(&other.members) {
+            assert_eq!(a.id, b.id);
+            assert_eq!(a.pair_key(), b.pair_key());
+        }
     }
 }

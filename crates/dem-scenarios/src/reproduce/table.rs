@@ -161,6 +161,37 @@ pub struct Provenance {
     /// The named step preset of the campaign (`--fast`), if any.
     #[serde(default)]
     pub preset: Option<crate::step_preset::PresetRecord>,
+    /// CPU model (`model name` of /proc/cpuinfo) of the machine that collected it.
+    #[serde(default)]
+    pub cpu_model: String,
+    /// Every local run (`dem reproduce`) that worked on the campaign, oldest first.
+    #[serde(default)]
+    pub runs: Vec<CampaignRun>,
+    /// Sum of those runs' wall times, s: the campaign's cost on the machine that ran it,
+    /// bed preparations included where a run prepared them.
+    #[serde(default)]
+    pub runs_wall_time_s: f64,
+    /// Sum of the wall times of the plan's beds as their reports (`beds/KEY.json`, written by
+    /// `dem bed`) give them, s, if every bed has one; beds prepared ahead of the runs.
+    #[serde(default)]
+    pub beds_wall_time_s: Option<f64>,
+}
+
+/// One local run of a campaign.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CampaignRun {
+    /// The command line.
+    pub command: String,
+    /// When it started (UTC, ISO 8601).
+    pub started: String,
+    /// Its wall time, s.
+    pub wall_s: f64,
+    /// Members run side by side.
+    pub jobs: usize,
+    /// Members it finished.
+    pub members_finished: usize,
+    /// Whether it ended before every chosen member was finished (interrupted or failed).
+    pub incomplete: bool,
 }
 
 /// `summary.json` of `dem reproduce`.
