@@ -1,7 +1,7 @@
 //! The `--fast` preset rests on the committed equivalence study: its step and integrator are
 //! those of a candidate there that holds every reference member and passes every observable
-//! the ensemble can resolve, and its status says it is provisional while the study's own
-//! selection is still open.
+//! the ensemble can resolve; the study's selection over those observables is its step, and
+//! its status says which rule selected it and that the pre-registered one selects none.
 
 use std::path::Path;
 
@@ -28,8 +28,15 @@ fn the_fast_preset_is_a_passing_candidate_of_the_committed_study() {
         "{}",
         candidate["resolvable"]
     );
-    // a preset the study has not selected says so
-    if study["selection_resolvable"]["fast_dt_s"].as_f64() != Some(FAST.dt_s) {
-        assert!(FAST.status.starts_with("provisional"), "{}", FAST.status);
+    assert_eq!(
+        study["selection_resolvable"]["fast_dt_s"].as_f64(),
+        Some(FAST.dt_s),
+        "the study's selection over the resolvable observables is the preset's step: {}",
+        study["selection_resolvable"]["verdict"]
+    );
+    // the status names the rule, and the pre-registered selection as the study has it
+    assert!(FAST.status.contains("post hoc"), "{}", FAST.status);
+    if study["selection"]["fast_dt_s"].is_null() {
+        assert!(FAST.status.contains("pre-registered rule selects none"), "{}", FAST.status);
     }
 }

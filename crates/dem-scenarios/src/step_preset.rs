@@ -20,22 +20,26 @@ pub struct StepPreset {
     pub status: &'static str,
 }
 
-/// The fast step for the drop (on a bed prepared as usual), chosen by the paired
-/// equivalence study against the 1 µs reference (`docs/results/coarse_dt/`, margins fixed in
+/// The fast step, for the drop and the bed's preparation: the one the paired equivalence study
+/// against the 1 µs reference selects (`docs/results/coarse_dt/`, margins fixed in
 /// `docs/coarse_dt_margins.md`).
 ///
-/// **Status: provisional.** At 8 and 16 µs every kinematic observable (A/g, v₀/(g t_stop),
-/// t_stop, z(0.1 s), z_f, PSD exponent) and the contact count at t₃ are shown equivalent on
-/// 100 pairs; the P(F) observables (⟨F⟩, contacts at t₂, ⟨F_y⟩ in the Fig. 4 window, F*)
-/// are not, for lack of power at 100 pairs (the pairs they would need are in the study).
-/// The selection over the resolvable observables waits for the 4 µs candidate and the 1 µs
-/// integrator control; until then the preset is the smaller of the two passing steps.
+/// **How it was selected.** On all 100 reference members at 4, 8 and 16 µs (predicted
+/// velocity), every kinematic observable (A/g, v₀/(g t_stop), t_stop, z(0.1 s), z_f, PSD
+/// exponent) and the contact count at t₃ are shown equivalent at every step; 16 µs is the
+/// largest step whose **resolvable** observables all pass with every smaller step passing too:
+/// the second, post hoc rule of the margins file. The P(F) observables (⟨F⟩ at t₂/t₃, ⟨F_y⟩
+/// in the Fig. 4 window, F*) are not shown equivalent at any step, 4 µs included, with point
+/// estimates inside one or two SE of zero: 100 pairs cannot resolve them (the pairs they would
+/// need are in the study), so they are untested, not failed. The pre-registered rule, which
+/// requires them, selects no step. z_f drifts with dt (+0.10, +0.24, +0.92 % at 4, 8, 16 µs),
+/// inside its ±2 % margin.
 pub const FAST: StepPreset = StepPreset {
     name: "fast",
-    dt_s: 8e-6,
+    dt_s: 16e-6,
     integrator: Integrator::PredictedVelocity,
     evidence: "docs/results/coarse_dt/equivalence.json",
-    status: "provisional: kinematics shown equivalent at 8 and 16 us on 100 pairs; P(F) observables not resolvable at 100 pairs; 4 us candidate and 1 us control pending",
+    status: "selected over the resolvable observables (post hoc rule) on 100 pairs at 4, 8 and 16 us; P(F) observables not shown equivalent at any step (underpowered); the pre-registered rule selects none",
 };
 
 /// What a summary records of the preset a run used.
