@@ -1,19 +1,37 @@
-//! The committed 1 µs reference campaign (`docs/results/reproduction/`) is re-derivable from a
-//! clone: every member the plan names is there (the figure run compressed), and collecting
-//! them gives the committed `summary.json` outside `provenance`, bit for bit.
+//! The committed campaigns — the 1 µs reference (`docs/results/reproduction/`) and the fast
+//! one at full strength (`docs/results/reproduction_fast/`) — are re-derivable from a clone:
+//! every member the plan names is there (the figure run compressed), and collecting them
+//! gives the committed `summary.json` outside `provenance`, bit for bit.
 
 use std::path::Path;
 
 use dem_scenarios::reproduce::member::CampaignDir;
 use dem_scenarios::reproduce::table::{summarize_campaign, Provenance};
 
-fn campaign() -> CampaignDir {
-    CampaignDir::new(&Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/results/reproduction"))
+fn campaign(folder: &str) -> CampaignDir {
+    CampaignDir::new(&Path::new(env!("CARGO_MANIFEST_DIR")).join(folder))
 }
 
 #[test]
 fn every_planned_member_is_committed_and_recollects_to_the_summary() {
-    let dir = campaign();
+    recollects("docs/results/reproduction");
+}
+
+#[test]
+fn the_fast_campaign_is_committed_whole_and_recollects_to_its_summary() {
+    let dir = campaign("docs/results/reproduction_fast");
+    let plan = dir.load_plan().expect("the committed plan loads");
+    assert_eq!(plan.sizes.mode, "strength");
+    assert_eq!(plan.members.len(), 310);
+    assert_eq!(
+        plan.sizes.preset.as_ref().map(|p| p.dt_s),
+        Some(dem_scenarios::step_preset::FAST.dt_s)
+    );
+    recollects("docs/results/reproduction_fast");
+}
+
+fn recollects(folder: &str) {
+    let dir = campaign(folder);
     let plan = dir.load_plan().expect("the committed plan loads");
     let missing: Vec<&str> = plan
         .members

@@ -37,6 +37,10 @@ fn the_fast_preset_is_a_passing_candidate_of_the_committed_study() {
     // the status names the rule, and the pre-registered selection as the study has it
     assert!(FAST.status.contains("post hoc"), "{}", FAST.status);
     if study["selection"]["fast_dt_s"].is_null() {
-        assert!(FAST.status.contains("pre-registered rule selects none"), "{}", FAST.status);
+        assert!(
+            FAST.status.contains("pre-registered rule selects none"),
+            "{}",
+            FAST.status
+        );
     }
 }

@@ -73,6 +73,21 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         },
         s.provenance.commands.join("`, `")
     );
+    let p = &s.provenance;
+    if !p.runs.is_empty() {
+        let _ = writeln!(
+            t,
+            "Wall time: {:.0} s over {} local run(s) of `dem reproduce` on {} ({}){}; the members' drops alone: {:.0} s summed over their processes.\n",
+            p.runs_wall_time_s,
+            p.runs.len(),
+            p.machine,
+            p.cpu_model,
+            p.beds_wall_time_s.map_or(String::new(), |b| format!(
+                "; the beds' preparations (`dem bed`, reports in beds/) took {b:.0} s summed over their processes"
+            )),
+            p.members_wall_time_s
+        );
+    }
     if s.mode == "quick" {
         t.push_str(
             "Quick mode runs the pipeline on a 30 × 34 d₁ bed with 2 runs per speed: its numbers \

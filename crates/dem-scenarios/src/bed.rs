@@ -387,11 +387,13 @@ fn adaptive_phase<L: ContactLaw>(
             break;
         }
     }
+    let steps = world.step_count() - first_step;
     Ok(PhaseLog {
         phase: name.into(),
-        simulated_s: t,
+        // the chunks are whole steps (63 of 16 µs make 1.008 ms): count what was stepped
+        simulated_s: steps as f64 * world.params().dt,
         dt_s: world.params().dt,
-        steps: world.step_count() - first_step,
+        steps,
         wall_s: start.elapsed().as_secs_f64(),
         final_ke_over_m1gd1: ke / M1_G_D1,
     })

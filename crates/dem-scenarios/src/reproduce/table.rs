@@ -274,6 +274,51 @@ fn paired_vs_baseline(
     paired_change(&runs(variant), &runs(Variant::Baseline))
 }
 
+/// Fewest runs at every speed for P2's per-speed statement (a mean with an SE per speed).
+const PER_SPEED_RUNS: usize = 10;
+
+/// P2 per speed, where every baseline speed has at least [`PER_SPEED_RUNS`] runs: each
+/// speed's mean t_stop ± SE and the line through them against v₀ (empty otherwise, as in the
+/// paper's campaign of 5 runs a speed).
+fn t_stop_per_speed(base: &[&Group]) -> String {
+    if base.is_empty() || base.iter().any(|g| g.t_stop_s.n < PER_SPEED_RUNS) {
+        return String::new();
+    }
+    let each: Vec<String> = base
+        .iter()
+        .map(|g| {
+            format!(
+                "{:.0}: {:.4} +- {:.4} s ({})",
+                cm(g.v0_m_per_s),
+                g.t_stop_s.mean,
+                g.t_stop_s.sem(),
+                g.t_stop_s.n
+            )
+        })
+        .collect();
+    let (x, y): (Vec<f64>, Vec<f64>) = base
+        .iter()
+        .map(|g| (cm(g.v0_m_per_s), g.t_stop_s.mean))
+        .unzip();
+    let line = line_fit(&x, &y).map_or("n/a".into(), |f| {
+        format!(
+            "t_stop = {:.4} s + {:.2e} (+- {:.2e}) s per cm/s x v0, the slope {:.1} SE from zero",
+            f.intercept,
+            f.slope,
+            f.slope_err,
+            (f.slope / f.slope_err).abs()
+        )
+    });
+    format!(
+        "; per speed (mean +- SE, runs): {}; {}",
+        each.join(", "),
+        line
+    )
+}
+
+/// Runs at 238 cm/s from which P6 is also judged there.
+const P6_SECOND_SPEED_RUNS: usize = 20;
+
 /// A/g of the penetration-window parabola.
 fn accel_over_g(r: &MemberResult) -> f64 {
     r.summary.accel_over_g_parabola
@@ -451,9 +496,10 @@ pub fn summarize_campaign(
         pass: in_band(ours, band) && spread <= 0.20 && each_speed_has_t_stop,
         unit: "s".into(),
         note: format!(
-            "uncertainty: sigma over the speeds; spread (max - min)/mean = {:.1} % (criterion <= 20 %); runs still moving at the record's end, left out of their speed's mean (which they bias low): {}",
+            "uncertainty: sigma over the speeds; spread (max - min)/mean = {:.1} % (criterion <= 20 %); runs still moving at the record's end, left out of their speed's mean (which they bias low): {}{}",
             100.0 * spread,
-            unstopped_runs(&base)
+            unstopped_runs(&base),
+            t_stop_per_speed(&base)
         ),
     });
     // P3
@@ -532,6 +578,22 @@ pub fn summarize_campaign(
         .and_then(|g| g.pdf_penetration.as_ref())
         .and_then(|p| p.tail_r_squared);
     let band = [0.05, 1.0];
+    // a second speed where its ensemble is as large (the strength campaign: 50 runs at 238)
+    let p6_238 = at(Variant::Baseline, V238).filter(|g| g.runs >= P6_SECOND_SPEED_RUNS);
+    let ks_238 = p6_238.and_then(|g| g.ks_p_value_t2_t3_runs);
+    let tail_238 = p6_238
+        .and_then(|g| g.pdf_penetration.as_ref())
+        .and_then(|p| p.tail_r_squared);
+    let second_passes = p6_238.is_none()
+        || (ks_238.is_some_and(|p| p > 0.05) && tail_238.is_some_and(|r| r >= 0.95));
+    let second = p6_238.map_or(String::new(), |g| {
+        format!(
+            "; at 238 cm/s ({} runs): KS p = {}, tail R^2 = {} (a pass needs both speeds)",
+            g.runs,
+            ks_238.map_or("n/a".into(), |p| format!("{p:.4}")),
+            tail_238.map_or("n/a".into(), |r| format!("{r:.3}"))
+        )
+    });
     rows.push(Row {
         id: "P6".into(),
         observable: "P(F) stationary in penetration: p-value of the KS distance between the pooled P(F) at t2 = 0.05 s and t3 = 0.12 s, 112 cm/s, runs as the samples (t2, t3 swapped within random runs)".into(),
@@ -540,10 +602,10 @@ pub fn summarize_campaign(
         ours: ks_runs,
         uncertainty: None,
         band,
-        pass: ks_runs.is_some_and(|p| p > 0.05) && tail.is_some_and(|r| r >= 0.95),
+        pass: ks_runs.is_some_and(|p| p > 0.05) && tail.is_some_and(|r| r >= 0.95) && second_passes,
         unit: "1".into(),
         note: format!(
-            "also needs ln P linear above F* (R^2 >= 0.95): R^2 = {}; {} runs, {} permutations; the KS p counting every pooled force as independent is {} (it is not: force chains, and snapshots 0.2 ms apart share most contacts)",
+            "also needs ln P linear above F* (R^2 >= 0.95): R^2 = {}; {} runs, {} permutations; the KS p counting every pooled force as independent is {} (it is not: force chains, and snapshots 0.2 ms apart share most contacts){second}",
             tail.map_or("n/a".into(), |r| format!("{r:.3}")),
             g112.map_or(0, |g| g.runs),
             KS_PERMUTATIONS,
