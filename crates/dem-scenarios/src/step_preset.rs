@@ -31,8 +31,8 @@ pub struct StepPreset {
 /// the second, post hoc rule of the margins file. The P(F) observables (⟨F⟩ at t₂/t₃, ⟨F_y⟩
 /// in the Fig. 4 window, F*) are not shown equivalent at any step, 4 µs included, with point
 /// estimates inside one or two SE of zero: 100 pairs cannot resolve them (the pairs they would
-/// need are in the study), so they are untested, not failed. The pre-registered rule, which
-/// requires them, selects no step. z_f drifts with dt (+0.10, +0.24, +0.92 % at 4, 8, 16 µs),
+/// need are in the study): neither shown equivalent nor shown different. The pre-registered
+/// rule, which requires them, selects no step. z_f drifts with dt (+0.10, +0.24, +0.92 % at 4, 8, 16 µs),
 /// inside its ±2 % margin.
 pub const FAST: StepPreset = StepPreset {
     name: "fast",

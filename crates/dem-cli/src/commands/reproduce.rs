@@ -490,7 +490,6 @@ fn local(
         }
         return Ok(());
     }
-    let done_before = chosen.iter().filter(|m| dir.finished(m).is_some()).count();
     let bar = ProgressBar::new(chosen.len() as u64);
     bar.set_style(
         ProgressStyle::with_template(
@@ -498,7 +497,7 @@ fn local(
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    bar.set_position(done_before as u64);
+    bar.set_position(finished_before as u64);
     bar.reset_eta();
     let mut sink = Bar::new(true);
     let mut failed = Vec::new();
