@@ -45,9 +45,9 @@ pub struct DropArgs {
     /// Integration scheme.
     #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
     integrator: IntegratorArg,
-    /// The fast step (dem_scenarios::step_preset::FAST: its dt and integrator, equivalent
-    /// to 1 us on ensembles of drops as far as docs/results/coarse_dt has got, which the
-    /// summary states).
+    /// The fast step (dem_scenarios::step_preset::FAST: 16 us, predicted velocity, chosen by
+    /// the equivalence study in docs/results/coarse_dt over the observables 100 pairs
+    /// resolve; its status is in the summary). A bed made with `dem bed --fast` goes with it.
     #[arg(long, conflicts_with_all = ["dt", "integrator"])]
     fast: bool,
     /// Impact abscissa, m (default: middle of the box).

@@ -33,9 +33,10 @@ pub struct StepArgs {
     /// Integrator of the drops.
     #[arg(long, value_enum, default_value_t = IntegratorArg::HalfStep)]
     integrator: IntegratorArg,
-    /// The fast step (dem_scenarios::step_preset::FAST: its dt and integrator, equivalent
-    /// to 1 us on the reference ensembles as far as docs/results/coarse_dt has got, which the
-    /// summary states), for the drops and for the beds' preparation (bed files KEY_fast.snap).
+    /// The fast step (dem_scenarios::step_preset::FAST: 16 us, predicted velocity, chosen by
+    /// the equivalence study in docs/results/coarse_dt over the observables 100 pairs
+    /// resolve; its status is in every summary), for the drops and for the beds'
+    /// preparation (bed files KEY_fast.snap).
     #[arg(long, conflicts_with_all = ["dt", "integrator"])]
     fast: bool,
     /// The paper at full statistical strength: 50 runs at each of 112, 238, 300 and
