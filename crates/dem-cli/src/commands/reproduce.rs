@@ -41,7 +41,7 @@ pub struct StepArgs {
     fast: bool,
     /// The paper at full statistical strength: 50 runs at each of 112, 238, 300 and
     /// 400 cm/s, 10 at 150, 200 and 363, each variant 20 runs paired with baseline runs on
-    /// the same beds and abscissae (310 drops on 18 beds). Default: the paper's campaign
+    /// the same beds and abscissae, the same 20 for every variant (310 drops on 18 beds). Default: the paper's campaign
     /// (100 drops). Meant with --fast.
     #[arg(long, conflicts_with = "quick")]
     strength: bool,

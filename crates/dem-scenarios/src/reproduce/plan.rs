@@ -267,7 +267,8 @@ impl PlanSizes {
     /// The paper at full statistical strength (issue 15): 10 beds × 5 abscissae (50 runs)
     /// at each of 112, 238, 300 and 400 cm/s; 10 beds × 1 abscissa at 150, 200 and 363 cm/s;
     /// each variant on beds 1–4 × 5 abscissae (20 runs), every one paired by bed seed and
-    /// abscissa with a baseline run at 238 cm/s. 310 drops on 18 beds.
+    /// abscissa with a baseline run at 238 cm/s (the four variants share those 20 baseline
+    /// runs). 310 drops on 18 beds.
     pub fn strength() -> Self {
         Self {
             mode: "strength".into(),
@@ -591,7 +592,7 @@ mod tests {
         assert!(beds.iter().all(|b| b.key().ends_with("_fast")
             && b.config().relax_dt_s == crate::step_preset::FAST.dt_s
             && b.config().settle_dt_s == crate::step_preset::FAST.dt_s));
-        // every variant run has its own baseline run: same seed and abscissa at 238 cm/s
+        // every variant run has a baseline run to pair with: same seed and abscissa at 238 cm/s
         for m in plan
             .members
             .iter()
