@@ -7,22 +7,16 @@ use anyhow::{bail, Context, Result};
 use dem_scenarios::bed_contacts::bed_contacts;
 use dem_scenarios::bed_file::load_bed;
 use dem_scenarios::bed_metrics::bed_metrics;
+use dem_scenarios::drop::wall_extent;
 use dem_scenarios::reproduce::bed_equivalence::{compare_beds, BedState, BedStudy};
 use dem_scenarios::reproduce::member::write_atomic;
-
-/// The box width of a loaded bed, m: between its left and right walls.
-fn box_width(walls: &[dem_core::walls::Wall]) -> Option<f64> {
-    let left = walls.iter().find(|w| w.normal.x > 0.5)?.point.x;
-    let right = walls.iter().find(|w| w.normal.x < -0.5)?.point.x;
-    Some(right - left)
-}
 
 /// Measures the bed in `path`, under the reference key `key`.
 fn measure(path: &Path, key: &str) -> Result<BedState> {
     let (mut world, _) =
         load_bed(path, None).with_context(|| format!("loading {}", path.display()))?;
-    let width = box_width(world.walls())
-        .with_context(|| format!("{}: no left and right walls", path.display()))?;
+    let (left, right) = wall_extent(&world);
+    let width = right - left;
     let m = bed_metrics(world.particles(), width, 0.0);
     Ok(BedState {
         key: key.into(),

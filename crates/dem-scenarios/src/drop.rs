@@ -797,7 +797,7 @@ impl DropRun {
 }
 
 /// x of the left and right walls (or of the grain extent when there are none), m.
-fn wall_extent(world: &World<Pc04Law>) -> (f64, f64) {
+pub fn wall_extent(world: &World<Pc04Law>) -> (f64, f64) {
     let p = world.particles();
     let mut left = (0..p.len())
         .map(|i| p.x[i] - p.radius[i])
