@@ -22,7 +22,7 @@ fn the_fast_campaign_is_committed_whole_and_recollects_to_its_summary() {
     let dir = campaign("docs/results/reproduction_fast");
     let plan = dir.load_plan().expect("the committed plan loads");
     assert_eq!(plan.sizes.mode, "strength");
-    assert_eq!(plan.members.len(), 310);
+    assert_eq!(plan.members.len(), 400);
     assert_eq!(
         plan.sizes.preset.as_ref().map(|p| p.dt_s),
         Some(dem_scenarios::step_preset::FAST.dt_s)
@@ -61,5 +61,70 @@ fn recollects(folder: &str) {
     assert!(
         ours == committed,
         "the committed members no longer collect to the committed summary.json"
+    );
+}
+
+/// Mean and SE over disjoint 5-run subsets, and the value of all `runs` (per-run penetration
+/// histograms), of an F* estimator of the pooled counts.
+fn subsets_and_all(runs: &[Vec<u64>], f: impl Fn(&[u64]) -> Option<f64>) -> (f64, f64, f64) {
+    use dem_scenarios::reproduce::ensemble::pool_counts;
+    let pooled = |rs: &[Vec<u64>]| pool_counts(rs.iter().map(|h| h.as_slice()));
+    let subs: Vec<f64> = runs.chunks(5).filter_map(|c| f(&pooled(c))).collect();
+    assert_eq!(subs.len(), runs.len() / 5, "an estimate on every subset");
+    let n = subs.len() as f64;
+    let mean = subs.iter().sum::<f64>() / n;
+    let sd = (subs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    (
+        mean,
+        sd / n.sqrt(),
+        f(&pooled(runs)).expect("F* of all runs"),
+    )
+}
+
+#[test]
+fn the_likelihood_f_star_of_five_runs_estimates_that_of_fifty() {
+    // issue 16, item 4: on the committed ensembles of 50 runs, ten disjoint 5-run subsets
+    // average to the 50-run F* (within 3 SE) with the likelihood estimator at every speed;
+    // the breakpoint estimator (10-count cut) reads them low at some
+    use dem_scenarios::analysis::force_pdf::crossover_breakpoint;
+    use dem_scenarios::analysis::force_tail::crossover_likelihood;
+    use dem_scenarios::reproduce::ensemble::{bins_from_counts, pool_counts};
+    use dem_scenarios::reproduce::plan::Variant;
+    let mut breakpoint_low = 0;
+    for folder in [
+        "docs/results/reproduction",
+        "docs/results/reproduction_fast",
+    ] {
+        let dir = campaign(folder);
+        let plan = dir.load_plan().unwrap();
+        for v0 in [1.12, 2.38, 3.0, 4.0] {
+            let runs: Vec<Vec<u64>> = plan
+                .members
+                .iter()
+                .filter(|m| m.v0_m_per_s == v0 && m.variant == Variant::Baseline)
+                .filter_map(|m| dir.finished(m))
+                .map(|r| {
+                    pool_counts([&r.force_counts[1].counts[..], &r.force_counts[2].counts[..]])
+                })
+                .take(50)
+                .collect();
+            if runs.len() < 50 {
+                continue;
+            }
+            let ml = subsets_and_all(&runs, |c| crossover_likelihood(c).map(|t| t.f_star_mn));
+            let bp = subsets_and_all(&runs, |c| crossover_breakpoint(&bins_from_counts(c)));
+            println!(
+                "{folder} {v0} m/s: likelihood F* 5-run subsets {:.1} +- {:.1} SE vs 50 runs {:.1} mN; breakpoint {:.1} +- {:.1} SE vs {:.1} mN",
+                ml.0, ml.1, ml.2, bp.0, bp.1, bp.2
+            );
+            assert!((ml.0 - ml.2).abs() < 3.0 * ml.1, "{folder} {v0}: {ml:?}");
+            if bp.2 - bp.0 > 3.0 * bp.1 {
+                breakpoint_low += 1;
+            }
+        }
+    }
+    assert!(
+        breakpoint_low >= 1,
+        "the breakpoint estimator's dependence on the pool is gone"
     );
 }

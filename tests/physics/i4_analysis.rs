@@ -3,6 +3,7 @@
 use dem_scenarios::analysis::force_pdf::{
     crossover, crossover_breakpoint, force_counts, force_histogram, ks_two_sample,
 };
+use dem_scenarios::analysis::force_tail::crossover_likelihood;
 use dem_scenarios::analysis::psd::{fit_power_law, welch};
 use dem_scenarios::reproduce::ensemble::{bins_from_counts, f_star_bootstrap_sd, pool_counts};
 use rand::{RngExt, SeedableRng};
@@ -168,4 +169,68 @@ fn f_star_bootstrap_error_matches_the_scatter_of_independent_ensembles() {
     let same = vec![synthetic_ensemble(1, 3000, 5)[0].clone(); 10];
     assert_eq!(f_star_bootstrap_sd(&same, 50), Some(0.0));
     assert_eq!(f_star_bootstrap_sd(&same[..1], 50), None);
+}
+
+#[test]
+fn likelihood_f_star_finds_the_crossover_and_its_tail() {
+    for (f_c, seed) in [(6.0, 11), (10.0, 12), (16.0, 13)] {
+        let counts = force_counts(&gaussian_core_exponential_tail(f_c, 25_000, seed));
+        let fit = crossover_likelihood(&counts).expect("a fit");
+        println!(
+            "F_c {f_c}: likelihood F* {:.2} +- {:.2} mN, tail scale {:.2} mN (built in {:.2})",
+            fit.f_star_mn,
+            fit.f_star_profile_err_mn,
+            fit.tail_scale_mn,
+            f_c / 2.0
+        );
+        assert!(
+            (fit.f_star_mn / f_c - 1.0).abs() < 0.1,
+            "F_c {f_c}: {fit:?}"
+        );
+        // the exponential's scale 1/λ = F_c/2, to its own error (4 SE)
+        assert!(
+            (fit.tail_scale_mn - f_c / 2.0).abs() < 4.0 * fit.tail_scale_err_mn,
+            "F_c {f_c}: {fit:?}"
+        );
+    }
+}
+
+/// Mean and SD of an estimator over independent ensembles of `forces` forces (F_c = 10 mN).
+fn over_ensembles(forces: usize, f: impl Fn(&[u64]) -> Option<f64>) -> (f64, f64, usize) {
+    let xs: Vec<f64> = (0..16)
+        .filter_map(|seed| {
+            f(&force_counts(&gaussian_core_exponential_tail(
+                10.0,
+                forces,
+                500 + seed,
+            )))
+        })
+        .collect();
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let sd = (xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    (mean, sd, xs.len())
+}
+
+#[test]
+fn likelihood_f_star_does_not_move_with_the_forces_pooled() {
+    // the same PDF pooled from 4 000 forces (about 5 runs' worth at 112 cm/s) and from 40 000
+    let ml = |c: &[u64]| crossover_likelihood(c).map(|f| f.f_star_mn);
+    let small = over_ensembles(4_000, ml);
+    let large = over_ensembles(40_000, ml);
+    let bp = |c: &[u64]| crossover_breakpoint(&bins_from_counts(c));
+    let (bp_small, bp_large) = (over_ensembles(4_000, bp), over_ensembles(40_000, bp));
+    println!(
+        "likelihood F*: {:.2} +- {:.2} mN (SD, {} of 16) at 4 000 forces, {:.2} +- {:.2} at 40 000; \
+         breakpoint (10-count cut): {:.2} +- {:.2} ({} of 16), {:.2} +- {:.2}",
+        small.0, small.1, small.2, large.0, large.1, bp_small.0, bp_small.1, bp_small.2, bp_large.0, bp_large.1
+    );
+    // every small ensemble gives an estimate, and its mean is the large ensembles' to within
+    // the SE of the difference (3 SE) and 5 % of the crossover
+    assert_eq!(small.2, 16);
+    let se = (small.1.powi(2) / 16.0 + large.1.powi(2) / 16.0).sqrt();
+    assert!(
+        (small.0 - large.0).abs() < 3.0 * se && (small.0 / 10.0 - 1.0).abs() < 0.05,
+        "small {small:?} vs large {large:?}"
+    );
 }

@@ -9,7 +9,9 @@ use dem_scenarios::analysis::fits::polyfit;
 use dem_scenarios::analysis::force_pdf::MIN_COUNT;
 use dem_scenarios::analysis::kinematics::penetration_window_end;
 use dem_scenarios::drop::ForcePicture;
-use dem_scenarios::reproduce::ensemble::{bins_from_counts, groups, Group};
+use dem_scenarios::reproduce::ensemble::{
+    bins_from_counts, groups, weighted_line_fit, Group, Stat,
+};
 use dem_scenarios::reproduce::member::MemberResult;
 use dem_scenarios::reproduce::plan::{Plan, Variant, V112, V238};
 use dem_scenarios::reproduce::table::ReproduceSummary;
@@ -58,6 +60,8 @@ struct Panel {
     note_low: bool,
     /// Extra room above the data for the legend, as a share of the data's height.
     headroom: f64,
+    /// Where the legend goes (where the data leave room).
+    legend: SeriesLabelPosition,
 }
 
 impl Panel {
@@ -71,6 +75,7 @@ impl Panel {
             note: None,
             note_low: false,
             headroom: 0.0,
+            legend: SeriesLabelPosition::UpperRight,
         }
     }
 
@@ -146,9 +151,11 @@ where
     for (x, label) in &p.marks {
         let style = RGBColor(120, 120, 120).stroke_width(1);
         chart.draw_series(DashedLineSeries::new([(*x, y0), (*x, y1)], 6, 4, style))?;
+        // the label starts just right of its line, so that a mark at the frame's left edge
+        // is not clipped
         chart.draw_series([Text::new(
             label.clone(),
-            (*x, y1 - 0.04 * (y1 - y0)),
+            (*x + 0.006 * (x1 - x0), y1 - 0.04 * (y1 - y0)),
             ("sans-serif", 13).into_font().color(&RGBColor(90, 90, 90)),
         )])?;
     }
@@ -185,20 +192,33 @@ where
                 }
             }
             Kind::ErrorBars(err) => {
+                // bars with caps, drawn over a small hollow marker so that even a bar
+                // shorter than the marker shows
+                let cap = 0.006 * (x1 - x0);
                 let bars: Vec<_> = c
                     .points
                     .iter()
                     .zip(err)
                     .filter(|((x, y), e)| x.is_finite() && y.is_finite() && e.is_finite())
-                    .map(|(&(x, y), &e)| {
-                        PathElement::new(vec![(x, y - e), (x, y + e)], col.stroke_width(2))
+                    .flat_map(|(&(x, y), &e)| {
+                        let style = col.stroke_width(2);
+                        [
+                            PathElement::new(vec![(x, y - e), (x, y + e)], style),
+                            PathElement::new(vec![(x - cap, y - e), (x + cap, y - e)], style),
+                            PathElement::new(vec![(x - cap, y + e), (x + cap, y + e)], style),
+                        ]
                     })
                     .collect();
-                chart.draw_series(bars)?;
+                chart.draw_series(pts.iter().map(|&q| Circle::new(q, 4, col.stroke_width(2))))?;
                 chart
-                    .draw_series(pts.iter().map(|&q| Circle::new(q, 5, col.filled())))?
+                    .draw_series(bars)?
                     .label(c.label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled()));
+                    .legend(move |(x, y)| {
+                        PathElement::new(
+                            vec![(x + 10, y - 6), (x + 10, y + 6)],
+                            col.stroke_width(2),
+                        )
+                    });
             }
         }
     }
@@ -221,7 +241,7 @@ where
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(p.legend.clone())
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
@@ -298,18 +318,81 @@ fn figure_run(results: &[MemberResult], v0: f64) -> Option<&MemberResult> {
 
 /// Fig. 1: force chains at 10, 50 and 200 ms (impact, penetration, collapse) of the 238 cm/s
 /// figure run, grains shaded by their summed normal force.
-fn fig1<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, pictures: &[ForcePicture]) -> Result<()>
+fn fig1<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    pictures: &[ForcePicture],
+    bed_width_m: f64,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
     let (head, body) = root.split_vertically(36);
-    head.draw_text(
-        "Fig. 1: force chains at 238 cm/s (grey: summed normal force, black >= 99th percentile; red: projectile)",
-        &("sans-serif", 20).into_font().color(&BLACK),
-        (12, 6),
+    // one grey scale for every panel: the 99th percentile of the summed force over all of
+    // them, so that the shades compare across times
+    let mut all_f: Vec<f64> = pictures
+        .iter()
+        .flat_map(|p| p.force_sum_n.iter().copied())
+        .filter(|v| v.is_finite())
+        .collect();
+    all_f.sort_by(f64::total_cmp);
+    let top = all_f
+        .get((all_f.len() as f64 * 0.99) as usize)
+        .copied()
+        .unwrap_or(1.0)
+        .max(1e-12);
+    // the colour bar: a strip on the right, white (0) to black (>= top)
+    let (body, bar) = body.split_horizontally(body.dim_in_pixel().0.saturating_sub(110));
+    let (bw, bh) = bar.dim_in_pixel();
+    let (bar_x, bar_top, bar_bottom) = (20i32, 60i32, bh as i32 - 90);
+    for k in 0..(bar_bottom - bar_top) {
+        let s = (255.0 * k as f64 / (bar_bottom - bar_top) as f64) as u8;
+        bar.draw(&Rectangle::new(
+            [(bar_x, bar_top + k), (bar_x + 24, bar_top + k + 1)],
+            RGBColor(s, s, s).filled(),
+        ))?;
+    }
+    bar.draw(&Rectangle::new(
+        [(bar_x, bar_top), (bar_x + 24, bar_bottom)],
+        BLACK.stroke_width(1),
+    ))?;
+    let label = ("sans-serif", 13).into_font().color(&BLACK);
+    bar.draw_text(
+        &format!(">= {top:.2} N"),
+        &label,
+        (bar_x - 12, bar_top - 22),
     )?;
+    bar.draw_text("0 N", &label, (bar_x, bar_bottom + 6))?;
+    bar.draw_text("sum |F_n|", &label, (bar_x - 12, bar_bottom + 24))?;
+    let _ = bw;
     let areas = body.split_evenly((1, pictures.len().max(1)));
+    // the recorded pictures are cropped (dem_scenarios::reproduce::member: ±3 D around the
+    // impact abscissa); the panel shows that crop's middle at equal scales, full height
+    let (mut bx0, mut bx1, mut by1) = (f64::MAX, f64::MIN, f64::MIN);
+    for q in pictures {
+        for i in 0..q.x_m.len() {
+            bx0 = bx0.min(q.x_m[i] - q.radius_m[i]);
+            bx1 = bx1.max(q.x_m[i] + q.radius_m[i]);
+            by1 = by1.max(q.y_m[i] + q.radius_m[i]);
+        }
+    }
+    let shown_width = areas.first().map_or(bx1 - bx0, |a| {
+        let (w, h) = a.dim_in_pixel();
+        let (pw, ph) = (
+            f64::from(w.saturating_sub(80)),
+            f64::from(h.saturating_sub(90)),
+        );
+        (pw / ((pw / (bx1 - bx0)).min(ph / by1))).min(bx1 - bx0)
+    });
+    head.draw_text(
+        &format!(
+            "Fig. 1: force chains at 238 cm/s; shown: {:.0} cm of the {:.0} cm wide bed around the impact point, full height; grey: summed normal force on a grain, one scale for all panels (bar); red: projectile",
+            100.0 * shown_width,
+            100.0 * bed_width_m
+        ),
+        &("sans-serif", 16).into_font().color(&BLACK),
+        (12, 8),
+    )?;
     let regime = |t: f64| {
         if t < 0.02 {
             "impact"
@@ -344,18 +427,6 @@ where
         let scale = (pw / (x1 - x0)).min(ph / y1);
         let (xc, half_x) = (0.5 * (x0 + x1), 0.5 * pw / scale);
         let (x0, x1, y0, y1) = (xc - half_x, xc + half_x, 0.0, ph / scale);
-        let mut f: Vec<f64> = p
-            .force_sum_n
-            .iter()
-            .copied()
-            .filter(|v| v.is_finite())
-            .collect();
-        f.sort_by(f64::total_cmp);
-        let top = f
-            .get((f.len() as f64 * 0.99) as usize)
-            .copied()
-            .unwrap_or(1.0)
-            .max(1e-12);
         let mut chart = ChartBuilder::on(area)
             .caption(
                 format!("t = {:.0} ms ({})", p.t_s * 1e3, regime(p.t_s)),
@@ -388,24 +459,38 @@ where
     Ok(())
 }
 
+/// PC04 Fig. 2(b)'s offsets: v(t) of each successive speed below 363 cm/s is shifted up by
+/// 30 cm/s (cm/s; 0 from 363 cm/s on).
+fn fig2b_offset_cm_per_s(v0: f64, speeds: &[f64]) -> f64 {
+    const SHIFT: f64 = 30.0;
+    if v0 >= 3.63 {
+        return 0.0;
+    }
+    SHIFT * speeds.iter().filter(|&&v| v >= v0 && v < 3.63).count() as f64
+}
+
 fn fig2(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
     let mut z = Panel::new(
         "depth z(t), ensemble means; dashed: parabola on the fit window",
         "t (s)",
         "z (cm)",
     );
+    // the curves rise to their plateaus in the upper right: the lower right is free
+    z.legend = SeriesLabelPosition::LowerRight;
     let mut v = Panel::new(
-        "speed v(t), ensemble means; dashed: line on the fit window",
+        "speed v(t) + offset (PC04: 30 cm/s per speed below 363); dashed: line on the window",
         "t (s)",
-        "v (cm/s)",
+        "v + offset (cm/s)",
     );
     let base: Vec<&Group> = all
         .iter()
         .filter(|g| g.variant == Variant::Baseline)
         .collect();
+    let speeds: Vec<f64> = base.iter().map(|g| g.v0_m_per_s).collect();
     for (k, g) in base.iter().enumerate() {
         let [t, zz, vv] = &g.mean_series;
         let label = format!("{:.0} cm/s ({} runs)", g.v0_m_per_s * 100.0, g.runs);
+        let shift = fig2b_offset_cm_per_s(g.v0_m_per_s, &speeds);
         z.curve(
             label.clone(),
             k,
@@ -413,24 +498,27 @@ fn fig2(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
             t.iter().zip(zz).map(|(a, b)| (*a, b * 100.0)).collect(),
         );
         v.curve(
-            label,
+            format!("{label}, +{shift:.0}"),
             k,
             Kind::Solid,
-            t.iter().zip(vv).map(|(a, b)| (*a, b * 100.0)).collect(),
+            t.iter()
+                .zip(vv)
+                .map(|(a, b)| (*a, b * 100.0 + shift))
+                .collect(),
         );
         let end = penetration_window_end(Some(g.t_stop_s.mean).filter(|t| t.is_finite()));
         let idx: Vec<usize> = (0..t.len())
             .filter(|&i| t[i] >= 0.02 && t[i] <= end)
             .collect();
         let tw: Vec<f64> = idx.iter().map(|&i| t[i]).collect();
-        for (panel, y, deg) in [(&mut z, zz, 2), (&mut v, vv, 1)] {
+        for (panel, y, deg, off) in [(&mut z, zz, 2, 0.0), (&mut v, vv, 1, shift)] {
             let yw: Vec<f64> = idx.iter().map(|&i| y[i] * 100.0).collect();
             if let Ok(fit) = polyfit(&tw, &yw, deg) {
                 panel.curve(
                     "",
                     k,
                     Kind::Dashed,
-                    tw.iter().map(|&x| (x, fit.eval(x))).collect(),
+                    tw.iter().map(|&x| (x, fit.eval(x) + off)).collect(),
                 );
             }
         }
@@ -439,20 +527,28 @@ fn fig2(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
         p.marks = vec![(0.02, "0.02 s".into()), (0.15, "0.15 s".into())];
         p.curves.retain(|c| !c.points.is_empty());
     }
-    let mut a = Panel::new("A/g vs v0 (mean ± standard error)", "v0 (cm/s)", "A/g");
-    // PC04's line ends in the upper right: room above it for the legend
-    a.headroom = 0.3;
-    let pts: Vec<(f64, f64)> = summary
-        .speeds
-        .iter()
-        .map(|s| (s.v0_cm_per_s, s.accel_over_g.mean))
-        .collect();
-    let err: Vec<f64> = summary
-        .speeds
-        .iter()
-        .map(|s| s.accel_over_g.sem())
-        .collect();
+    let mut a = Panel::new("A/g vs v0 (mean ± SE over the runs)", "v0 (cm/s)", "A/g");
+    // every line starts at the origin and rises to the right: the upper left is free
+    a.legend = SeriesLabelPosition::UpperLeft;
+    let column = |f: &dyn Fn(&dem_scenarios::reproduce::table::SpeedRow) -> (f64, f64)| {
+        summary.speeds.iter().map(|s| (s.v0_cm_per_s, f(s))).fold(
+            (Vec::new(), Vec::new()),
+            |(mut p, mut e), (x, (y, se))| {
+                p.push((x, y));
+                e.push(se);
+                (p, e)
+            },
+        )
+    };
+    let (pts, err) = column(&|s| (s.accel_over_g.mean, s.accel_over_g.sem()));
     a.curve("ours, parabola on the window", 0, Kind::ErrorBars(err), pts);
+    let (stop, stop_err) = column(&|s| (s.mean_accel_over_g.mean, s.mean_accel_over_g.sem()));
+    a.curve(
+        "ours, whole stop v0/(g t_stop)",
+        3,
+        Kind::ErrorBars(stop_err),
+        stop,
+    );
     let vmax = summary
         .speeds
         .iter()
@@ -461,7 +557,7 @@ fn fig2(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
     let al = &summary.alpha;
     a.curve(
         format!(
-            "alpha through origin {:.5} ± {:.5} s/cm",
+            "window, through the origin: alpha = {:.5} ± {:.5} (SE) s/cm",
             al.penetration_window_s_per_cm, al.penetration_window_s_per_cm_err
         ),
         0,
@@ -470,30 +566,60 @@ fn fig2(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
     );
     if let Some(f) = al.penetration_window_free_intercept {
         a.curve(
-            format!("free intercept {:.3} + {:.5} v0", f.intercept, f.slope),
+            format!("window, free line: {:.3} + {:.5} v0", f.intercept, f.slope),
             2,
             Kind::Dashed,
             vec![(0.0, f.intercept), (vmax, f.intercept + f.slope * vmax)],
         );
     }
     a.curve(
-        "PC04: 0.0064 v0",
+        format!(
+            "whole stop, through the origin: {:.5} ± {:.5} (SE) s/cm",
+            al.whole_stop_s_per_cm, al.whole_stop_s_per_cm_err
+        ),
+        3,
+        Kind::Dashed,
+        vec![(0.0, 0.0), (vmax, al.whole_stop_s_per_cm * vmax)],
+    );
+    a.curve(
+        "PC04: alpha = 0.0064 s/cm",
         1,
         Kind::Solid,
         vec![(0.0, 0.0), (vmax, 0.0064 * vmax)],
     );
-    let stop: Vec<(f64, f64)> = summary
-        .speeds
-        .iter()
-        .map(|s| (s.v0_cm_per_s, s.mean_accel_over_g.mean))
-        .collect();
-    a.curve("ours, whole stop v0/(g t_stop)", 3, Kind::Dots, stop);
     vec![z, v, a]
+}
+
+/// The samples of a long trace reduced to the minimum and maximum of each of `columns`
+/// equal time bins, in time order (min then max): drawn as one line, the trace's envelope
+/// without the aliasing of 25 000 samples drawn into a few hundred pixels.
+fn min_max_envelope(t: &[f64], y: &[f64], columns: usize) -> Vec<(f64, f64)> {
+    let (Some(&t0), Some(&t1)) = (t.first(), t.last()) else {
+        return Vec::new();
+    };
+    let width = (t1 - t0) / columns.max(1) as f64;
+    let mut out = Vec::with_capacity(2 * columns);
+    let mut k = 0;
+    while k < t.len() {
+        let col = (((t[k] - t0) / width) as usize).min(columns - 1);
+        let (mut lo, mut hi) = (y[k], y[k]);
+        let mut j = k + 1;
+        while j < t.len() && (((t[j] - t0) / width) as usize).min(columns - 1) == col {
+            lo = lo.min(y[j]);
+            hi = hi.max(y[j]);
+            j += 1;
+        }
+        let tc = t0 + (col as f64 + 0.5) * width;
+        out.push((tc, lo));
+        out.push((tc, hi));
+        k = j;
+    }
+    out
 }
 
 fn fig3(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
     let mut f = Panel::new(
-        "F_y(t) on the projectile, one run at 238 cm/s",
+        "F_y(t) on the projectile, one run at 238 cm/s (envelope: min and max per 0.25 ms)",
         "t (s)",
         "F_y (N)",
     );
@@ -502,11 +628,7 @@ fn fig3(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
             "10 us samples",
             0,
             Kind::Solid,
-            fig.force_t_s
-                .iter()
-                .copied()
-                .zip(fig.force_y_n.iter().copied())
-                .collect(),
+            min_max_envelope(&fig.force_t_s, &fig.force_y_n, 1000),
         );
     }
     f.marks = vec![
@@ -543,7 +665,7 @@ fn fig3(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
             let (a, b) = (50f64.log10(), 2000f64.log10());
             s.curve(
                 format!(
-                    "f^-{:.2}{}, 50 Hz - 2 kHz; PC04 2.1 ± 0.2",
+                    "f^-{:.2}{} (SD), 50 Hz - 2 kHz; PC04 2.1 ± 0.2",
                     e,
                     spread(g.psd_exponent.std, 2)
                 ),
@@ -552,49 +674,129 @@ fn fig3(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
                 vec![(a, my - e * (a - mx)), (b, my - e * (b - mx))],
             );
         }
+        // how the exponent moves with the fit range: every range each member was fitted on
+        let runs: Vec<&MemberResult> = results
+            .iter()
+            .filter(|r| r.member.variant == Variant::Baseline && r.member.v0_m_per_s == V238)
+            .collect();
+        let ranges = runs.first().map_or(0, |r| r.summary.psd_fits.len());
+        let lines: Vec<String> = (0..ranges)
+            .map(|j| {
+                let e = Stat::of(
+                    runs.iter()
+                        .filter_map(|r| r.summary.psd_fits.get(j).map(|f| f.exponent)),
+                );
+                let (lo, hi) = runs[0]
+                    .summary
+                    .psd_fits
+                    .get(j)
+                    .map_or((f64::NAN, f64::NAN), |f| (f.f_min_hz, f.f_max_hz));
+                format!(
+                    "fit {lo:.0}-{hi:.0} Hz: exponent {:.2} ± {:.2} (SD, {} runs)",
+                    e.mean, e.std, e.n
+                )
+            })
+            .collect();
+        if !lines.is_empty() {
+            s.note = Some(format!(
+                "the exponent's dependence on the fit range:\n{}",
+                lines.join("\n")
+            ));
+            s.note_low = true;
+        }
     }
     vec![f, s]
 }
 
+/// Grains of Fig. 4 drawn in colour and named in the legend (the others in grey).
+const FIG4_NAMED: usize = 7;
+
 fn fig4(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
     let mut p = Panel::new(
-        "y-force of each grain contact on the projectile, 238 cm/s",
-        "t (s)",
+        "y-force of each grain contact on the projectile vs its depth y, 238 cm/s",
+        "projectile depth y (cm)",
         "F_y (N)",
     );
-    if let Some(fig) = figure_run(results, V238).and_then(|r| r.figure.as_ref()) {
+    let run = figure_run(results, V238);
+    if let Some(fig) = run.and_then(|r| r.figure.as_ref()) {
         let mut ids: Vec<u32> = fig.contacts.iter().map(|c| c.grain_id).collect();
         ids.sort_unstable();
         ids.dedup();
-        for (k, id) in ids.iter().enumerate() {
-            let pts: Vec<(f64, f64)> = fig
-                .contacts
+        // the sampling interval: the smallest time step between a grain's samples
+        let mut times: Vec<f64> = fig.contacts.iter().map(|c| c.t_s).collect();
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let dt = times
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .filter(|d| *d > 0.0)
+            .fold(f64::MAX, f64::min);
+        // one polyline per stretch of contact: a grain that leaves and returns is not joined
+        // across the gap
+        let stretches = |id: u32| -> Vec<Vec<(f64, f64)>> {
+            let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+            let mut last_t = f64::NEG_INFINITY;
+            for c in fig.contacts.iter().filter(|c| c.grain_id == id) {
+                if c.t_s - last_t > 1.5 * dt || out.is_empty() {
+                    out.push(Vec::new());
+                }
+                out.last_mut()
+                    .expect("a stretch")
+                    .push((c.depth_m * 100.0, c.force_y_n));
+                last_t = c.t_s;
+            }
+            out
+        };
+        // the grains with the largest peak force get a colour and a name
+        let peak = |id: u32| {
+            fig.contacts
                 .iter()
-                .filter(|c| c.grain_id == *id)
-                .map(|c| (c.t_s, c.force_y_n))
-                .collect();
-            // a legend row for the first few grains only
-            let label = if k < 8 {
-                format!("grain {id}")
-            } else {
-                String::new()
-            };
-            p.curve(
-                label,
-                k,
-                if pts.len() > 1 {
+                .filter(|c| c.grain_id == id)
+                .map(|c| c.force_y_n.abs())
+                .fold(0.0, f64::max)
+        };
+        let mut ranked = ids.clone();
+        ranked.sort_by(|a, b| peak(*b).total_cmp(&peak(*a)));
+        let named: Vec<u32> = ranked.iter().copied().take(FIG4_NAMED).collect();
+        let mut grey_labelled = false;
+        for id in &ids {
+            let colour = named.iter().position(|n| n == id);
+            for (j, pts) in stretches(*id).into_iter().enumerate() {
+                let label = match colour {
+                    Some(_) if j == 0 => format!("grain {id}"),
+                    None if !grey_labelled => {
+                        grey_labelled = true;
+                        format!("{} other grains", ids.len() - named.len())
+                    }
+                    _ => String::new(),
+                };
+                let kind = if pts.len() > 1 {
                     Kind::Solid
                 } else {
                     Kind::Dots
-                },
-                pts,
-            );
+                };
+                match colour {
+                    Some(k) => p.curve(label, k, kind, pts),
+                    None => p.curves.push(Curve {
+                        label,
+                        color: RGBColor(185, 185, 185),
+                        kind,
+                        points: pts,
+                    }),
+                }
+            }
         }
+        // the named grains on top of the grey ones
+        p.curves.sort_by_key(|c| c.color != RGBColor(185, 185, 185));
     }
+    // room above the curves for the note
+    p.headroom = 0.12;
+    let this_run = run.and_then(|r| r.summary.mean_force_fig4_window_n);
     if let Some(g) = baseline(all, V238) {
         let s = g.mean_force_fig4_window_n;
         p.note = Some(format!(
-            "<F_y> over 0.100-0.108 s: ensemble {:.3}{} N ({} runs); PC04 0.57 N (one run), law 0.80 N",
+            "<F_y> over 0.100-0.108 s: this run {}; ensemble {:.3}{} (SD) N over {} runs; PC04 0.57 N (one run), law M(g + A) 0.80 N",
+            this_run.map_or("n/a".into(), |f| format!("{f:.3} N")),
             s.mean,
             spread(s.std, 3),
             s.n
@@ -621,15 +823,19 @@ fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
                     "t = {:.2} s ({} contacts, F* {})",
                     pdf.t_s,
                     pdf.contacts,
-                    pdf.f_star_mn.map_or("n/a".into(), |f| format!("{f:.1} mN"))
+                    pdf.likelihood
+                        .map_or("n/a".into(), |f| format!("{:.1} mN", f.f_star_mn))
                 ),
                 k,
                 Kind::Dots,
                 pts,
             );
         }
-        if let Some(f) = g.pdf_penetration.as_ref().and_then(|q| q.f_star_mn) {
-            p.marks.push((f, format!("F* = {f:.1} mN (t2+t3)")));
+        if let Some(l) = g.pdf_penetration.as_ref().and_then(|q| q.likelihood) {
+            p.marks.push((
+                l.f_star_mn,
+                format!("F* = {:.1} mN (likelihood, t2+t3)", l.f_star_mn),
+            ));
         }
         let p_text = |p: Option<f64>| {
             p.map_or("n/a".into(), |v| {
@@ -642,8 +848,17 @@ fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
                 }
             })
         };
+        let tail = g.tail_change_t2_t3.map_or("n/a".into(), |t| {
+            format!(
+                "{:.1} -> {:.1} mN ({:+.1} ± {:.1} % SE)",
+                t.scale_t2_mn,
+                t.scale_t3_mn,
+                100.0 * t.change,
+                100.0 * t.change_se.unwrap_or(f64::NAN)
+            )
+        });
         p.note = Some(format!(
-            "{} runs; KS p of t2 vs t3:\n{} with the runs as samples,\n{} counting each force",
+            "{} runs; KS p of t2 vs t3:\n{} with the runs as samples,\n{} counting each force;\ntail scale t2 -> t3: {tail}",
             g.runs,
             p_text(g.ks_p_value_t2_t3_runs),
             p_text(g.ks_p_value_t2_t3)
@@ -652,66 +867,92 @@ fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
         p.note_low = true;
     }
     let mut s = Panel::new(
-        "F* vs v0 (P(F) pooled over t2 and t3)",
+        "F* vs v0 (P(F) pooled over t2 and t3; ± bootstrap SD over the runs; runs per point)",
         "v0 (cm/s)",
         "F* (mN)",
     );
-    let pts: Vec<(f64, f64)> = summary
-        .speeds
-        .iter()
-        .filter_map(|r| r.f_star_mn.map(|f| (r.v0_cm_per_s, f)))
-        .collect();
-    let inf: Vec<(f64, f64)> = summary
-        .speeds
-        .iter()
-        .filter_map(|r| r.f_star_inflection_mn.map(|f| (r.v0_cm_per_s, f)))
-        .collect();
-    // points spread over the whole panel: room above them for the legend
-    s.headroom = 0.3;
-    let errs: Vec<f64> = summary
-        .speeds
-        .iter()
-        .filter(|r| r.f_star_mn.is_some())
-        .map(|r| r.f_star_err_mn.unwrap_or(0.0))
-        .collect();
-    s.curve(
-        "breakpoint estimator (± bootstrap sd over the runs)",
-        0,
-        Kind::ErrorBars(errs),
-        pts.clone(),
-    );
-    s.curve("inflection estimator", 3, Kind::Dots, inf);
-    let xs: Vec<f64> = pts.iter().map(|q| q.0).collect();
-    let ys: Vec<f64> = pts.iter().map(|q| q.1).collect();
-    if let Some(f) = dem_scenarios::reproduce::ensemble::line_fit(&xs, &ys) {
-        let (a, b) = (
-            xs.iter().copied().fold(f64::MAX, f64::min),
-            xs.iter().copied().fold(f64::MIN, f64::max),
-        );
+    s.legend = SeriesLabelPosition::UpperLeft;
+    type Reading = fn(&dem_scenarios::reproduce::table::SpeedRow) -> (Option<f64>, Option<f64>);
+    let readings: [(&str, usize, Reading); 3] = [
+        ("maximum likelihood (P7)", 0, |r| {
+            (r.f_star_likelihood_mn, r.f_star_likelihood_err_mn)
+        }),
+        ("breakpoint, 10-count cut", 2, |r| {
+            (r.f_star_mn, r.f_star_err_mn)
+        }),
+        ("inflection (PC04's reading)", 3, |r| {
+            (r.f_star_inflection_mn, r.f_star_inflection_err_mn)
+        }),
+    ];
+    for (name, colour, read) in readings {
+        let (pts, errs): (Vec<(f64, f64)>, Vec<f64>) = summary
+            .speeds
+            .iter()
+            .filter_map(|r| match read(r) {
+                (Some(f), e) => Some(((r.v0_cm_per_s, f), e.unwrap_or(f64::NAN))),
+                _ => None,
+            })
+            .unzip();
+        let (xs, ys): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+        let fit = weighted_line_fit(&xs, &ys, &errs);
         s.curve(
-            format!(
-                "{:.1} mN + {:.4} (± {:.4}) mN s/cm v0; PC04 slope 0.047",
-                f.intercept, f.slope, f.slope_err
-            ),
-            1,
-            Kind::Dashed,
-            vec![
-                (a, f.intercept + f.slope * a),
-                (b, f.intercept + f.slope * b),
-            ],
+            match fit {
+                Some((f, _)) => format!(
+                    "{name}: slope {:.3} ± {:.3} (SE) mN s/cm",
+                    f.slope, f.slope_err
+                ),
+                None => name.to_string(),
+            },
+            colour,
+            Kind::ErrorBars(errs),
+            pts,
         );
+        if let Some((f, _)) = fit {
+            let (a, b) = (
+                xs.iter().copied().fold(f64::MAX, f64::min),
+                xs.iter().copied().fold(f64::MIN, f64::max),
+            );
+            s.curve(
+                "",
+                colour,
+                Kind::Dashed,
+                vec![
+                    (a, f.intercept + f.slope * a),
+                    (b, f.intercept + f.slope * b),
+                ],
+            );
+        }
     }
+    // PC04's slope through the inflection points' mean, for the eye
+    let vmax = summary
+        .speeds
+        .iter()
+        .map(|r| r.v0_cm_per_s)
+        .fold(0.0, f64::max);
+    s.curve(
+        "PC04: slope 0.047 mN s/cm (through the origin)",
+        1,
+        Kind::Solid,
+        vec![(0.0, 0.0), (vmax, 0.047 * vmax)],
+    );
+    s.headroom = 0.45;
+    s.marks = summary
+        .speeds
+        .iter()
+        .map(|r| (r.v0_cm_per_s, format!("{}", r.runs)))
+        .collect();
     vec![p, s]
 }
 
 /// Writes every figure into `dir`; returns the file stems written.
 pub fn write_figures(
     dir: &Path,
-    _plan: &Plan,
+    plan: &Plan,
     results: &[MemberResult],
     summary: &ReproduceSummary,
 ) -> Result<Vec<String>> {
     ensure_font();
+    let bed_width_m = plan.sizes.width_d1 * dem_scenarios::grains::SMALL_GRAIN.diameter;
     let all = groups(results);
     let mut out = Vec::new();
     if let Some(fig) = figure_run(results, V238).and_then(|r| r.figure.as_ref()) {
@@ -720,10 +961,12 @@ pub fn write_figures(
             fig1(
                 BitMapBackend::new(&dir.join("fig1_force_chains.png"), size).into_drawing_area(),
                 &fig.pictures,
+                bed_width_m,
             )?;
             fig1(
                 SVGBackend::new(&dir.join("fig1_force_chains.svg"), size).into_drawing_area(),
                 &fig.pictures,
+                bed_width_m,
             )?;
             out.push("fig1_force_chains".to_string());
         }

@@ -3,12 +3,13 @@
 # that its beds (prepared at the fast step) are the reference beds' equals. Resumable
 # (finished beds and members are kept); the one command that regenerates it all:
 #   bash docs/results/reproduction_fast/run.sh [JOBS]
-# 1. the campaign's 18 beds with `dem bed --fast`, JOBS at a time on one thread each
+# 1. the campaign's 32 beds with `dem bed --fast`, JOBS at a time on one thread each
 #    (beds/KEY_fast.snap + their reports beds/KEY_fast.json: metrics, contacts, phases,
 #    wall time);
 # 2. `dem reproduce compare-beds` against the committed 1 us beds of the same seeds
-#    (bed_equivalence/);
-# 3. the campaign, `dem reproduce --fast --strength` (310 drops; summary.json, figures,
+#    (bed_equivalence/; the beds of seeds without a reference bed, PC04 11-16, 65 d1 9-12
+#    and loose 13-16, are prepared for the variants' own baselines and have no partner);
+# 3. the campaign, `dem reproduce --fast --strength` (400 drops, 340 in its statistics; summary.json, figures,
 #    README.md here; wall times in summary.json's provenance);
 # 4. its drops against the same drops at the fast step on the reference beds
 #    (docs/results/coarse_dt/dt*us_predicted), `dem reproduce compare` (drops_on_fast_beds/).
@@ -28,9 +29,9 @@ bed() {
 }
 export -f bed; export dir DEM
 {
-  for s in 1 2 3 4 5 6 7 8 9 10; do echo "pc04_seed${s}_fast --seed $s"; done
-  for s in 1 2 3 4; do echo "w225_h65_seed${s}_fast --seed $s --width-d1 225 --height-d1 65"; done
-  for s in 1 2 3 4; do echo "pc04_cs0.286_seed${s}_fast --seed $s --settle-tangential-spring 0.2857142857142857"; done
+  for s in $(seq 1 16); do echo "pc04_seed${s}_fast --seed $s"; done
+  for s in 1 2 3 4 9 10 11 12; do echo "w225_h65_seed${s}_fast --seed $s --width-d1 225 --height-d1 65"; done
+  for s in 1 2 3 4 13 14 15 16; do echo "pc04_cs0.286_seed${s}_fast --seed $s --settle-tangential-spring 0.2857142857142857"; done
 } | xargs -P "$jobs" -L 1 bash -c 'bed "$@"' _
 "$DEM" reproduce compare-beds --reference docs/results/reproduction/beds \
   --candidate "$dir/beds" --out "$dir/bed_equivalence"

@@ -268,7 +268,7 @@ fn plan(out: &Path, sizes: PlanSizes, cpus: Option<u32>, mem_mb: Option<u32>) ->
         .with_context(|| format!("creating {}", dir.members().display()))?;
     if dir.plan().exists() {
         let old = dir.load_plan().context("reading the existing plan")?;
-        let extends = old.sizes == plan.sizes
+        let extends = plan.sizes.extends(&old.sizes)
             && old.members.len() < plan.members.len()
             && plan.members.starts_with(&old.members);
         if extends {

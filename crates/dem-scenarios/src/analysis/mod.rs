@@ -2,5 +2,6 @@
 
 pub mod fits;
 pub mod force_pdf;
+pub mod force_tail;
 pub mod kinematics;
 pub mod psd;

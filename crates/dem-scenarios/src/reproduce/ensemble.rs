@@ -7,6 +7,7 @@ use crate::analysis::fits::{polyfit, weighted_least_squares};
 use crate::analysis::force_pdf::{
     crossover_breakpoint, crossover_inflection, ks_p_value, PdfBin, BIN_MN, MIN_COUNT,
 };
+use crate::analysis::force_tail::{crossover_likelihood, tail_scale, TailFit};
 use crate::analysis::kinematics::{penetration_window_end, PENETRATION_START_S};
 use crate::grains::PROJECTILE;
 use crate::reproduce::member::MemberResult;
@@ -102,6 +103,69 @@ pub fn line_fit(x: &[f64], y: &[f64]) -> Option<LineFit> {
         intercept_err: (s2 * (1.0 / n as f64 + mx * mx / sxx)).sqrt(),
         r_squared: if syy > 0.0 { 1.0 - sse / syy } else { 1.0 },
     })
+}
+
+/// Weighted least-squares line through (x, y ± err) (weights 1/err²; points without a finite
+/// positive error are left out), with its errors scaled by √χ²_red where that exceeds 1 (the
+/// points scatter more than their errors say), and χ²_red itself. Needs three points.
+pub fn weighted_line_fit(x: &[f64], y: &[f64], err: &[f64]) -> Option<(LineFit, f64)> {
+    let pts: Vec<(f64, f64, f64)> = x
+        .iter()
+        .zip(y)
+        .zip(err)
+        .filter(|((a, b), e)| a.is_finite() && b.is_finite() && e.is_finite() && **e > 0.0)
+        .map(|((&a, &b), &e)| (a, b, 1.0 / (e * e)))
+        .collect();
+    let n = pts.len();
+    if n < 3 {
+        return None;
+    }
+    let sw: f64 = pts.iter().map(|p| p.2).sum();
+    let mx = pts.iter().map(|p| p.2 * p.0).sum::<f64>() / sw;
+    let my = pts.iter().map(|p| p.2 * p.1).sum::<f64>() / sw;
+    let sxx: f64 = pts.iter().map(|p| p.2 * (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| p.2 * (p.0 - mx) * (p.1 - my)).sum();
+    let syy: f64 = pts.iter().map(|p| p.2 * (p.1 - my).powi(2)).sum();
+    if sxx <= 0.0 {
+        return None;
+    }
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let chi2: f64 = pts
+        .iter()
+        .map(|p| p.2 * (p.1 - intercept - slope * p.0).powi(2))
+        .sum();
+    let chi2_red = chi2 / (n - 2) as f64;
+    let scale = chi2_red.max(1.0);
+    Some((
+        LineFit {
+            slope,
+            slope_err: (scale / sxx).sqrt(),
+            intercept,
+            intercept_err: (scale * (1.0 / sw + mx * mx / sxx)).sqrt(),
+            r_squared: if syy > 0.0 { 1.0 - chi2 / syy } else { 1.0 },
+        },
+        chi2_red,
+    ))
+}
+
+/// R² of the line through the origin y = s·x fitted by least squares: 1 − SSE/SST with SST
+/// about the mean of y (as for a free line), so that a poor proportional fit scores below
+/// an affine one, and below zero when it is worse than the mean.
+pub fn origin_r_squared(x: &[f64], y: &[f64]) -> Option<f64> {
+    let n = x.len();
+    if n < 2 || y.len() != n {
+        return None;
+    }
+    let sxx: f64 = x.iter().map(|v| v * v).sum();
+    if sxx <= 0.0 {
+        return None;
+    }
+    let s = x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() / sxx;
+    let my = y.iter().sum::<f64>() / n as f64;
+    let sse: f64 = x.iter().zip(y).map(|(a, b)| (b - s * a).powi(2)).sum();
+    let sst: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
+    (sst > 0.0).then(|| 1.0 - sse / sst)
 }
 
 /// The line through the origin y = slope·x (spec §5.2: α = Σ v₀ (A/g) / Σ v₀²) and its error:
@@ -241,25 +305,133 @@ pub const F_STAR_RESAMPLES: usize = 100;
 const F_STAR_BOOTSTRAP_SEED: u64 = 0x4633_3034;
 
 /// How well an ensemble fixes F*: the standard deviation (mN) of the breakpoint F* of the
-/// pooled histogram over `resamples` bootstrap ensembles, each as many runs drawn from `runs`
-/// with replacement (seeded, so deterministic). `runs` holds one count histogram per run.
-/// None below two runs, or when F* is found in fewer than half of the resamples.
+/// pooled histogram over `resamples` bootstrap ensembles ([`bootstrap_over_runs`]). None
+/// below two runs, or when F* is found in fewer than half of the resamples.
 pub fn f_star_bootstrap_sd(runs: &[Vec<u64>], resamples: usize) -> Option<f64> {
+    bootstrap_over_runs(runs, resamples, |c| {
+        crossover_breakpoint(&bins_from_counts(c)).map(|f| [f])
+    })
+    .sd[0]
+}
+
+/// Standard deviations over bootstrap ensembles of what an estimator reads off a pooled
+/// histogram, and how many resamples it failed on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bootstrap<const N: usize> {
+    /// SD of each of the estimator's N outputs; None below two runs, or when the estimator
+    /// failed on more than half of the resamples.
+    pub sd: [Option<f64>; N],
+    /// Resamples the estimator returned nothing for (left out of the SD).
+    pub failed: usize,
+}
+
+/// [`Bootstrap`] of `estimator` over `resamples` ensembles, each as many runs drawn from
+/// `runs` with replacement (seeded, so deterministic; the draws are made in order, the
+/// estimates in parallel). `runs` holds one count histogram per run, pooled for the
+/// estimator.
+pub fn bootstrap_over_runs<const N: usize>(
+    runs: &[Vec<u64>],
+    resamples: usize,
+    estimator: impl Fn(&[u64]) -> Option<[f64; N]> + Sync,
+) -> Bootstrap<N> {
+    bootstrap_runs(runs, resamples, |drawn: &[&Vec<u64>]| {
+        estimator(&pool_counts(drawn.iter().map(|h| h.as_slice())))
+    })
+}
+
+/// [`Bootstrap`] of `estimator` over resampled ensembles of any per-run data (see
+/// [`bootstrap_over_runs`]); the estimator gets the drawn runs.
+pub fn bootstrap_runs<T: Sync, const N: usize>(
+    runs: &[T],
+    resamples: usize,
+    estimator: impl Fn(&[&T]) -> Option<[f64; N]> + Sync,
+) -> Bootstrap<N> {
     use rand::{RngExt, SeedableRng};
-    if runs.len() < 2 {
-        return None;
+    use rayon::prelude::*;
+    if runs.len() < 2 || resamples == 0 {
+        return Bootstrap {
+            sd: [None; N],
+            failed: 0,
+        };
     }
     let mut rng = rand_pcg::Pcg64::seed_from_u64(F_STAR_BOOTSTRAP_SEED);
-    let f_stars: Vec<f64> = (0..resamples)
-        .filter_map(|_| {
-            let drawn = (0..runs.len()).map(|_| runs[rng.random_range(0..runs.len())].as_slice());
-            crossover_breakpoint(&bins_from_counts(&pool_counts(drawn)))
+    let draws: Vec<Vec<usize>> = (0..resamples)
+        .map(|_| {
+            (0..runs.len())
+                .map(|_| rng.random_range(0..runs.len()))
+                .collect()
         })
         .collect();
-    if 2 * f_stars.len() < resamples {
-        return None;
+    let estimates: Vec<[f64; N]> = draws
+        .par_iter()
+        .filter_map(|d| estimator(&d.iter().map(|&k| &runs[k]).collect::<Vec<&T>>()))
+        .collect();
+    let failed = resamples - estimates.len();
+    let sd = std::array::from_fn(|i| {
+        if 2 * failed > resamples {
+            None
+        } else {
+            finite(Stat::of(estimates.iter().map(|e| e[i])).std)
+        }
+    });
+    Bootstrap { sd, failed }
+}
+
+/// The change of the exponential tail between the second and third P(F) times (P6's effect
+/// size, docs/referee_margins.md).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TailChange {
+    /// Threshold: the likelihood F* of the pool over both times, mN.
+    pub threshold_mn: f64,
+    /// Tail scale above it at the second time, mN.
+    pub scale_t2_mn: f64,
+    /// At the third, mN.
+    pub scale_t3_mn: f64,
+    /// s(t₃)/s(t₂) − 1.
+    pub change: f64,
+    /// Its SE: SD over bootstrap ensembles of the runs (each run's two times together).
+    pub change_se: Option<f64>,
+}
+
+/// P6's margin on [`TailChange::change`]: the 90 % interval inside ±10 %.
+pub const TAIL_CHANGE_MARGIN: f64 = 0.10;
+
+impl TailChange {
+    /// Whether the 90 % interval lies inside ±[`TAIL_CHANGE_MARGIN`] (TOST at 0.05).
+    pub fn stationary(&self) -> bool {
+        self.change_se.is_some_and(|se| {
+            (self.change.abs() + 1.645 * se) < TAIL_CHANGE_MARGIN && self.change.is_finite()
+        })
     }
-    finite(Stat::of(f_stars).std)
+
+    /// Whether the 90 % interval lies wholly beyond the margin (a change shown).
+    pub fn changed(&self) -> bool {
+        self.change_se.is_some_and(|se| {
+            (self.change.abs() - 1.645 * se) > TAIL_CHANGE_MARGIN && self.change.is_finite()
+        })
+    }
+
+    /// Of per-run (t₂, t₃) histograms, above the bin of `threshold_mn`.
+    fn new(pairs: &[(&[u64], &[u64])], threshold_mn: f64) -> Option<Self> {
+        let from = (threshold_mn / BIN_MN) as usize;
+        let scales = |drawn: &[&(&[u64], &[u64])]| -> Option<[f64; 2]> {
+            let a = tail_scale(&pool_counts(drawn.iter().map(|p| p.0)), from)?;
+            let b = tail_scale(&pool_counts(drawn.iter().map(|p| p.1)), from)?;
+            Some([a, b])
+        };
+        let all: Vec<&(&[u64], &[u64])> = pairs.iter().collect();
+        let [s2, s3] = scales(&all)?;
+        let boot = bootstrap_runs(pairs, F_STAR_RESAMPLES, |d| {
+            scales(d).map(|[a, b]| [b / a - 1.0])
+        });
+        Some(Self {
+            threshold_mn,
+            scale_t2_mn: s2,
+            scale_t3_mn: s3,
+            change: s3 / s2 - 1.0,
+            change_se: boot.sd[0],
+        })
+    }
 }
 
 /// `x` if it is finite.
@@ -283,6 +455,9 @@ pub struct PooledPdf {
     /// R² of a line to ln P over the bins above F* with ≥ 10 counts (an exponential tail
     /// gives ≈ 1).
     pub tail_r_squared: Option<f64>,
+    /// The maximum-likelihood F* and tail scale ([`crossover_likelihood`]).
+    #[serde(default)]
+    pub likelihood: Option<TailFit>,
 }
 
 impl PooledPdf {
@@ -306,9 +481,28 @@ impl PooledPdf {
             f_star_mn: f_star,
             f_star_inflection_mn: crossover_inflection(&bins),
             tail_r_squared,
+            likelihood: crossover_likelihood(&counts),
             counts,
         }
     }
+}
+
+/// Bootstrap errors over the runs (SD over [`F_STAR_RESAMPLES`] resampled ensembles) of
+/// the F* estimators and the tail scale besides the breakpoint's, mN.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FStarErrors {
+    /// Of the maximum-likelihood F*.
+    pub likelihood_mn: Option<f64>,
+    /// Of the tail scale above it.
+    pub tail_scale_mn: Option<f64>,
+    /// Resamples with no likelihood fit.
+    pub likelihood_failed: usize,
+    /// Of the inflection F*.
+    pub inflection_mn: Option<f64>,
+    /// Resamples with no inflection.
+    pub inflection_failed: usize,
+    /// Resamples with no breakpoint F*.
+    pub breakpoint_failed: usize,
 }
 
 /// The ensemble of one (variant, v₀).
@@ -345,9 +539,15 @@ pub struct Group {
     /// Bootstrap error of `pdf_penetration`'s F* over the runs, mN ([`f_star_bootstrap_sd`]).
     #[serde(default)]
     pub f_star_err_mn: Option<f64>,
+    /// Bootstrap errors over the runs of `pdf_penetration`'s other readings.
+    #[serde(default)]
+    pub f_star_errors: FStarErrors,
     /// KS p-value of the pooled P(F) at the second vs the third time, every pooled force
     /// counted as an independent sample.
     pub ks_p_value_t2_t3: Option<f64>,
+    /// The exponential tail's change from the second to the third time (P6's effect size).
+    #[serde(default)]
+    pub tail_change_t2_t3: Option<TailChange>,
     /// p-value of the same KS distance with the runs as the samples (t2 and t3 swapped
     /// within random runs, [`ks_runs_permuted`]); None below two runs.
     #[serde(default)]
@@ -419,9 +619,37 @@ impl Group {
             .iter()
             .map(|&(a, b)| pool_counts([a, b]))
             .collect();
-        let f_star_err_mn = f_star_bootstrap_sd(&run_penetration, F_STAR_RESAMPLES);
+        // F*'s errors and the tail's change are read for the baseline's speeds only (P6, P7)
+        let resamples = if first.member.variant == Variant::Baseline {
+            F_STAR_RESAMPLES
+        } else {
+            0
+        };
+        let breakpoint = bootstrap_over_runs(&run_penetration, resamples, |c| {
+            crossover_breakpoint(&bins_from_counts(c)).map(|f| [f])
+        });
+        let f_star_err_mn = breakpoint.sd[0];
+        let likelihood = bootstrap_over_runs(&run_penetration, resamples, |c| {
+            crossover_likelihood(c).map(|t| [t.f_star_mn, t.tail_scale_mn])
+        });
+        let inflection = bootstrap_over_runs(&run_penetration, resamples, |c| {
+            crossover_inflection(&bins_from_counts(c)).map(|f| [f])
+        });
+        let f_star_errors = FStarErrors {
+            likelihood_mn: likelihood.sd[0],
+            tail_scale_mn: likelihood.sd[1],
+            likelihood_failed: likelihood.failed,
+            inflection_mn: inflection.sd[0],
+            inflection_failed: inflection.failed,
+            breakpoint_failed: breakpoint.failed,
+        };
         let pdf_penetration = (pooled.len() >= 3)
             .then(|| PooledPdf::new(f64::NAN, pool_counts([&pooled[1][..], &pooled[2][..]])));
+        let tail_change_t2_t3 = pdf_penetration
+            .as_ref()
+            .filter(|_| resamples > 0)
+            .and_then(|p| p.likelihood)
+            .and_then(|l| TailChange::new(&run_pairs, l.f_star_mn));
         Self {
             variant: first.member.variant,
             v0_m_per_s: first.member.v0_m_per_s,
@@ -444,7 +672,9 @@ impl Group {
                 .collect(),
             pdf_penetration,
             f_star_err_mn,
+            f_star_errors,
             ks_p_value_t2_t3: ks,
+            tail_change_t2_t3,
             ks_p_value_t2_t3_runs: ks_runs,
         }
     }
@@ -470,7 +700,9 @@ impl Group {
             pdfs: Vec::new(),
             pdf_penetration: None,
             f_star_err_mn: None,
+            f_star_errors: FStarErrors::default(),
             ks_p_value_t2_t3: None,
+            tail_change_t2_t3: None,
             ks_p_value_t2_t3_runs: None,
         }
     }
@@ -548,6 +780,60 @@ pub fn katsuragi_durian(group: &Group, g: f64) -> Option<KatsuragiDurian> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tail_change_reads_a_steeper_tail_and_holds_a_stationary_one() {
+        use rand::{RngExt, SeedableRng};
+        // 40 runs of exponential forces above 20 mN, scale 30 mN at t2 and `s3` at t3
+        let runs = |s3: f64, seed: u64| -> Vec<(Vec<u64>, Vec<u64>)> {
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+            let mut draw = |scale: f64| -> Vec<u64> {
+                let f: Vec<f64> = (0..400)
+                    .map(|_| 0.020 - scale * 1e-3 * (1.0 - rng.random::<f64>()).ln())
+                    .collect();
+                crate::analysis::force_pdf::force_counts(&f)
+            };
+            (0..40).map(|_| (draw(30.0), draw(s3))).collect()
+        };
+        for (s3, stationary, changed) in [(30.0, true, false), (22.0, false, true)] {
+            let r = runs(s3, 5);
+            let pairs: Vec<(&[u64], &[u64])> = r
+                .iter()
+                .map(|(a, b)| (a.as_slice(), b.as_slice()))
+                .collect();
+            let t = TailChange::new(&pairs, 20.0).expect("a tail change");
+            assert!((t.change - (s3 / 30.0 - 1.0)).abs() < 0.05, "{t:?}");
+            assert_eq!(
+                (t.stationary(), t.changed()),
+                (stationary, changed),
+                "{t:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn weighted_line_and_origin_r_squared() {
+        // exact line y = 2 + 3x: the weighted fit returns it with chi2 0
+        let x = [1.0, 2.0, 3.0, 4.0];
+        let y: Vec<f64> = x.iter().map(|v| 2.0 + 3.0 * v).collect();
+        let (f, chi2) = weighted_line_fit(&x, &y, &[0.1, 0.2, 0.1, 0.3]).unwrap();
+        assert!((f.slope - 3.0).abs() < 1e-12 && (f.intercept - 2.0).abs() < 1e-12);
+        assert!(chi2 < 1e-20);
+        // a bad point with a huge error barely moves it; one without an error is left out
+        let mut y2 = y.clone();
+        y2[3] += 10.0;
+        let (g, _) = weighted_line_fit(&x, &y2, &[0.1, 0.1, 0.1, 1e3]).unwrap();
+        assert!((g.slope - 3.0).abs() < 1e-3, "{g:?}");
+        assert!(weighted_line_fit(&x, &y2, &[0.1, 0.1, 0.1, f64::NAN]).is_some());
+        assert!(weighted_line_fit(&x[..2], &y[..2], &[0.1, 0.1]).is_none());
+        // y = 3x is proportional: R^2 1; y = 2 + 3x over x in 1..4 is not quite
+        let prop: Vec<f64> = x.iter().map(|v| 3.0 * v).collect();
+        assert!((origin_r_squared(&x, &prop).unwrap() - 1.0).abs() < 1e-12);
+        let r2 = origin_r_squared(&x, &y).unwrap();
+        assert!(r2 < 0.97 && r2 > 0.5, "{r2}");
+        // a flat line far from the origin scores below zero
+        assert!(origin_r_squared(&x, &[10.0, 10.1, 9.9, 10.0]).unwrap() < 0.0);
+    }
 
     #[test]
     fn line_and_origin_fits_recover_exact_lines() {

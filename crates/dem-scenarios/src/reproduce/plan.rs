@@ -231,7 +231,24 @@ pub struct PlanSizes {
     /// The named preset the beds are prepared at (`--fast`; absent: the spec's preparation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bed_preset: Option<PresetRecord>,
+    /// Whether each variant has beds, and so baseline runs to pair with, of its own (issue
+    /// 16, item 3): variant k of [`VARIANT_BLOCK_ORDER`] on seeds k·n + 1 ..= (k + 1)·n
+    /// (n = the variant seeds), the missing baseline runs at 238 cm/s and variant runs
+    /// appended at the end of the plan. Off (absent in older plans): every variant on seeds
+    /// 1 ..= n, sharing the baseline runs there.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub own_variant_baselines: bool,
 }
+
+/// The order of the variants' seed blocks when each has its own baseline runs
+/// ([`PlanSizes::own_variant_baselines`]): two-sided keeps seeds 1 ..= n, where every variant
+/// ran in the shared design, so its runs stay in use.
+pub const VARIANT_BLOCK_ORDER: [Variant; 4] = [
+    Variant::TwoSided,
+    Variant::HalfDt,
+    Variant::Height65,
+    Variant::LooseCs,
+];
 
 fn figures_default() -> bool {
     true
@@ -261,14 +278,18 @@ impl PlanSizes {
             seeds_variant: None,
             abscissae_variant: None,
             bed_preset: None,
+            own_variant_baselines: false,
         }
     }
 
     /// The paper at full statistical strength (issue 15): 10 beds × 5 abscissae (50 runs)
     /// at each of 112, 238, 300 and 400 cm/s; 10 beds × 1 abscissa at 150, 200 and 363 cm/s;
-    /// each variant on beds 1–4 × 5 abscissae (20 runs), every one paired by bed seed and
-    /// abscissa with a baseline run at 238 cm/s (the four variants share those 20 baseline
-    /// runs). 310 drops on 18 beds.
+    /// each variant on 4 beds × 5 abscissae (20 runs) of its own, every one paired by bed
+    /// seed and abscissa with a baseline run at 238 cm/s that no other variant pairs with
+    /// (two-sided on seeds 1–4, half-dt 5–8, 65 d₁ 9–12, loose 13–16; 30 more baseline runs
+    /// at 238 cm/s on seeds 11–16). 400 drops on 32 beds, of which 60 (the half-dt, 65 d₁ and
+    /// loose runs on seeds 1–4, from when the variants shared one baseline) are kept but
+    /// left out of the statistics ([`Plan::in_statistics`]).
     pub fn strength() -> Self {
         Self {
             mode: "strength".into(),
@@ -279,8 +300,39 @@ impl PlanSizes {
             strong_speeds_m_per_s: vec![2.38, 3.00, 4.00],
             seeds_variant: Some(4),
             abscissae_variant: Some(5),
+            own_variant_baselines: true,
             ..Self::full()
         }
+    }
+
+    /// Whether a plan of these sizes contains every member of a plan of `older`, in the same
+    /// places, and only adds members at its end: equal sizes, or `older` without
+    /// [`Self::own_variant_baselines`] (the one option that only appends).
+    pub fn extends(&self, older: &PlanSizes) -> bool {
+        (self.own_variant_baselines || !older.own_variant_baselines)
+            && *self
+                == PlanSizes {
+                    own_variant_baselines: self.own_variant_baselines,
+                    ..older.clone()
+                }
+    }
+
+    /// The bed seeds of `variant`'s runs at 238 cm/s that its statistics use (the baseline:
+    /// `None`, all of its runs).
+    pub fn variant_seeds(&self, variant: Variant) -> Option<std::ops::RangeInclusive<u64>> {
+        let n = self.seeds_variant.unwrap_or(self.seeds_other);
+        if variant == Variant::Baseline {
+            return None;
+        }
+        let k = if self.own_variant_baselines {
+            VARIANT_BLOCK_ORDER
+                .iter()
+                .position(|&v| v == variant)
+                .unwrap_or(0) as u64
+        } else {
+            0
+        };
+        Some(k * n + 1..=(k + 1) * n)
     }
 
     /// The same pipeline on a small scene (a 30 d₁ × 34 d₁ bed of ≈ 1 200 grains, four
@@ -307,6 +359,7 @@ impl PlanSizes {
             seeds_variant: None,
             abscissae_variant: None,
             bed_preset: None,
+            own_variant_baselines: false,
         }
     }
 
@@ -395,49 +448,86 @@ impl Plan {
             sizes.abscissae_variant.unwrap_or(sizes.abscissae_other),
             sizes.abscissa_spacing_m,
         );
-        for variant in [Variant::TwoSided, Variant::Height65, Variant::HalfDt] {
-            let height = if variant == Variant::Height65 {
-                Some(sizes.low_height_d1)
+        let variant_bed = |variant: Variant, seed: u64| {
+            let b = bed(
+                seed,
+                if variant == Variant::Height65 {
+                    Some(sizes.low_height_d1)
+                } else {
+                    sizes.height_d1
+                },
+            );
+            if variant == Variant::LooseCs {
+                BedSpec {
+                    settle_tangential_spring: DEFAULT_TANGENTIAL_STIFFNESS_RATIO,
+                    ..b
+                }
             } else {
-                sizes.height_d1
-            };
+                b
+            }
+        };
+        let variant_runs = |variant: Variant, seeds: std::ops::RangeInclusive<u64>| {
             let mut e = Vec::new();
-            for seed in 1..=variant_seeds {
+            for seed in seeds {
                 for &x in &variant_offsets {
                     e.push(Draft {
                         variant,
                         v0: V238,
-                        bed: bed(seed, height),
+                        bed: variant_bed(variant, seed),
                         offset: x,
                         figure_run: false,
                     });
                 }
             }
-            ensembles.push(e);
+            e
+        };
+        for variant in [Variant::TwoSided, Variant::Height65, Variant::HalfDt] {
+            ensembles.push(variant_runs(variant, 1..=variant_seeds));
         }
         // added after the first campaigns: last, so that the earlier members keep their
         // indices and names (a campaign folder of the shorter plan resumes into this one)
-        let mut loose = Vec::new();
-        for seed in 1..=variant_seeds {
-            for &x in &variant_offsets {
-                loose.push(Draft {
-                    variant: Variant::LooseCs,
-                    v0: V238,
-                    bed: BedSpec {
-                        settle_tangential_spring: DEFAULT_TANGENTIAL_STIFFNESS_RATIO,
-                        ..bed(seed, sizes.height_d1)
-                    },
-                    offset: x,
-                    figure_run: false,
-                });
-            }
-        }
+        let loose = variant_runs(Variant::LooseCs, 1..=variant_seeds);
         let rounds = ensembles.iter().map(Vec::len).max().unwrap_or(0);
         let mut order: Vec<&Draft> = Vec::new();
         for r in 0..rounds {
             order.extend(ensembles.iter().filter_map(|e| e.get(r)));
         }
         order.extend(&loose);
+        // then, each variant on beds of its own: the baseline runs at 238 cm/s its block
+        // lacks, and its runs beyond the shared seeds, round by round
+        let mut own: Vec<Vec<Draft>> = Vec::new();
+        if sizes.own_variant_baselines {
+            let covered = |seed: u64| {
+                ensembles
+                    .iter()
+                    .flatten()
+                    .any(|d| d.variant == Variant::Baseline && d.v0 == V238 && d.bed.seed == seed)
+            };
+            let last = VARIANT_BLOCK_ORDER.len() as u64 * variant_seeds;
+            let missing: Vec<u64> = (1..=last).filter(|&s| !covered(s)).collect();
+            let mut base = Vec::new();
+            for &seed in &missing {
+                for &x in &variant_offsets {
+                    base.push(Draft {
+                        variant: Variant::Baseline,
+                        v0: V238,
+                        bed: bed(seed, sizes.height_d1),
+                        offset: x,
+                        figure_run: false,
+                    });
+                }
+            }
+            own.push(base);
+            for v in VARIANT_BLOCK_ORDER {
+                let block = sizes.variant_seeds(v).unwrap_or(1..=0);
+                let start = (*block.start()).max(variant_seeds + 1);
+                own.push(variant_runs(v, start..=*block.end()));
+            }
+        }
+        let own_rounds = own.iter().map(Vec::len).max().unwrap_or(0);
+        for r in 0..own_rounds {
+            order.extend(own.iter().filter_map(|e| e.get(r)));
+        }
         let mut members = Vec::new();
         for d in order {
             let index = members.len();
@@ -471,6 +561,15 @@ impl Plan {
             });
         }
         Plan { sizes, members }
+    }
+
+    /// Whether `member` counts in the campaign's statistics: all but a variant's runs
+    /// outside its own seeds ([`PlanSizes::variant_seeds`]), kept from when the variants
+    /// shared one baseline.
+    pub fn in_statistics(&self, member: &Member) -> bool {
+        self.sizes
+            .variant_seeds(member.variant)
+            .is_none_or(|seeds| seeds.contains(&member.bed.seed))
     }
 
     /// The distinct beds of the plan, in first-use order.
@@ -576,37 +675,71 @@ mod tests {
                 .filter(|m| m.variant == v && m.v0_m_per_s == v0)
                 .count()
         };
-        for v0 in [1.12, 2.38, 3.00, 4.00] {
+        for v0 in [1.12, 3.00, 4.00] {
             assert_eq!(count(Variant::Baseline, v0), 50, "{v0}");
         }
+        // 50 runs on seeds 1-10 and 30 more on 11-16 for the variants' own pairs
+        assert_eq!(count(Variant::Baseline, V238), 80);
         for v0 in [1.50, 2.00, 3.63] {
             assert_eq!(count(Variant::Baseline, v0), 10, "{v0}");
         }
-        for v in &Variant::ALL[1..] {
-            assert_eq!(count(*v, V238), 20, "{v:?}");
+        assert_eq!(count(Variant::TwoSided, V238), 20);
+        for v in [Variant::HalfDt, Variant::Height65, Variant::LooseCs] {
+            assert_eq!(count(v, V238), 40, "{v:?}");
         }
-        assert_eq!(plan.members.len(), 310);
-        // 10 PC04 beds, 4 low ones, 4 loose ones, all prepared at the fast step
+        assert_eq!(plan.members.len(), 400);
+        // the shared design's 310 members come first, unchanged: its folder resumes into this
+        let mut shared = PlanSizes::strength().with_preset(&crate::step_preset::FAST);
+        shared.own_variant_baselines = false;
+        let shared_plan = Plan::new(shared.clone());
+        assert_eq!(shared_plan.members.len(), 310);
+        assert!(plan.members.starts_with(&shared_plan.members));
+        assert!(plan.sizes.extends(&shared) && plan.sizes.extends(&plan.sizes));
+        assert!(!shared.extends(&plan.sizes));
+        // 16 PC04 beds, 8 low ones, 8 loose ones, all prepared at the fast step
         let beds = plan.beds();
-        assert_eq!(beds.len(), 18);
+        assert_eq!(beds.len(), 32);
         assert!(beds.iter().all(|b| b.key().ends_with("_fast")
             && b.config().relax_dt_s == crate::step_preset::FAST.dt_s
             && b.config().settle_dt_s == crate::step_preset::FAST.dt_s));
-        // every variant run has a baseline run to pair with: same seed and abscissa at 238 cm/s
-        for m in plan
+        // in the statistics, each variant has 20 runs, each paired by seed and abscissa with
+        // a baseline run at 238 cm/s that no other variant pairs with
+        let mut partners: Vec<usize> = Vec::new();
+        for v in VARIANT_BLOCK_ORDER {
+            let used: Vec<&Member> = plan
+                .members
+                .iter()
+                .filter(|m| m.variant == v && plan.in_statistics(m))
+                .collect();
+            assert_eq!(used.len(), 20, "{v:?}");
+            for m in used {
+                let partner = plan.members.iter().find(|b| {
+                    b.variant == Variant::Baseline
+                        && b.v0_m_per_s == V238
+                        && b.bed.seed == m.bed.seed
+                        && b.impact_offset_m == m.impact_offset_m
+                });
+                partners.push(partner.expect("a paired baseline run").index);
+            }
+        }
+        let n = partners.len();
+        partners.sort_unstable();
+        partners.dedup();
+        assert_eq!((n, partners.len()), (80, 80), "baseline runs shared");
+        assert_eq!(
+            plan.members
+                .iter()
+                .filter(|m| !plan.in_statistics(m))
+                .count(),
+            60
+        );
+        assert!(plan
             .members
             .iter()
-            .filter(|m| m.variant != Variant::Baseline)
-        {
-            let partner = plan.members.iter().find(|b| {
-                b.variant == Variant::Baseline
-                    && b.v0_m_per_s == V238
-                    && b.bed.seed == m.bed.seed
-                    && b.impact_offset_m == m.impact_offset_m
-            });
-            assert!(partner.is_some(), "{} has no paired baseline run", m.id);
-        }
-        // the paper's campaign is contained in it, but for the variants' fifth seed
+            .filter(|m| m.variant == Variant::Baseline)
+            .all(|m| plan.in_statistics(m)));
+        // the paper's campaign is contained in it, but for the fifth seed of the variants other
+        // than half-dt (whose own seeds are 5-8)
         let full = Plan::new(PlanSizes::full());
         let keys: Vec<String> = plan.members.iter().map(Member::pair_key).collect();
         let contained = full
@@ -614,7 +747,7 @@ mod tests {
             .iter()
             .filter(|m| keys.contains(&m.pair_key()))
             .count();
-        assert_eq!(contained, 96);
+        assert_eq!(contained, 97);
         // the same plan at another step pairs one to one, by id and by key
         let other = Plan::new(PlanSizes::full().with_step(8e-6, Default::default()));
         for (a, b) in full.members.iter().zip(&other.members) {

@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::reproduce::ensemble::{
-    finite, groups, katsuragi_durian, line_fit, origin_fit, Group, KatsuragiDurian, LineFit, Stat,
-    KS_PERMUTATIONS,
+    finite, groups, katsuragi_durian, line_fit, origin_fit, origin_r_squared, weighted_line_fit,
+    Group, KatsuragiDurian, LineFit, Stat, TailChange, KS_PERMUTATIONS, TAIL_CHANGE_MARGIN,
 };
 use crate::reproduce::member::MemberResult;
 use crate::reproduce::plan::{Plan, Variant, V112, V238};
@@ -120,6 +120,21 @@ pub struct SpeedRow {
     pub f_star_err_mn: Option<f64>,
     /// F*, inflection estimator, mN.
     pub f_star_inflection_mn: Option<f64>,
+    /// Its bootstrap error over the runs, mN.
+    #[serde(default)]
+    pub f_star_inflection_err_mn: Option<f64>,
+    /// F*, maximum-likelihood estimator over a fixed quantile range (P7's), mN.
+    #[serde(default)]
+    pub f_star_likelihood_mn: Option<f64>,
+    /// Its bootstrap error over the runs, mN.
+    #[serde(default)]
+    pub f_star_likelihood_err_mn: Option<f64>,
+    /// Scale of the exponential tail above that F*, mN.
+    #[serde(default)]
+    pub tail_scale_mn: Option<f64>,
+    /// Its bootstrap error over the runs, mN.
+    #[serde(default)]
+    pub tail_scale_err_mn: Option<f64>,
     /// Katsuragi–Durian constants of the ensemble-mean trajectory.
     pub katsuragi_durian: Option<KatsuragiDurian>,
 }
@@ -274,6 +289,29 @@ fn paired_vs_baseline(
     paired_change(&runs(variant), &runs(Variant::Baseline))
 }
 
+/// P6's tail reading: r = s(t3)/s(t2) - 1 with its SE and the verdict at the margin.
+fn tail_change_text(t: Option<TailChange>) -> String {
+    t.map_or("tail change n/a".into(), |t| {
+        format!(
+            "tail scale {:.1} -> {:.1} mN above {:.1} mN, change {:+.1} % (+- {} SE; {} at +-{:.0} %)",
+            t.scale_t2_mn,
+            t.scale_t3_mn,
+            t.threshold_mn,
+            100.0 * t.change,
+            t.change_se
+                .map_or("n/a".into(), |e| format!("{:.1} %", 100.0 * e)),
+            if t.stationary() {
+                "stationary"
+            } else if t.changed() {
+                "changed beyond"
+            } else {
+                "not resolved"
+            },
+            100.0 * TAIL_CHANGE_MARGIN
+        )
+    })
+}
+
 /// Fewest runs at every speed for P2's per-speed statement (a mean with an SE per speed).
 const PER_SPEED_RUNS: usize = 10;
 
@@ -373,12 +411,19 @@ fn cm(v: f64) -> f64 {
     (v * 100.0 * 1e6).round() / 1e6
 }
 
-/// Builds the summary from the finished members of `plan` (`results` in plan order).
+/// Builds the summary from the finished members of `plan` (`finished` in plan order); the
+/// statistics use those [`Plan::in_statistics`] keeps.
 pub fn summarize_campaign(
     plan: &Plan,
-    results: &[MemberResult],
+    finished: &[MemberResult],
     provenance: Provenance,
 ) -> ReproduceSummary {
+    let used: Vec<MemberResult> = finished
+        .iter()
+        .filter(|r| plan.in_statistics(&r.member))
+        .cloned()
+        .collect();
+    let results = used.as_slice();
     let all = groups(results);
     let base: Vec<&Group> = all
         .iter()
@@ -441,6 +486,11 @@ pub fn summarize_campaign(
                 f_star_mn: pen.and_then(|p| p.f_star_mn),
                 f_star_err_mn: g.f_star_err_mn,
                 f_star_inflection_mn: pen.and_then(|p| p.f_star_inflection_mn),
+                f_star_inflection_err_mn: g.f_star_errors.inflection_mn,
+                f_star_likelihood_mn: pen.and_then(|p| p.likelihood).map(|l| l.f_star_mn),
+                f_star_likelihood_err_mn: g.f_star_errors.likelihood_mn,
+                tail_scale_mn: pen.and_then(|p| p.likelihood).map(|l| l.tail_scale_mn),
+                tail_scale_err_mn: g.f_star_errors.tail_scale_mn,
                 katsuragi_durian: katsuragi_durian(g, G),
             }
         })
@@ -502,35 +552,49 @@ pub fn summarize_campaign(
             t_stop_per_speed(&base)
         ),
     });
-    // P3
-    let (xz, yz): (Vec<f64>, Vec<f64>) = base
+    // P3: proportional, not only affine (docs/referee_margins.md)
+    let (xz, (yz, ez)): (Vec<f64>, (Vec<f64>, Vec<f64>)) = base
         .iter()
-        .map(|g| (cm(g.v0_m_per_s), g.depth_final_m.mean * 100.0))
-        .filter(|(_, z)| z.is_finite())
+        .map(|g| {
+            (
+                cm(g.v0_m_per_s),
+                (g.depth_final_m.mean * 100.0, g.depth_final_m.sem() * 100.0),
+            )
+        })
+        .filter(|(_, (z, _))| z.is_finite())
         .unzip();
     let zf = line_fit(&xz, &yz);
+    let zw = weighted_line_fit(&xz, &yz, &ez);
+    let r2_origin = origin_r_squared(&xz, &yz);
     let band = [0.97, 1.0];
-    let ours = zf.map(|f| f.r_squared).and_then(finite);
+    let ours = r2_origin.and_then(finite);
+    let through_origin = zw.is_some_and(|(f, _)| f.intercept.abs() < 2.0 * f.intercept_err);
     rows.push(Row {
         id: "P3".into(),
-        observable: "final depth z_f linear in v0: R^2 of a line".into(),
+        observable: "final depth z_f proportional to v0: R^2 of the line through the origin, and the weighted free line's intercept within 2 SE of 0".into(),
         pc04: None,
         pc04_text: "z_f proportional to v0".into(),
         ours,
         uncertainty: None,
         band,
-        pass: in_band(ours, band) && xz.len() >= 4,
+        pass: in_band(ours, band) && through_origin && xz.len() >= 4,
         unit: "1".into(),
-        note: zf.map_or("fewer than two speeds".into(), |f| {
-            format!(
-                "z_f = {:.2} (+- {:.2}) cm + {:.4} (+- {:.4}) s x v0; {} speeds",
+        note: match (zf, zw) {
+            (Some(f), Some((w, chi2))) => format!(
+                "weighted free line z_f = {:.2} (+- {:.2} SE) cm + {:.4} (+- {:.4} SE) s x v0 (chi2_red {:.1}; errors scaled by its root when > 1): intercept {} 0; unweighted: R^2 {:.4} (affine), intercept {:.2} (+- {:.2} SE) cm; {} speeds; criterion docs/referee_margins.md",
+                w.intercept,
+                w.intercept_err,
+                w.slope,
+                w.slope_err,
+                chi2,
+                if through_origin { "consistent with" } else { "not consistent with" },
+                f.r_squared,
                 f.intercept,
                 f.intercept_err,
-                f.slope,
-                f.slope_err,
                 xz.len()
-            )
-        }),
+            ),
+            _ => "fewer than three speeds with errors".into(),
+        },
     });
     // P4, P5 at 238 cm/s
     let g238 = at(Variant::Baseline, V238);
@@ -584,14 +648,19 @@ pub fn summarize_campaign(
     let tail_238 = p6_238
         .and_then(|g| g.pdf_penetration.as_ref())
         .and_then(|p| p.tail_r_squared);
+    let tail_112 = g112.and_then(|g| g.tail_change_t2_t3);
+    let tail_change_238 = p6_238.and_then(|g| g.tail_change_t2_t3);
     let second_passes = p6_238.is_none()
-        || (ks_238.is_some_and(|p| p > 0.05) && tail_238.is_some_and(|r| r >= 0.95));
+        || (ks_238.is_some_and(|p| p > 0.05)
+            && tail_238.is_some_and(|r| r >= 0.95)
+            && tail_change_238.is_some_and(|t| t.stationary()));
     let second = p6_238.map_or(String::new(), |g| {
         format!(
-            "; at 238 cm/s ({} runs): KS p = {}, tail R^2 = {} (a pass needs both speeds)",
+            "; at 238 cm/s ({} runs): KS p = {}, tail R^2 = {}, {} (a pass needs both speeds)",
             g.runs,
             ks_238.map_or("n/a".into(), |p| format!("{p:.4}")),
-            tail_238.map_or("n/a".into(), |r| format!("{r:.3}"))
+            tail_238.map_or("n/a".into(), |r| format!("{r:.3}")),
+            tail_change_text(tail_change_238)
         )
     });
     rows.push(Row {
@@ -602,11 +671,15 @@ pub fn summarize_campaign(
         ours: ks_runs,
         uncertainty: None,
         band,
-        pass: ks_runs.is_some_and(|p| p > 0.05) && tail.is_some_and(|r| r >= 0.95) && second_passes,
+        pass: ks_runs.is_some_and(|p| p > 0.05)
+            && tail.is_some_and(|r| r >= 0.95)
+            && tail_112.is_some_and(|t| t.stationary())
+            && second_passes,
         unit: "1".into(),
         note: format!(
-            "also needs ln P linear above F* (R^2 >= 0.95): R^2 = {}; {} runs, {} permutations; the KS p counting every pooled force as independent is {} (it is not: force chains, and snapshots 0.2 ms apart share most contacts){second}",
+            "also needs ln P linear above F* (R^2 >= 0.95): R^2 = {}, and the exponential tail unchanged: {}; {} runs, {} permutations; the KS p counting every pooled force as independent is {} (it is not: force chains, and snapshots 0.2 ms apart share most contacts){second}",
             tail.map_or("n/a".into(), |r| format!("{r:.3}")),
+            tail_change_text(tail_112),
             g112.map_or(0, |g| g.runs),
             KS_PERMUTATIONS,
             ks_pooled.map_or("n/a".into(), |p| if p < 1e-300 {
@@ -616,43 +689,50 @@ pub fn summarize_campaign(
             }),
         ),
     });
-    // P7: F*(v0)
-    let (xf, yf): (Vec<f64>, Vec<f64>) = speeds
-        .iter()
-        .filter_map(|s| s.f_star_mn.map(|f| (s.v0_cm_per_s, f)))
-        .unzip();
-    let fs = line_fit(&xf, &yf);
+    // P7: F*(v0), the maximum-likelihood F* (its range does not move with the forces pooled)
+    // weighted by its bootstrap error over the runs; the other estimators beside it
+    let f_fit = |value: fn(&SpeedRow) -> Option<f64>, err: fn(&SpeedRow) -> Option<f64>| {
+        let (x, (y, e)): (Vec<f64>, (Vec<f64>, Vec<f64>)) = speeds
+            .iter()
+            .filter_map(|s| Some((s.v0_cm_per_s, (value(s)?, err(s)?))))
+            .unzip();
+        weighted_line_fit(&x, &y, &e).map(|(f, chi2)| (f, chi2, x.len()))
+    };
+    let fs = f_fit(|s| s.f_star_likelihood_mn, |s| s.f_star_likelihood_err_mn);
+    let fs_breakpoint = f_fit(|s| s.f_star_mn, |s| s.f_star_err_mn);
+    let fs_inflection = f_fit(|s| s.f_star_inflection_mn, |s| s.f_star_inflection_err_mn);
+    let fs_scale = f_fit(|s| s.tail_scale_mn, |s| s.tail_scale_err_mn);
     let band = [0.035, 0.059];
-    let ours = fs.map(|f| f.slope).and_then(finite);
+    let ours = fs.map(|f| f.0.slope).and_then(finite);
+    let slope_text = |f: Option<(LineFit, f64, usize)>| {
+        f.map_or("n/a".to_string(), |(l, chi2, n)| {
+            format!(
+                "{:.3} +- {:.3} SE ({n} speeds, chi2_red {chi2:.1})",
+                l.slope, l.slope_err
+            )
+        })
+    };
     rows.push(Row {
         id: "P7".into(),
-        observable: "dF*/dv0 of P(F) pooled over t2 and t3 (breakpoint estimator)".into(),
+        observable: "dF*/dv0 of P(F) pooled over t2 and t3 (maximum-likelihood F*, fit weighted by its bootstrap error)".into(),
         pc04: Some(0.047),
         pc04_text: "0.047 ± 0.004 mN s/cm".into(),
         ours,
-        uncertainty: fs.map(|f| f.slope_err).and_then(finite),
+        uncertainty: fs.map(|f| f.0.slope_err).and_then(finite),
         band,
         // a slope whose error spans the band says nothing: a pass needs it resolved
         pass: in_band(ours, band)
-            && xf.len() >= 4
-            && fs.is_some_and(|f| f.slope_err < 0.5 * (band[1] - band[0])),
+            && fs.is_some_and(|(f, _, n)| n >= 4 && f.slope_err < 0.5 * (band[1] - band[0])),
         unit: "mN s/cm".into(),
-        note: fs.map_or("F* found at fewer than two speeds".into(), |f| {
-            let errs: Vec<f64> = speeds.iter().filter_map(|s| s.f_star_err_mn).collect();
-            let err_range = if errs.is_empty() {
-                "n/a".to_string()
-            } else {
-                let lo = errs.iter().copied().fold(f64::MAX, f64::min);
-                let hi = errs.iter().copied().fold(f64::MIN, f64::max);
-                format!("{lo:.0}-{hi:.0}")
-            };
+        note: fs.map_or("F* with an error at fewer than three speeds".into(), |(f, chi2, n)| {
             format!(
-                "F* = {:.1} (+- {:.1}) mN + slope x v0 over {} speeds; uncertainty: fit error, which must be below the band's half width ({:.3}) for a pass; F* per speed +- {} mN (bootstrap over the runs)",
+                "F* = {:.1} (+- {:.1} SE) mN + slope x v0 over {n} speeds (chi2_red {chi2:.1}; errors scaled by its root when > 1); uncertainty: SE of the slope, which must be below the band's half width ({:.3}) for a pass; F* per speed: bootstrap SD over the runs. Other readings, mN s/cm: breakpoint F* {}, inflection F* {}, tail scale above F* {}",
                 f.intercept,
                 f.intercept_err,
-                xf.len(),
                 0.5 * (band[1] - band[0]),
-                err_range
+                slope_text(fs_breakpoint),
+                slope_text(fs_inflection),
+                slope_text(fs_scale)
             )
         }),
     });
@@ -722,7 +802,7 @@ pub fn summarize_campaign(
             .iter()
             .filter(|r| r.member.variant == Variant::Baseline),
     );
-    let done: Vec<&str> = results.iter().map(|r| r.member.id.as_str()).collect();
+    let done: Vec<&str> = finished.iter().map(|r| r.member.id.as_str()).collect();
     ReproduceSummary {
         mode: plan.sizes.mode.clone(),
         rows,
@@ -742,7 +822,7 @@ pub fn summarize_campaign(
             pc04_area_fraction: 0.81,
         },
         members_planned: plan.members.len(),
-        members_done: results.len(),
+        members_done: finished.len(),
         missing: plan
             .members
             .iter()
