@@ -171,6 +171,19 @@ pub fn xy_plot(
     Ok(())
 }
 
+/// The force that a force-chain picture shades black (N): the 99th percentile of the
+/// finite values (1 where there are none), so that a few extreme grains do not wash out the
+/// chains.
+pub fn shade_top(forces: impl Iterator<Item = f64>) -> f64 {
+    let mut sorted: Vec<f64> = forces.filter(|f| f.is_finite()).collect();
+    sorted.sort_by(f64::total_cmp);
+    sorted
+        .get((sorted.len() as f64 * 0.99) as usize)
+        .copied()
+        .unwrap_or(1.0)
+        .max(1e-12)
+}
+
 /// PC04 Fig. 1 style: every grain drawn as a disk shaded by its summed normal-force magnitude
 /// (white = 0, black ≥ the 99th percentile); the projectile in red.
 pub fn force_chain_picture(
@@ -192,13 +205,7 @@ pub fn force_chain_picture(
     let (width_px, margin) = (1800u32, 40u32);
     let scale = (width_px - 2 * margin) as f64 / (x1 - x0);
     let height_px = ((y1 * scale) as u32 + 2 * margin + 30).min(4000);
-    let mut sorted: Vec<f64> = force.iter().copied().filter(|f| f.is_finite()).collect();
-    sorted.sort_by(f64::total_cmp);
-    let top = sorted
-        .get((sorted.len() as f64 * 0.99) as usize)
-        .copied()
-        .unwrap_or(1.0)
-        .max(1e-12);
+    let top = shade_top(force.iter().copied());
     let root = BitMapBackend::new(path, (width_px, height_px)).into_drawing_area();
     root.fill(&WHITE)?;
     root.draw_text(

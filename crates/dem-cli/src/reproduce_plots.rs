@@ -18,7 +18,7 @@ use dem_scenarios::reproduce::table::ReproduceSummary;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::plots::ensure_font;
+use crate::plots::{ensure_font, shade_top};
 
 const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
@@ -330,20 +330,10 @@ where
     let (head, body) = root.split_vertically(36);
     // one grey scale for every panel: the 99th percentile of the summed force over all of
     // them, so that the shades compare across times
-    let mut all_f: Vec<f64> = pictures
-        .iter()
-        .flat_map(|p| p.force_sum_n.iter().copied())
-        .filter(|v| v.is_finite())
-        .collect();
-    all_f.sort_by(f64::total_cmp);
-    let top = all_f
-        .get((all_f.len() as f64 * 0.99) as usize)
-        .copied()
-        .unwrap_or(1.0)
-        .max(1e-12);
+    let top = shade_top(pictures.iter().flat_map(|p| p.force_sum_n.iter().copied()));
     // the colour bar: a strip on the right, white (0) to black (>= top)
     let (body, bar) = body.split_horizontally(body.dim_in_pixel().0.saturating_sub(110));
-    let (bw, bh) = bar.dim_in_pixel();
+    let (_, bh) = bar.dim_in_pixel();
     let (bar_x, bar_top, bar_bottom) = (20i32, 60i32, bh as i32 - 90);
     for k in 0..(bar_bottom - bar_top) {
         let s = (255.0 * k as f64 / (bar_bottom - bar_top) as f64) as u8;
@@ -364,7 +354,6 @@ where
     )?;
     bar.draw_text("0 N", &label, (bar_x, bar_bottom + 6))?;
     bar.draw_text("sum |F_n|", &label, (bar_x - 12, bar_bottom + 24))?;
-    let _ = bw;
     let areas = body.split_evenly((1, pictures.len().max(1)));
     // the recorded pictures are cropped (dem_scenarios::reproduce::member: ±3 D around the
     // impact abscissa); the panel shows that crop's middle at equal scales, full height
@@ -410,14 +399,7 @@ where
         let big = (0..n)
             .max_by(|&a, &b| p.radius_m[a].total_cmp(&p.radius_m[b]))
             .unwrap_or(0);
-        let (mut x0, mut x1, mut y1) = (f64::MAX, f64::MIN, f64::MIN);
-        for q in pictures {
-            for i in 0..q.x_m.len() {
-                x0 = x0.min(q.x_m[i] - q.radius_m[i]);
-                x1 = x1.max(q.x_m[i] + q.radius_m[i]);
-                y1 = y1.max(q.y_m[i] + q.radius_m[i]);
-            }
-        }
+        let (x0, x1, y1) = (bx0, bx1, by1);
         // equal scales on both axes: widen the shorter range to the plot area's shape
         let (w, h) = area.dim_in_pixel();
         let (pw, ph) = (

@@ -39,9 +39,10 @@ pub struct StepArgs {
     /// preparation (bed files KEY_fast.snap).
     #[arg(long, conflicts_with_all = ["dt", "integrator"])]
     fast: bool,
-    /// The paper at full statistical strength: 50 runs at each of 112, 238, 300 and
-    /// 400 cm/s, 10 at 150, 200 and 363, each variant 20 runs paired with baseline runs on
-    /// the same beds and abscissae, the same 20 for every variant (310 drops on 18 beds). Default: the paper's campaign
+    /// The paper at full statistical strength: 50 runs at each of 112, 300 and 400 cm/s,
+    /// 80 at 238, 10 at 150, 200 and 363, each variant 20 runs paired with baseline runs of
+    /// its own on the same beds and abscissae (400 drops on 32 beds, 60 of them kept from
+    /// the first design and left out of the statistics). Default: the paper's campaign
     /// (100 drops). Meant with --fast.
     #[arg(long, conflicts_with = "quick")]
     strength: bool,

@@ -67,10 +67,11 @@ fn solve<const M: usize>(mut a: [[f64; M]; M], mut b: [f64; M]) -> Option<[f64; 
         if d.abs() < 1e-300 || !d.is_finite() {
             return None;
         }
+        let pivot_row = a[col];
         for r in col + 1..M {
             let f = a[r][col] / d;
-            for c in col..M {
-                a[r][c] -= f * a[col][c];
+            for (x, p) in a[r].iter_mut().zip(&pivot_row).skip(col) {
+                *x -= f * p;
             }
             b[r] -= f * b[col];
         }

@@ -519,9 +519,11 @@ impl Plan {
             }
             own.push(base);
             for v in VARIANT_BLOCK_ORDER {
-                let block = sizes.variant_seeds(v).unwrap_or(1..=0);
-                let start = (*block.start()).max(variant_seeds + 1);
-                own.push(variant_runs(v, start..=*block.end()));
+                // VARIANT_BLOCK_ORDER holds no baseline, so every variant has a block
+                if let Some(block) = sizes.variant_seeds(v) {
+                    let start = (*block.start()).max(variant_seeds + 1);
+                    own.push(variant_runs(v, start..=*block.end()));
+                }
             }
         }
         let own_rounds = own.iter().map(Vec::len).max().unwrap_or(0);
