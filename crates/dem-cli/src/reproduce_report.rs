@@ -5,6 +5,27 @@ use std::fmt::Write as _;
 
 use dem_scenarios::reproduce::table::ReproduceSummary;
 
+/// The two-sided normal quantile for a family-wise 5 % over `m` comparisons (Bonferroni):
+/// z with P(|Z| > z) = 0.05/m.
+fn bonferroni_z(m: usize) -> f64 {
+    dem_scenarios::reproduce::equivalence::student_t_quantile(1.0 - 0.025 / m as f64, f64::INFINITY)
+}
+
+#[cfg(test)]
+mod bonferroni_tests {
+    #[test]
+    fn bonferroni_quantiles_match_tables() {
+        // 1.960 for one comparison, 2.498 for four, 2.807 for ten
+        for (m, z) in [(1, 1.960), (4, 2.498), (10, 2.807)] {
+            assert!(
+                (super::bonferroni_z(m) - z).abs() < 2e-3,
+                "{m}: {}",
+                super::bonferroni_z(m)
+            );
+        }
+    }
+}
+
 /// A relative change and its error as "+1.2 ± 0.3 %" ("n/a" without a value, no "±" without
 /// an error).
 fn percent_pm(x: f64, err: f64) -> String {
@@ -119,7 +140,7 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         );
     }
     t.push_str(
-        "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | bed φ | α = (A/g)/v₀ (s/cm) | ± | vs baseline (ensemble means) | vs baseline, paired by bed (pairs) |\n|---|---|---|---|---|---|---|---|\n",
+        "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | bed φ | α = (A/g)/v₀ (s/cm) | ± SE | vs baseline (ensemble means) | vs baseline, paired by bed, ± SE (pairs) |\n|---|---|---|---|---|---|---|---|\n",
     );
     for v in &s.variants {
         let _ = writeln!(
@@ -136,8 +157,16 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
             v.paired_runs
         );
     }
+    let compared = s.variants.iter().filter(|v| v.name != "baseline").count();
+    if compared > 1 {
+        let _ = writeln!(
+            t,
+            "\n{compared} variants are compared with the baseline: for a family-wise 5 % a single paired change needs |change| > {:.2} SE (Bonferroni, two-sided).",
+            bonferroni_z(compared)
+        );
+    }
     t.push_str(
-        "\n## Per speed (baseline)\n\n| v₀ (cm/s) | runs | A/g (parabola) | A/g (line to v) | v₀/(g t_stop) | t_stop (s) | z_f (cm) | F* (mN) | KD d (cm) | KD κ (N/m) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "\n## Per speed (baseline)\n\n| v₀ (cm/s) | runs | A/g (parabola) | A/g (line to v) | v₀/(g t_stop) | t_stop (s) | z_f (cm) | F* likelihood (mN) | F* breakpoint (mN) | F* inflection (mN) | tail scale (mN) | KD d (cm) | KD κ (N/m) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let pm = |st: dem_scenarios::reproduce::ensemble::Stat, scale: f64| {
         if st.std.is_finite() {
@@ -146,11 +175,16 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
             format!("{:.3}", st.mean * scale)
         }
     };
+    // a reading with its bootstrap SD over the runs
+    let with_err = |v: Option<f64>, e: Option<f64>| match (v, e) {
+        (Some(f), Some(e)) => format!("{f:.1} ± {e:.1}"),
+        (f, _) => num(f),
+    };
     for r in &s.speeds {
         let kd = r.katsuragi_durian;
         let _ = writeln!(
             t,
-            "| {:.0} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {:.0} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.v0_cm_per_s,
             r.runs,
             pm(r.accel_over_g, 1.0),
@@ -158,17 +192,19 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
             pm(r.mean_accel_over_g, 1.0),
             pm(r.t_stop_s, 1.0),
             pm(r.depth_final_m, 100.0),
-            match (r.f_star_mn, r.f_star_err_mn) {
-                (Some(f), Some(e)) => format!("{f:.1} ± {e:.1}"),
-                (f, _) => num(f),
-            },
+            with_err(r.f_star_likelihood_mn, r.f_star_likelihood_err_mn),
+            with_err(r.f_star_mn, r.f_star_err_mn),
+            with_err(r.f_star_inflection_mn, r.f_star_inflection_err_mn),
+            with_err(r.tail_scale_mn, r.tail_scale_err_mn),
             num(kd.map(|k| 100.0 * k.drag_length_m)),
             num(kd.map(|k| k.kappa_n_per_m)),
         );
     }
     let _ = writeln!(
         t,
-        "\nKatsuragi–Durian fit M dv/dt = Mg − M v²/d − κz to each ensemble-mean trajectory \
+        "\nA/g … z_f: mean ± SD over the runs. F* and the tail scale above the likelihood F*: \
+         value ± bootstrap SD over the runs (P7 reads the likelihood F*). \
+         Katsuragi–Durian fit M dv/dt = Mg − M v²/d − κz to each ensemble-mean trajectory \
          (0.02 s to min(0.15 s, t_stop − 5 ms)); relative spread over the speeds: d {:.0} %, κ {:.0} %.",
         100.0 * s.katsuragi_durian_spread[0],
         100.0 * s.katsuragi_durian_spread[1]
