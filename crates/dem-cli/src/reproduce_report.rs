@@ -11,21 +11,6 @@ fn bonferroni_z(m: usize) -> f64 {
     dem_scenarios::reproduce::equivalence::student_t_quantile(1.0 - 0.025 / m as f64, f64::INFINITY)
 }
 
-#[cfg(test)]
-mod bonferroni_tests {
-    #[test]
-    fn bonferroni_quantiles_match_tables() {
-        // 1.960 for one comparison, 2.498 for four, 2.807 for ten
-        for (m, z) in [(1, 1.960), (4, 2.498), (10, 2.807)] {
-            assert!(
-                (super::bonferroni_z(m) - z).abs() < 2e-3,
-                "{m}: {}",
-                super::bonferroni_z(m)
-            );
-        }
-    }
-}
-
 /// A relative change and its error as "+1.2 ± 0.3 %" ("n/a" without a value, no "±" without
 /// an error).
 fn percent_pm(x: f64, err: f64) -> String {
@@ -250,4 +235,19 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         (None, None) => {}
     }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn bonferroni_quantiles_match_tables() {
+        // 1.960 for one comparison, 2.498 for four, 2.807 for ten
+        for (m, z) in [(1, 1.960), (4, 2.498), (10, 2.807)] {
+            assert!(
+                (super::bonferroni_z(m) - z).abs() < 2e-3,
+                "{m}: {}",
+                super::bonferroni_z(m)
+            );
+        }
+    }
 }
