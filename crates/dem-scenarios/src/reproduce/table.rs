@@ -340,7 +340,7 @@ fn t_stop_per_speed(base: &[&Group]) -> String {
         .unzip();
     let line = line_fit(&x, &y).map_or("n/a".into(), |f| {
         format!(
-            "t_stop = {:.4} s + {:.2e} (+- {:.2e}) s per cm/s x v0, the slope {:.1} SE from zero",
+            "t_stop = {:.4} s + {:.2e} (+- {:.2e} SE) s per cm/s x v0, the slope {:.1} SE from zero",
             f.intercept,
             f.slope,
             f.slope_err,
@@ -510,10 +510,10 @@ pub fn summarize_campaign(
         pass: in_band(ours, band) && xp.len() >= 4 && min_runs >= MIN_RUNS,
         unit: "s/cm".into(),
         note: format!(
-            "{} speeds, at least {min_runs} runs each (the criterion needs >= 4 and >= 5); free intercept: {}",
+            "uncertainty: SE, the larger of the per-speed SEs propagated and the speeds' scatter about the line; {} speeds, at least {min_runs} runs each (the criterion needs >= 4 and >= 5); free intercept: {}",
             xp.len(),
             alpha.penetration_window_free_intercept.map_or("n/a".into(), |f| format!(
-                "A/g = {:.3} + {:.5} s/cm x v0 (slope +- {:.5})",
+                "A/g = {:.3} + {:.5} s/cm x v0 (slope +- {:.5} SE)",
                 f.intercept, f.slope, f.slope_err
             ))
         ),
@@ -546,7 +546,7 @@ pub fn summarize_campaign(
         pass: in_band(ours, band) && spread <= 0.20 && each_speed_has_t_stop,
         unit: "s".into(),
         note: format!(
-            "uncertainty: sigma over the speeds; spread (max - min)/mean = {:.1} % (criterion <= 20 %); runs still moving at the record's end, left out of their speed's mean (which they bias low): {}{}",
+            "uncertainty: SD over the speeds; spread (max - min)/mean = {:.1} % (criterion <= 20 %); runs still moving at the record's end, left out of their speed's mean (which they bias low): {}{}",
             100.0 * spread,
             unstopped_runs(&base),
             t_stop_per_speed(&base)
@@ -612,7 +612,7 @@ pub fn summarize_campaign(
         pass: in_band(ours, band) && psd.is_some_and(|s| s.n >= MIN_RUNS),
         unit: "1".into(),
         note: format!(
-            "uncertainty: ensemble sigma over {} runs (criterion >= 5)",
+            "uncertainty: SD over {} runs (criterion >= 5)",
             psd.map_or(0, |s| s.n)
         ),
     });
@@ -630,7 +630,7 @@ pub fn summarize_campaign(
         pass: in_band(ours, band),
         unit: "N".into(),
         note: format!(
-            "uncertainty: ensemble sigma over {} runs (one 8 ms sample per run)",
+            "uncertainty: SD over {} runs (one 8 ms sample per run)",
             f4.map_or(0, |s| s.n)
         ),
     });
