@@ -34,6 +34,9 @@ const PALETTE: [RGBColor; 8] = [
 /// How a curve is drawn.
 enum Kind {
     Solid,
+    /// A one-pixel line, for dense traces: the bitmap backend draws near-vertical segments
+    /// of wider strokes as spikes out of the frame.
+    Thin,
     Dashed,
     Dots,
     /// Dots with symmetric error bars (one half-width per point).
@@ -174,6 +177,15 @@ where
                 if !c.label.is_empty() {
                     a.label(c.label.clone())
                         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                }
+            }
+            Kind::Thin => {
+                let style = col.stroke_width(1);
+                let a = chart.draw_series(LineSeries::new(pts, style))?;
+                if !c.label.is_empty() {
+                    a.label(c.label.clone()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                    });
                 }
             }
             Kind::Dashed => {
@@ -609,7 +621,7 @@ fn fig3(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
         f.curve(
             "10 us samples",
             0,
-            Kind::Solid,
+            Kind::Thin,
             min_max_envelope(&fig.force_t_s, &fig.force_y_n, 1000),
         );
     }

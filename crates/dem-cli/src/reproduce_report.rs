@@ -125,6 +125,12 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         );
     }
     t.push_str(
+        "\nErrors are SEs. Only the first row is PC04's α (the slope of the penetration-window \
+         deceleration against v₀, Fig. 2(b)'s inset). The whole-stop reading is a stopping-time \
+         scale: it is not proportional to v₀ (see v₀/(g t_stop) per speed below) and it moves \
+         with the stop threshold.\n",
+    );
+    t.push_str(
         "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | bed φ | α = (A/g)/v₀ (s/cm) | ± SE | vs baseline (ensemble means) | vs baseline, paired by bed, ± SE (pairs) |\n|---|---|---|---|---|---|---|---|\n",
     );
     for v in &s.variants {
