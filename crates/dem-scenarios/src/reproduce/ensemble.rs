@@ -708,8 +708,11 @@ impl Group {
     }
 }
 
-/// Groups `results` by (variant, v₀), in the order of first appearance (plan order).
+/// Groups `results` by (variant, v₀), in the order of first appearance (plan order). The
+/// groups are computed in parallel (each is independent and seeded, so the result does not
+/// depend on the threads).
 pub fn groups(results: &[MemberResult]) -> Vec<Group> {
+    use rayon::prelude::*;
     let mut keys: Vec<(Variant, f64)> = Vec::new();
     for r in results {
         let k = (r.member.variant, r.member.v0_m_per_s);
@@ -717,7 +720,7 @@ pub fn groups(results: &[MemberResult]) -> Vec<Group> {
             keys.push(k);
         }
     }
-    keys.iter()
+    keys.par_iter()
         .map(|&(v, v0)| {
             let members: Vec<&MemberResult> = results
                 .iter()
