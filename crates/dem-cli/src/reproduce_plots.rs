@@ -938,6 +938,52 @@ fn fig5(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
     vec![p, s]
 }
 
+/// Fig. 6 (not PC04's): α at 238 cm/s against each variant's relative parameter change,
+/// paired changes with their SEs, PC04's α marked (issue 16, item 2).
+fn fig6(summary: &ReproduceSummary) -> Vec<Panel> {
+    let mut p = Panel::new(
+        "alpha = (A/g)/v0 at 238 cm/s against the relative change of one parameter (± SE, paired by bed)",
+        "relative change of the parameter (%)",
+        "alpha (s/cm)",
+    );
+    // the points sit low, PC04's line at the top: the middle is free
+    p.legend = SeriesLabelPosition::MiddleLeft;
+    let Some(base) = summary.variants.iter().find(|v| v.name == "baseline") else {
+        return vec![p];
+    };
+    let a0 = base.alpha_s_per_cm;
+    p.curve(
+        format!("baseline ({} runs)", base.runs),
+        0,
+        Kind::ErrorBars(vec![base.alpha_err]),
+        vec![(0.0, a0)],
+    );
+    for (k, e) in summary.elasticities.iter().enumerate() {
+        p.curve(
+            format!(
+                "{}: {} (elasticity {:.2} ± {:.2})",
+                e.variant, e.parameter, e.elasticity, e.elasticity_err
+            ),
+            k + 2,
+            Kind::ErrorBars(vec![a0 * e.alpha_change_err]),
+            vec![(100.0 * e.relative_change, a0 * (1.0 + e.alpha_change))],
+        );
+    }
+    let x0 = summary
+        .elasticities
+        .iter()
+        .map(|e| 100.0 * e.relative_change)
+        .fold(0.0, f64::min)
+        .min(-10.0);
+    p.curve(
+        "PC04: alpha = 0.0064 s/cm",
+        1,
+        Kind::Solid,
+        vec![(x0, 0.0064), (0.0, 0.0064)],
+    );
+    vec![p]
+}
+
 /// Writes every figure into `dir`; returns the file stems written.
 pub fn write_figures(
     dir: &Path,
@@ -997,5 +1043,15 @@ pub fn write_figures(
         (1800, 700),
         &fig5(&all, summary),
     )?);
+    if !summary.elasticities.is_empty() {
+        out.push(save_panels(
+            dir,
+            "fig6_sensitivity",
+            "Fig. 6: what moves alpha (the variants with a parameter, against their own baselines)",
+            (1, 1),
+            (1200, 700),
+            &fig6(summary),
+        )?);
+    }
     Ok(out)
 }

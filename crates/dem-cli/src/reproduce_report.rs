@@ -156,6 +156,29 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
             bonferroni_z(compared)
         );
     }
+    if !s.elasticities.is_empty() {
+        t.push_str(
+            "\n## Elasticities of α at 238 cm/s (from the variants' paired changes; ± SE)\n\n| variant | parameter | relative change | Δα/α | d ln α / d ln p | resolved (> 2 SE) | change that would reach PC04's α at this elasticity |\n|---|---|---|---|---|---|---|\n",
+        );
+        for e in &s.elasticities {
+            let _ = writeln!(
+                t,
+                "| {} | {} | {:+.2} % | {} | {:.3} ± {:.3} | {} | {} |",
+                e.variant,
+                e.parameter,
+                100.0 * e.relative_change,
+                percent_pm(e.alpha_change, e.alpha_change_err),
+                e.elasticity,
+                e.elasticity_err,
+                if e.resolved { "yes" } else { "no" },
+                if e.change_for_pc04.is_finite() {
+                    format!("{:+.0} %", 100.0 * e.change_for_pc04)
+                } else {
+                    "beyond a factor 2".into()
+                }
+            );
+        }
+    }
     t.push_str(
         "\n## Per speed (baseline)\n\n| v₀ (cm/s) | runs | A/g (parabola) | A/g (line to v) | v₀/(g t_stop) | t_stop (s) | z_f (cm) | F* likelihood (mN) | F* breakpoint (mN) | F* inflection (mN) | tail scale (mN) | KD d (cm) | KD κ (N/m) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );

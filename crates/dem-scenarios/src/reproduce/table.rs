@@ -96,6 +96,69 @@ pub struct VariantRow {
     pub bed_area_fraction: Stat,
 }
 
+/// How α moves with one parameter, read off a variant's paired change (issue 16, item 2):
+/// the elasticity d ln α / d ln p between the baseline and the variant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Elasticity {
+    /// The variant it is read from.
+    pub variant: String,
+    /// The parameter the variant changes.
+    pub parameter: String,
+    /// Its relative change p_variant / p_baseline − 1 (measured on the beds where it is a
+    /// bed property).
+    pub relative_change: f64,
+    /// The paired relative change of α, and its SE over the pairs.
+    pub alpha_change: f64,
+    /// Its SE.
+    pub alpha_change_err: f64,
+    /// ln(1 + Δα/α) / ln(1 + Δp/p).
+    pub elasticity: f64,
+    /// Its SE (delta method).
+    pub elasticity_err: f64,
+    /// Whether the elasticity is resolved: |e| > 2 SE.
+    pub resolved: bool,
+    /// The relative change of the parameter that would take the baseline's α at 238 cm/s to
+    /// PC04's 0.0064 s/cm at this elasticity (constant in logs): a statement of scale, not a
+    /// prediction; NaN where that would take more than a factor 2 either way.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub change_for_pc04: f64,
+}
+
+impl Elasticity {
+    /// From the parameter's relative change `r` and α's paired change `a ± a_err`, with
+    /// `alpha_base` the baseline's α (s/cm). None when either change is not finite or r = 0.
+    pub fn new(
+        variant: &str,
+        parameter: &str,
+        r: f64,
+        a: f64,
+        a_err: f64,
+        alpha_base: f64,
+    ) -> Option<Self> {
+        let lr = (1.0 + r).ln();
+        if !(lr.is_finite() && lr != 0.0 && a.is_finite() && a > -1.0) {
+            return None;
+        }
+        let e = (1.0 + a).ln() / lr;
+        let needed = (0.0064 / alpha_base).ln() / e;
+        Some(Self {
+            variant: variant.into(),
+            parameter: parameter.into(),
+            relative_change: r,
+            alpha_change: a,
+            alpha_change_err: a_err,
+            elasticity: e,
+            elasticity_err: a_err / (1.0 + a) / lr.abs(),
+            resolved: e.abs() > 2.0 * a_err / (1.0 + a) / lr.abs(),
+            change_for_pc04: if needed.abs() <= 2f64.ln() {
+                needed.exp() - 1.0
+            } else {
+                f64::NAN
+            },
+        })
+    }
+}
+
 /// Per-speed ensemble numbers of the baseline (Fig. 2 inset, Fig. 5 inset, P2, P3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SpeedRow {
@@ -220,6 +283,10 @@ pub struct ReproduceSummary {
     pub alpha: AlphaTable,
     /// The variant study at 238 cm/s (baseline first).
     pub variants: Vec<VariantRow>,
+    /// α's elasticity to each variant's parameter, where it has one (not the damping
+    /// reading); absent in summaries written before it.
+    #[serde(default)]
+    pub elasticities: Vec<Elasticity>,
     /// Baseline runs per v₀, keyed by v₀ in cm/s ("112": 50).
     pub ensemble_runs: BTreeMap<String, usize>,
     /// Per-speed numbers of the baseline.
@@ -791,6 +858,41 @@ pub fn summarize_campaign(
             }
         })
         .collect();
+    // elasticities: the bed's measured height and packing, the step
+    let bed_mean = |v: Variant, f: fn(&MemberResult) -> f64| {
+        Stat::of(distinct_beds(runs_at_238(results, v)).iter().map(|r| f(r))).mean
+    };
+    let height = |r: &MemberResult| r.bed.height_over_d1;
+    let phi = |r: &MemberResult| r.bed.area_fraction_bulk;
+    let elasticities: Vec<Elasticity> = variants
+        .iter()
+        .filter_map(|row| {
+            let v = Variant::ALL
+                .iter()
+                .copied()
+                .find(|v| v.name() == row.name)?;
+            let (parameter, r) = match v {
+                Variant::Height65 => (
+                    "bed height H (half-bulk)",
+                    bed_mean(v, height) / bed_mean(Variant::Baseline, height) - 1.0,
+                ),
+                Variant::LooseCs => (
+                    "bulk packing fraction phi",
+                    bed_mean(v, phi) / bed_mean(Variant::Baseline, phi) - 1.0,
+                ),
+                Variant::HalfDt => ("time step dt", -0.5),
+                Variant::Baseline | Variant::TwoSided => return None,
+            };
+            Elasticity::new(
+                &row.name,
+                parameter,
+                r,
+                row.paired_change_vs_baseline,
+                row.paired_change_err,
+                base_alpha,
+            )
+        })
+        .collect();
     let kd: Vec<KatsuragiDurian> = speeds.iter().filter_map(|s| s.katsuragi_durian).collect();
     let cv = |f: &dyn Fn(&KatsuragiDurian) -> f64| {
         let s = Stat::of(kd.iter().map(f));
@@ -808,6 +910,7 @@ pub fn summarize_campaign(
         rows,
         alpha,
         variants,
+        elasticities,
         ensemble_runs: base
             .iter()
             .map(|g| (format!("{:.0}", cm(g.v0_m_per_s)), g.runs))
@@ -853,6 +956,24 @@ mod tests {
         // a run against itself changes nothing; no partner gives no pair
         assert_eq!(paired_change(&baseline, &baseline).mean, 0.0);
         assert_eq!(paired_change(&[(7, 1.0)], &baseline).n, 0);
+    }
+
+    #[test]
+    fn elasticity_of_a_power_law() {
+        // α ∝ p^-2: halving p multiplies α by 4 (+300 %), an elasticity of -2 exactly
+        let e = Elasticity::new("v", "p", -0.5, 3.0, 0.3, 0.0016).unwrap();
+        assert!((e.elasticity + 2.0).abs() < 1e-12, "{e:?}");
+        // SE: 0.3 / 4 / ln 2
+        assert!((e.elasticity_err - 0.3 / 4.0 / 2f64.ln()).abs() < 1e-12);
+        // 0.0016 -> 0.0064 is ×4 = the same halving
+        assert!((e.change_for_pc04 + 0.5).abs() < 1e-12, "{e:?}");
+        assert!(e.resolved);
+        // a tiny elasticity would need more than a factor 2: no number, and not resolved
+        let flat = Elasticity::new("v", "p", -0.5, 0.001, 0.01, 0.0045).unwrap();
+        assert!(flat.change_for_pc04.is_nan() && !flat.resolved, "{flat:?}");
+        // no parameter change or a change of α at or below -100 %: nothing to read
+        assert!(Elasticity::new("v", "p", 0.0, 0.1, 0.1, 0.004).is_none());
+        assert!(Elasticity::new("v", "p", 0.1, -1.0, 0.1, 0.004).is_none());
     }
 
     #[test]
