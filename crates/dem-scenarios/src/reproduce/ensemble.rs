@@ -308,10 +308,12 @@ const F_STAR_BOOTSTRAP_SEED: u64 = 0x4633_3034;
 /// pooled histogram over `resamples` bootstrap ensembles ([`bootstrap_over_runs`]). None
 /// below two runs, or when F* is found in fewer than half of the resamples.
 pub fn f_star_bootstrap_sd(runs: &[Vec<u64>], resamples: usize) -> Option<f64> {
-    bootstrap_over_runs(runs, resamples, |c| {
-        crossover_breakpoint(&bins_from_counts(c)).map(|f| [f])
-    })
-    .sd[0]
+    bootstrap_over_runs(runs, resamples, breakpoint_reading).sd[0]
+}
+
+/// The breakpoint F* of pooled counts, as a bootstrap estimator's one output.
+fn breakpoint_reading(counts: &[u64]) -> Option<[f64; 1]> {
+    crossover_breakpoint(&bins_from_counts(counts)).map(|f| [f])
 }
 
 /// Standard deviations over bootstrap ensembles of what an estimator reads off a pooled
@@ -625,9 +627,7 @@ impl Group {
         } else {
             0
         };
-        let breakpoint = bootstrap_over_runs(&run_penetration, resamples, |c| {
-            crossover_breakpoint(&bins_from_counts(c)).map(|f| [f])
-        });
+        let breakpoint = bootstrap_over_runs(&run_penetration, resamples, breakpoint_reading);
         let f_star_err_mn = breakpoint.sd[0];
         let likelihood = bootstrap_over_runs(&run_penetration, resamples, |c| {
             crossover_likelihood(c).map(|t| [t.f_star_mn, t.tail_scale_mn])

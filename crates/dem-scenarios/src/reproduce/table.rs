@@ -306,13 +306,23 @@ pub struct ReproduceSummary {
     pub provenance: Provenance,
 }
 
-/// φ of the distinct beds the members of `variant` at 238 cm/s dropped on.
-fn variant_bed_fraction(results: &[MemberResult], variant: Variant) -> Stat {
+/// A bed property (`value`) over the distinct beds the members of `variant` at 238 cm/s
+/// dropped on.
+fn variant_beds(
+    results: &[MemberResult],
+    variant: Variant,
+    value: fn(&MemberResult) -> f64,
+) -> Stat {
     Stat::of(
         distinct_beds(runs_at_238(results, variant))
             .iter()
-            .map(|r| r.bed.area_fraction_bulk),
+            .map(|r| value(r)),
     )
+}
+
+/// The bulk area fraction φ of a member's bed.
+fn bed_phi(r: &MemberResult) -> f64 {
+    r.bed.area_fraction_bulk
 }
 
 /// The members of `variant` at 238 cm/s, in plan order.
@@ -854,16 +864,13 @@ pub fn summarize_campaign(
                 accel_over_g: g.accel_over_g,
                 depth_final_m: g.depth_final_m,
                 t_stop_s: g.t_stop_s,
-                bed_area_fraction: variant_bed_fraction(results, v),
+                bed_area_fraction: variant_beds(results, v, bed_phi),
             }
         })
         .collect();
     // elasticities: the bed's measured height and packing, the step
-    let bed_mean = |v: Variant, f: fn(&MemberResult) -> f64| {
-        Stat::of(distinct_beds(runs_at_238(results, v)).iter().map(|r| f(r))).mean
-    };
+    let bed_mean = |v: Variant, f: fn(&MemberResult) -> f64| variant_beds(results, v, f).mean;
     let height = |r: &MemberResult| r.bed.height_over_d1;
-    let phi = |r: &MemberResult| r.bed.area_fraction_bulk;
     let elasticities: Vec<Elasticity> = variants
         .iter()
         .filter_map(|row| {
@@ -878,7 +885,7 @@ pub fn summarize_campaign(
                 ),
                 Variant::LooseCs => (
                     "bulk packing fraction phi",
-                    bed_mean(v, phi) / bed_mean(Variant::Baseline, phi) - 1.0,
+                    bed_mean(v, bed_phi) / bed_mean(Variant::Baseline, bed_phi) - 1.0,
                 ),
                 Variant::HalfDt => ("time step dt", -0.5),
                 Variant::Baseline | Variant::TwoSided => return None,
