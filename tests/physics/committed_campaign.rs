@@ -1,11 +1,13 @@
-//! The committed campaigns — the 1 µs reference (`docs/results/reproduction/`) and the fast
-//! one at full strength (`docs/results/reproduction_fast/`) — are re-derivable from a clone:
+//! The committed campaigns — the 1 µs reference (`docs/results/reproduction/`), the fast
+//! one at full strength (`docs/results/reproduction_fast/`) and the sensitivity study
+//! (`docs/results/sensitivity/`) — are re-derivable from a clone:
 //! every member the plan names is there (the figure run compressed), and collecting them
 //! gives the committed `summary.json` outside `provenance`, bit for bit.
 
 use std::path::Path;
 
-use dem_scenarios::reproduce::member::CampaignDir;
+use dem_scenarios::reproduce::member::{CampaignDir, MemberResult};
+use dem_scenarios::reproduce::plan::Plan;
 use dem_scenarios::reproduce::table::{summarize_campaign, Provenance};
 
 fn campaign(folder: &str) -> CampaignDir {
@@ -30,8 +32,62 @@ fn the_fast_campaign_is_committed_whole_and_recollects_to_its_summary() {
     recollects("docs/results/reproduction_fast");
 }
 
+/// The sensitivity campaign (issue 16, item 2): every member committed, and its members
+/// collect to the committed `summary.json` outside `provenance`.
+#[test]
+fn the_sensitivity_campaign_is_committed_whole_and_recollects() {
+    use dem_scenarios::reproduce::sensitivity::{Knob, ModelChange, MODE};
+    let dir = campaign("docs/results/sensitivity");
+    let plan = dir.load_plan().expect("the committed plan loads");
+    assert_eq!(plan.sizes.mode, MODE);
+    // the only members not there are the ten that fail by name (docs/results/README.md): the
+    // doubled projectile at 400 cm/s reaching the floor of the bed (the overlap guard)
+    let results: Vec<_> = plan
+        .members
+        .iter()
+        .filter_map(|m| dir.finished(m))
+        .collect();
+    let missing: Vec<_> = plan
+        .members
+        .iter()
+        .filter(|m| dir.finished(m).is_none())
+        .collect();
+    assert_eq!(missing.len(), 10, "members missing from the repository");
+    for m in &missing {
+        assert_eq!(
+            (m.change, m.v0_m_per_s),
+            (
+                Some(ModelChange {
+                    knob: Knob::ProjectileMass,
+                    value: 2.0
+                }),
+                4.0
+            ),
+            "{} is missing",
+            m.id
+        );
+    }
+    let summary = dem_scenarios::reproduce::sensitivity::summarize_sensitivity(
+        &plan,
+        &results,
+        Provenance::default(),
+    );
+    assert_is_the_committed_summary(&dir, serde_json::to_value(summary).unwrap());
+}
+
 fn recollects(folder: &str) {
     let dir = campaign(folder);
+    let (plan, results) = committed_members(&dir);
+    assert!(
+        results.iter().any(|r| r.figure.is_some()),
+        "the figure run holds its data"
+    );
+    let summary = summarize_campaign(&plan, &results, Provenance::default());
+    assert_is_the_committed_summary(&dir, serde_json::to_value(summary).unwrap());
+}
+
+/// The campaign's plan and every member's result, asserting that none is missing.
+fn committed_members(dir: &CampaignDir) -> (Plan, Vec<MemberResult>) {
     let plan = dir.load_plan().expect("the committed plan loads");
     let missing: Vec<&str> = plan
         .members
@@ -43,24 +99,24 @@ fn recollects(folder: &str) {
         missing.is_empty(),
         "members missing from the repository: {missing:?}"
     );
-    let results: Vec<_> = plan
+    let results = plan
         .members
         .iter()
         .filter_map(|m| dir.finished(m))
         .collect();
-    assert!(
-        results.iter().any(|r| r.figure.is_some()),
-        "the figure run holds its data"
-    );
-    let provenance = Provenance::default();
-    let mut ours = serde_json::to_value(summarize_campaign(&plan, &results, provenance)).unwrap();
+    (plan, results)
+}
+
+/// `ours` equals the committed `summary.json` of `dir`, both without `provenance`.
+fn assert_is_the_committed_summary(dir: &CampaignDir, mut ours: serde_json::Value) {
     let text = std::fs::read_to_string(dir.root.join("summary.json")).unwrap();
     let mut committed: serde_json::Value = serde_json::from_str(&text).unwrap();
     ours.as_object_mut().unwrap().remove("provenance");
     committed.as_object_mut().unwrap().remove("provenance");
     assert!(
         ours == committed,
-        "the committed members no longer collect to the committed summary.json"
+        "the committed members no longer collect to the committed {}",
+        dir.root.join("summary.json").display()
     );
 }
 

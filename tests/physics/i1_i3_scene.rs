@@ -185,3 +185,33 @@ fn drop_records_and_reports_bad_input() {
         "one picture time (0.01 s) within 0.03 s"
     );
 }
+
+/// The drop is generic over the contact law: `with_law` under the bed's own law is `new`, bit
+/// for bit; under PC04's law plus a Cundall–Strack spring it launches the same way (the
+/// impact speed is set before any contact) and then follows another trajectory.
+#[test]
+fn a_drop_runs_under_any_law() {
+    let cfg = DropConfig {
+        duration_s: 0.02,
+        pdf_times_s: vec![],
+        picture_times_s: vec![],
+        ..DropConfig::default()
+    };
+    let mut plain = DropRun::new(copy(bed()), cfg.clone()).unwrap();
+    plain.run(&mut Silent).unwrap();
+    let mut same = DropRun::with_law(copy(bed()), Pc04Law::paper(), cfg.clone()).unwrap();
+    same.run(&mut Silent).unwrap();
+    assert_eq!(plain.record().samples, same.record().samples);
+    let mut cs =
+        DropRun::with_law(copy(bed()), CundallStrackLaw::paper_with_spring(), cfg).unwrap();
+    cs.run(&mut Silent).unwrap();
+    let v = cs.record().impact_speed_m_per_s.unwrap();
+    assert!((v / 2.38 - 1.0).abs() < 1e-3, "impact speed {v}");
+    let (a, b) = (plain.record(), cs.record());
+    assert_eq!(a.samples.len(), b.samples.len());
+    assert!(
+        a.samples.last().unwrap().depth_m != b.samples.last().unwrap().depth_m,
+        "the spring's static friction changes the penetration"
+    );
+    assert!(cs.world().law().tangential_stiffness() > 0.0);
+}

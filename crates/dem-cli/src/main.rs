@@ -39,7 +39,7 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = dem_cli::machine::apply_simd_env().and_then(|()| match cli.command {
         Command::Contact(a) => commands::contact::run(a),
         Command::Bed(a) => commands::bed::run(a),
         Command::Drop(a) => commands::drop::run(a),
@@ -47,7 +47,7 @@ fn main() -> std::process::ExitCode {
         Command::Bench(a) => commands::bench::run(a),
         Command::Chart { chart } => commands::chart::run(chart),
         Command::Reproduce(a) => commands::reproduce::run(a),
-    };
+    });
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

@@ -14,13 +14,16 @@ use dem_scenarios::reproduce::ensemble::{
 };
 use dem_scenarios::reproduce::member::MemberResult;
 use dem_scenarios::reproduce::plan::{Plan, Variant, V112, V238};
+use dem_scenarios::reproduce::sensitivity::{
+    Knob, KnobEffect, SensitivitySummary, PC04_ALPHA_S_PER_CM,
+};
 use dem_scenarios::reproduce::table::ReproduceSummary;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::plots::{ensure_font, shade_top};
 
-const PALETTE: [RGBColor; 8] = [
+const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -29,6 +32,8 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
     RGBColor(140, 86, 75),
     RGBColor(80, 80, 80),
+    RGBColor(188, 189, 34),
+    RGBColor(227, 119, 194),
 ];
 
 /// How a curve is drawn.
@@ -1054,4 +1059,135 @@ pub fn write_figures(
         )?);
     }
     Ok(out)
+}
+
+/// The sensitivity campaign's figure (issue 16, item 2): α at 238 cm/s at both levels of
+/// every knob against the factor on its parameter, the paired change of α per knob, and the
+/// elasticities of the knobs that also ran at 112 and 400 cm/s; PC04's α marked.
+pub fn write_sensitivity_figure(dir: &Path, summary: &SensitivitySummary) -> Result<String> {
+    ensure_font();
+    let at = |v0: f64| -> Vec<&KnobEffect> {
+        summary
+            .effects
+            .iter()
+            .filter(|e| (e.v0_cm_per_s - v0).abs() < 0.5)
+            .collect()
+    };
+    let main = at(238.0);
+    // a knob keeps its colour in every panel: its place in Knob::ALL (grey is PC04's)
+    let colour = |knob: Knob| {
+        let k = Knob::ALL.iter().position(|&x| x == knob).unwrap_or(0);
+        if k >= 7 {
+            k + 1
+        } else {
+            k
+        }
+    };
+    let mut a = Panel::new(
+        "alpha at 238 cm/s at the two levels of each scale knob (mean ± SE over 20 runs)",
+        "factor on the parameter, log2 (-1: halved, +1: doubled)",
+        "alpha = (A/g)/v0 (s/cm)",
+    );
+    a.legend = SeriesLabelPosition::MiddleRight;
+    a.headroom = 0.1;
+    for e in &main {
+        if e.knob.is_switch() {
+            continue;
+        }
+        let k = colour(e.knob);
+        let pts: Vec<(f64, f64)> = e
+            .levels
+            .iter()
+            .map(|l| (l.relative_parameter.log2(), l.alpha_s_per_cm.mean))
+            .collect();
+        let errs = e.levels.iter().map(|l| l.alpha_se).collect();
+        a.curve(e.knob.name(), k, Kind::ErrorBars(errs), pts.clone());
+        a.curve("", k, Kind::Dashed, pts);
+    }
+    a.curve(
+        "PC04: 0.0064 s/cm",
+        7,
+        Kind::Solid,
+        vec![(-1.0, PC04_ALPHA_S_PER_CM), (1.0, PC04_ALPHA_S_PER_CM)],
+    );
+    let mut b = Panel::new(
+        "paired change of alpha from the low to the high level, 238 cm/s (± SE over the pairs)",
+        "knob",
+        "change of alpha (%)",
+    );
+    b.legend = SeriesLabelPosition::LowerLeft;
+    b.headroom = 0.15;
+    for (i, e) in main.iter().enumerate() {
+        let k = colour(e.knob);
+        b.marks.push((i as f64 + 1.0, e.knob.name().into()));
+        b.curve(
+            format!(
+                "{}: {:+.1} ± {:.1} %{}",
+                e.knob.name(),
+                100.0 * e.alpha_change,
+                100.0 * e.log_ratio_se * (1.0 + e.alpha_change),
+                if e.elasticity.is_finite() {
+                    format!(", elasticity {:+.3} ± {:.3}", e.elasticity, e.elasticity_se)
+                } else {
+                    String::new()
+                }
+            ),
+            k,
+            Kind::ErrorBars(vec![100.0 * e.log_ratio_se * (1.0 + e.alpha_change)]),
+            vec![(i as f64 + 1.0, 100.0 * e.alpha_change)],
+        );
+    }
+    let n = main.len() as f64;
+    b.curve("", 7, Kind::Dashed, vec![(0.5, 0.0), (n + 0.5, 0.0)]);
+    let mut panels = vec![a, b];
+    let extra: Vec<Knob> = summary
+        .effects
+        .iter()
+        .filter(|e| (e.v0_cm_per_s - 238.0).abs() >= 0.5)
+        .map(|e| e.knob)
+        .fold(Vec::new(), |mut v, k| {
+            if !v.contains(&k) {
+                v.push(k);
+            }
+            v
+        });
+    if !extra.is_empty() {
+        let mut c = Panel::new(
+            "elasticity d ln alpha / d ln p against v0 (± SE over the pairs; complete rows only)",
+            "v0 (cm/s)",
+            "elasticity",
+        );
+        c.headroom = 0.3;
+        for &knob in &extra {
+            let k = colour(knob);
+            // a row whose runs failed in part is not a fair sample: left out
+            let mut es: Vec<&KnobEffect> = summary
+                .effects
+                .iter()
+                .filter(|e| e.knob == knob && e.pairs == e.planned_pairs)
+                .collect();
+            es.sort_by(|x, y| x.v0_cm_per_s.total_cmp(&y.v0_cm_per_s));
+            let per = if knob == Knob::LooseBed {
+                "per ln phi"
+            } else {
+                "per ln p"
+            };
+            c.curve(
+                format!("{} ({per})", knob.name()),
+                k,
+                Kind::ErrorBars(es.iter().map(|e| e.elasticity_se).collect()),
+                es.iter().map(|e| (e.v0_cm_per_s, e.elasticity)).collect(),
+            );
+        }
+        panels.push(c);
+    }
+    let cols = panels.len();
+    save_panels(
+        dir,
+        "fig_sensitivity",
+        "What moves alpha: one knob at a time, paired by bed and abscissa (fast step)",
+        (1, cols),
+        (700 * cols as u32, 700),
+        &panels,
+    )
 }

@@ -53,7 +53,28 @@ fn bench_reports_the_issue_keys() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["threads"], 2);
     assert_eq!(v["steps"], 200);
-    assert!(v["rebuilds"].as_u64().is_some(), "{v}");
+    // the bench ran exactly the steps it reports, with every contact: the same 300 steps
+    // (100 warm-up + 200) run here through the library end in the same bits
+    let (mut world, _) =
+        dem_scenarios::bed_file::load_bed(&repo().join(BED), None).expect("the bed loads");
+    let step0 = world.step_count();
+    let rebuilds0 = {
+        world.run(100).unwrap();
+        world.neighbors().rebuilds()
+    };
+    world.run(200).unwrap();
+    assert_eq!(v["steps_taken"], 300);
+    assert_eq!(world.step_count() - step0, 300);
+    let crc = format!(
+        "{:08x}",
+        crc32fast::hash(&world.snapshot().to_bytes().unwrap())
+    );
+    assert_eq!(v["final_state_crc32"], crc.as_str(), "{v}");
+    assert_eq!(
+        v["rebuilds"].as_u64(),
+        Some(world.neighbors().rebuilds() - rebuilds0),
+        "rebuilds during the timed steps"
+    );
     // the timed steps lie inside the process's life: the rate is at least the one the
     // process's own wall time gives for 4184 bodies x 200 steps
     let wall = v["wall_time_s"].as_f64().unwrap();
@@ -66,7 +87,28 @@ fn bench_reports_the_issue_keys() {
         rate >= 4184.0 * 200.0 / process_wall,
         "{rate} with {process_wall} s"
     );
-    assert!(rate.is_finite());
+    // what a speed figure needs beside it
+    for key in ["simd_path", "cpu_model", "integrator", "build"] {
+        assert!(v[key].as_str().is_some_and(|s| !s.is_empty()), "{key}: {v}");
+    }
+    assert!(v["skin_m"].as_f64().is_some_and(|s| s > 0.0), "{v}");
+    assert_eq!(v["simd_path"], dem_core::simd::SimdPath::detected().name());
+    // a pinned path runs and gives the same bits; a path the CPU lacks is refused
+    let generic = dem_ok(&[
+        "bench",
+        "--bed",
+        BED,
+        "--steps",
+        "200",
+        "--threads",
+        "2",
+        "--simd",
+        "generic",
+        "--json",
+    ]);
+    let g: serde_json::Value = serde_json::from_str(&generic).unwrap();
+    assert_eq!(g["simd_path"], "generic");
+    assert_eq!(g["final_state_crc32"], v["final_state_crc32"]);
     // a CSV bed with the gran/hooke damping, as the side-by-side script runs it
     let out = dem_ok(&[
         "bench",
@@ -147,7 +189,37 @@ fn quick_speed_accuracy_chart_regenerates_from_its_cache() {
             s["model"] == "full" && s["dt_s"] == 1e-6 && s["integrator"] == "PredictedVelocity"
         })
         .unwrap();
-    assert_eq!(reference["accel_error"], 0.0);
+    // every series aggregates its own runs, and its error is against the named reference
+    let drops = v["drops"].as_array().unwrap();
+    let same = |s: &serde_json::Value, d: &serde_json::Value| {
+        d["model"] == s["model"] && d["dt_s"] == s["dt_s"] && d["integrator"] == s["integrator"]
+    };
+    let ref_mean = reference["accel_over_g_mean"].as_f64().unwrap();
+    assert!(v["reference"]
+        .as_str()
+        .unwrap()
+        .contains("PredictedVelocity"));
+    for s in series
+        .iter()
+        .filter(|s| s["model"] == "full" && s["failed"].is_null())
+    {
+        let runs: Vec<f64> = drops
+            .iter()
+            .filter(|d| same(s, d) && d["failed"].is_null())
+            .map(|d| d["accel_over_g"].as_f64().unwrap())
+            .collect();
+        assert_eq!(s["runs"].as_u64(), Some(runs.len() as u64), "{s}");
+        let mean = runs.iter().sum::<f64>() / runs.len() as f64;
+        let reported = s["accel_over_g_mean"].as_f64().unwrap();
+        assert!((reported / mean - 1.0).abs() < 1e-12, "{s}");
+        let err = s["accel_error"].as_f64().unwrap();
+        assert!((err - (mean / ref_mean - 1.0)).abs() < 1e-12, "{s}");
+    }
+    // the coarse steps do differ from the reference: the errors are not all zero
+    assert!(series
+        .iter()
+        .filter_map(|s| s["accel_error"].as_f64())
+        .any(|e| e.abs() > 1e-6));
     // the binary errors behave as physics-spec §3 says: half-step Verlet loses restitution
     // (−0.36 % at 1 µs over 32 phases; the quick chart samples 4) and is first order
     let hs_mean = |dt: f64| {
@@ -209,10 +281,44 @@ fn reductions_chart_gives_a_verdict_per_reduction() {
             .unwrap();
     let reductions = v["reductions"].as_array().unwrap();
     assert_eq!(reductions.len(), 3);
+    let tolerance = v["tolerance"].as_f64().unwrap();
     for r in reductions {
-        assert_eq!(r["runs"].as_array().unwrap().len(), 3);
-        // 0.02 s holds no stopping time: the verdict cannot be "yes"
-        assert_eq!(r["may_become_default"], false);
-        assert!(r["median_speedup"].as_f64().unwrap() > 0.0);
+        let runs = r["runs"].as_array().unwrap();
+        assert_eq!(runs.len(), 3);
+        // each largest change is the worst run's (NaN, written null, where a run lacks it)
+        let mut within = true;
+        for key in [
+            "accel_change",
+            "t_stop_change",
+            "depth_change",
+            "psd_exponent_change",
+        ] {
+            let worst = runs
+                .iter()
+                .map(|x| x[key].as_f64().map_or(f64::NAN, f64::abs))
+                .fold(0.0f64, |m, x| {
+                    if x.is_nan() || m.is_nan() {
+                        f64::NAN
+                    } else {
+                        m.max(x)
+                    }
+                });
+            let reported = r[format!("max_abs_{key}")].as_f64().unwrap_or(f64::NAN);
+            assert!(
+                worst == reported || (worst.is_nan() && reported.is_nan()),
+                "{key}: {worst} vs {reported}"
+            );
+            within &= worst <= tolerance;
+        }
+        // the verdict is the rule applied to those numbers (0.02 s holds no stopping time,
+        // so here the rule says no; the rule's yes is unit-tested in chart.rs)
+        assert_eq!(r["may_become_default"].as_bool(), Some(within), "{r}");
+        let mut speedups: Vec<f64> = runs
+            .iter()
+            .map(|x| x["speedup"].as_f64().unwrap())
+            .collect();
+        speedups.sort_by(f64::total_cmp);
+        assert_eq!(r["median_speedup"].as_f64(), Some(speedups[1]));
+        assert!(speedups[1] > 0.0);
     }
 }

@@ -450,6 +450,7 @@ impl Block {
 /// Every pair's i must lie in the input range. A pair whose j lies beyond it is a cross pair:
 /// its force is taken, in list order, from `cross` (which advances), and only its i side is
 /// added. Only `stats.max_overlap.ratio` is set; see [`locate_extreme`] for the bodies.
+#[inline(always)]
 pub fn pair_forces_blocked<L: ContactLaw>(
     law: &L,
     inp: &KernelInput<'_>,
@@ -533,6 +534,7 @@ pub fn pair_forces_selected<L: ContactLaw>(
 
 /// Adds the j sides of cross pairs whose j lies in the output range (particles from
 /// `offset`): `j_index[k]` is the j of `forces[k]`, in list order.
+#[inline(always)]
 pub fn add_j_sides(
     offset: usize,
     out: &mut KernelOutput<'_>,
@@ -622,7 +624,7 @@ fn wall_contact_with(
         tangential_velocity,
         reduced_mass: 1.0 / inp.inv_mass[i],
         species_i: inp.species[i],
-        species_j: u16::MAX,
+        species_j: crate::law::WALL_SPECIES,
     };
     let force = force(&kin);
     Some((
@@ -681,6 +683,7 @@ pub fn locate_extreme<L: ContactLaw>(
 /// Adds the forces of touching particle–wall candidates to `out` (walls are immobile, of
 /// infinite mass; the reduced mass is the particle's). Every candidate's particle must lie in
 /// the input range.
+#[inline(always)]
 pub fn wall_forces<L: ContactLaw, O: ContactObserver>(
     law: &L,
     inp: &KernelInput<'_>,

@@ -171,6 +171,7 @@ fn with_drag(c: &RangeConst<'_>, body: Body, d: &mut Drifted, predicted: bool) {
 /// Drift of the particles `start..end` of the range, except those with `skip[k]` (when
 /// given). Returns whether a drifted particle moved beyond the neighbour-list limit from its
 /// reference position (always true when there are no references).
+#[inline(always)]
 pub(crate) fn drift_span(
     s: &mut RangeState<'_>,
     c: &RangeConst<'_>,
@@ -289,6 +290,7 @@ fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool>(
 }
 
 /// Drift of one particle `k` of the range (the same arithmetic as [`drift_span`]).
+#[inline(always)]
 pub(crate) fn drift_one(s: &mut RangeState<'_>, c: &RangeConst<'_>, k: usize) {
     let body = Body::of(c, k);
     let mut d = drifted(
@@ -318,6 +320,7 @@ pub(crate) fn drift_one(s: &mut RangeState<'_>, c: &RangeConst<'_>, k: usize) {
 
 /// Starts the forces of the particles of a range from gravity and drag without moving them
 /// (for an evaluation at the current state).
+#[inline(always)]
 pub(crate) fn start_forces(s: &mut RangeState<'_>, c: &RangeConst<'_>) {
     for k in 0..s.x.len() {
         let (m, i) = (c.mass[k], c.inertia[k]);
@@ -357,6 +360,7 @@ impl KickReport {
 }
 
 /// Second half kick of the particles `start..end` of the range: v = v½ + ½Δt F/m, ω likewise.
+#[inline(always)]
 pub(crate) fn kick_span(
     s: &mut RangeState<'_>,
     c: &RangeConst<'_>,

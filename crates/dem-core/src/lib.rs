@@ -23,6 +23,7 @@ pub mod neighbors;
 pub mod observe;
 pub mod parallel;
 pub mod particles;
+pub mod simd;
 pub mod sleep;
 pub mod snapshot;
 pub mod walls;

@@ -19,6 +19,7 @@ use crate::neighbors::{BroadPhase, CellList, VerletList, WallCandidate};
 use crate::observe::{Body, ContactObserver, ContactRecord, NoObserver};
 use crate::parallel::{for_each_range, Partition, SplitAt, MIN_PARTICLES_PER_THREAD, TILE};
 use crate::particles::Particles;
+use crate::simd::{self, SimdPath};
 use crate::sleep::{Sleep, SleepParams};
 use crate::snapshot::Snapshot;
 use crate::walls::Wall;
@@ -610,7 +611,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         let bounds = &self.drift_bounds;
         let job = |t: usize, mut s: RangeState<'_>| {
             let c = consts.slice(bounds[t], bounds[t + 1]);
-            drift_span(&mut s, &c, 0, bounds[t + 1] - bounds[t], None)
+            drift_span_dispatched(&mut s, &c, bounds[t + 1] - bounds[t])
         };
         for_each_range(state, bounds, 0, &job, &|a, b| a || b)
     }
@@ -1004,6 +1005,28 @@ impl SplitAt for RangeState<'_> {
     }
 }
 
+/// [`drift_span`] of a whole range, compiled for the instruction set [`simd::active`] names.
+fn drift_span_dispatched(s: &mut RangeState<'_>, c: &RangeConst<'_>, len: usize) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn avx2(s: &mut RangeState<'_>, c: &RangeConst<'_>, len: usize) -> bool {
+        drift_span(s, c, 0, len, None)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn avx512(s: &mut RangeState<'_>, c: &RangeConst<'_>, len: usize) -> bool {
+        drift_span(s, c, 0, len, None)
+    }
+    match simd::active() {
+        // SAFETY: as in `RangeJob::run`
+        #[cfg(target_arch = "x86_64")]
+        SimdPath::Avx512 => unsafe { avx512(s, c, len) },
+        #[cfg(target_arch = "x86_64")]
+        SimdPath::Avx2 => unsafe { avx2(s, c, len) },
+        _ => drift_span(s, c, 0, len, None),
+    }
+}
+
 /// Everything the per-range job of a pass reads (shared by all threads).
 struct RangeJob<'a, L> {
     law: &'a L,
@@ -1019,8 +1042,56 @@ struct RangeJob<'a, L> {
 }
 
 impl<L: ContactLaw> RangeJob<'_, L> {
-    /// The pass over range `t`, whose particles `s` holds.
+    /// The pass over range `t`, whose particles `s` holds, compiled for the instruction set
+    /// [`simd::active`] names (the same bits on every path: see [`crate::simd`]).
     fn run<O: ContactObserver>(
+        &self,
+        t: usize,
+        s: RangeState<'_>,
+        observer: &mut O,
+        history: Option<(&mut ContactHistory<L::History>, f64)>,
+    ) -> (KernelStats, KickReport) {
+        match simd::active() {
+            // SAFETY: `active` names a path only where the CPU has its instructions
+            // (detected at run time, or checked by `simd::force`).
+            #[cfg(target_arch = "x86_64")]
+            SimdPath::Avx512 => unsafe { self.run_avx512(t, s, observer, history) },
+            #[cfg(target_arch = "x86_64")]
+            SimdPath::Avx2 => unsafe { self.run_avx2(t, s, observer, history) },
+            _ => self.run_body(t, s, observer, history),
+        }
+    }
+
+    /// [`Self::run_body`] compiled with AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_avx2<O: ContactObserver>(
+        &self,
+        t: usize,
+        s: RangeState<'_>,
+        observer: &mut O,
+        history: Option<(&mut ContactHistory<L::History>, f64)>,
+    ) -> (KernelStats, KickReport) {
+        self.run_body(t, s, observer, history)
+    }
+
+    /// [`Self::run_body`] compiled with AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn run_avx512<O: ContactObserver>(
+        &self,
+        t: usize,
+        s: RangeState<'_>,
+        observer: &mut O,
+        history: Option<(&mut ContactHistory<L::History>, f64)>,
+    ) -> (KernelStats, KickReport) {
+        self.run_body(t, s, observer, history)
+    }
+
+    /// The pass itself; everything it calls in the hot path is `#[inline(always)]`, so that
+    /// each path compiles all of it for its instruction set.
+    #[inline(always)]
+    fn run_body<O: ContactObserver>(
         &self,
         t: usize,
         mut s: RangeState<'_>,

@@ -78,6 +78,17 @@ pub struct BedConfig {
     /// k_t / k of a Cundall–Strack tangential spring during collapse and drag (0: the paper's
     /// law throughout, the default; LAMMPS's usual ratio is 2/7).
     pub settle_tangential_stiffness_ratio: f64,
+    /// Coulomb coefficient μ during collapse and drag (`None`, the default: the law's μ
+    /// throughout). With the tangential spring, a higher μ holds looser arches (a looser
+    /// bed); the relaxation and everything after it use the law's μ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub settle_friction: Option<f64>,
+    /// Whether the final relaxation also runs under the collapse's law (tangential spring,
+    /// `settle_friction`), so that a loose bed comes to rest as prepared instead of creeping
+    /// under the paper's viscous tangential force; the saved bed carries the paper's law
+    /// either way. Default false: relaxation under the paper's law.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub relax_under_settle_law: bool,
     /// Integration scheme of every phase (absent in configs written before it could change:
     /// the half-step integrator they used).
     pub integrator: Integrator,
@@ -113,6 +124,8 @@ impl BedConfig {
             relax_ke_over_m1gd1: 5e-5,
             relax_max_s: 0.1,
             settle_tangential_stiffness_ratio: 0.0,
+            settle_friction: None,
+            relax_under_settle_law: false,
             integrator: Integrator::HalfStepVelocity,
         }
     }
@@ -186,6 +199,9 @@ impl BedConfig {
             "settle_tangential_stiffness_ratio",
             self.settle_tangential_stiffness_ratio,
         )?;
+        if let Some(mu) = self.settle_friction {
+            nonneg("settle_friction", mu)?;
+        }
         if !(self.pitch_factor >= 1.0 && self.pitch_factor.is_finite()) {
             return Err(ScenarioError::invalid(
                 "bed.pitch_factor",
@@ -270,18 +286,44 @@ impl BedConfig {
             ..SimParams::default()
         };
         let mut log = Vec::new();
+        let settle_law = Pc04Law {
+            friction: self.settle_friction.unwrap_or(self.law.friction),
+            ..self.law
+        };
+        let in_settle_law = self.relax_under_settle_law;
         let mut world = if self.settle_tangential_stiffness_ratio > 0.0 {
             let law = CundallStrackLaw {
-                base: self.law,
+                base: settle_law,
                 tangential_stiffness_ratio: self.settle_tangential_stiffness_ratio,
             };
             let world = World::new(particles, open_box(self.width_m), law, params)?;
-            self.settle(world, &mut log, progress)?.with_law(self.law)?
+            let mut world = self.settle(world, &mut log, progress)?;
+            if in_settle_law {
+                self.relax(&mut world, &mut log, progress)?;
+            }
+            world.with_law(self.law)?
         } else {
-            let world = World::new(particles, open_box(self.width_m), self.law, params)?;
-            self.settle(world, &mut log, progress)?
+            let world = World::new(particles, open_box(self.width_m), settle_law, params)?;
+            let mut world = self.settle(world, &mut log, progress)?;
+            if in_settle_law {
+                self.relax(&mut world, &mut log, progress)?;
+            }
+            world.set_law(self.law)?;
+            world
         };
-        // relax at the paper's parameters
+        if !in_settle_law {
+            self.relax(&mut world, &mut log, progress)?;
+        }
+        Ok((world, log))
+    }
+
+    /// The final relaxation (phase 4) at `relax_dt_s` under the law of `world`.
+    fn relax<L: ContactLaw>(
+        &self,
+        world: &mut World<L>,
+        log: &mut Vec<PhaseLog>,
+        progress: &mut dyn ProgressSink,
+    ) -> Result<(), ScenarioError> {
         world.set_params(SimParams {
             dt: self.relax_dt_s,
             drag_rate: 0.0,
@@ -292,8 +334,8 @@ impl BedConfig {
             self.relax_max_s.max(self.relax_s),
             self.relax_ke_over_m1gd1,
         ];
-        log.push(adaptive_phase(&mut world, "relax", relax, progress)?);
-        Ok((world, log))
+        log.push(adaptive_phase(world, "relax", relax, progress)?);
+        Ok(())
     }
 
     /// Collapse and drag (phases 2–3) under the law of `world`.
@@ -397,4 +439,27 @@ fn adaptive_phase<L: ContactLaw>(
         wall_s: start.elapsed().as_secs_f64(),
         final_ke_over_m1gd1: ke / M1_G_D1,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_preparation_friction_is_validated_and_optional() {
+        for bad in [-0.1, f64::NAN, f64::INFINITY] {
+            let config = BedConfig {
+                settle_friction: Some(bad),
+                ..BedConfig::pc04(1)
+            };
+            let err = config.validate().unwrap_err().to_string();
+            assert!(err.contains("bed.settle_friction"), "{err}");
+        }
+        // configs written before the field existed read as the paper's preparation
+        let json = serde_json::to_string(&BedConfig::pc04(3)).unwrap();
+        assert!(!json.contains("settle_friction") && !json.contains("relax_under_settle_law"));
+        let back: BedConfig = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, BedConfig::pc04(3));
+        assert!(back.settle_friction.is_none() && !back.relax_under_settle_law);
+    }
 }

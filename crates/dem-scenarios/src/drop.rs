@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use dem_core::guard::TimeStepGuard;
 use dem_core::integrate::Integrator;
-use dem_core::law::{NormalDamping, Pc04Law};
+use dem_core::law::{ContactLaw, NormalDamping, Pc04Law};
 use dem_core::nalgebra::Vector2;
 use dem_core::observe::{Body, ContactRecord, ParticleObserver};
 use dem_core::particles::ParticleSpec;
@@ -302,9 +302,11 @@ impl DropRecord {
     }
 }
 
-/// A drop in progress: build it on a prepared bed, run it, read the record.
-pub struct DropRun {
-    world: World<Pc04Law>,
+/// A drop in progress: build it on a prepared bed, run it, read the record. The drop runs
+/// under any contact law `L` (PC04's by default, [`DropRun::new`]; another with
+/// [`DropRun::with_law`]), monomorphised: the PC04 drop pays nothing for the choice.
+pub struct DropRun<L: ContactLaw = Pc04Law> {
+    world: World<L>,
     config: DropConfig,
     projectile: usize,
     ids: Vec<u32>,
@@ -322,7 +324,39 @@ pub struct DropRun {
     force_stream: CsvStream,
 }
 
-impl DropRun {
+impl DropRun<Pc04Law> {
+    /// Adds the projectile above `bed` (a relaxed bed world) at the launch point of spec §5.1;
+    /// the drop keeps the bed's law, with `config.normal_damping` if given.
+    pub fn new(bed: World<Pc04Law>, config: DropConfig) -> Result<Self, ScenarioError> {
+        let mut law = *bed.law();
+        if let Some(d) = config.normal_damping {
+            law.normal_damping = d;
+        }
+        Self::with_law(bed, law, config)
+    }
+}
+
+impl<L: ContactLaw> DropRun<L> {
+    /// As [`DropRun::new`], the drop (and `config.relax_s`'s relaxation) under `law`
+    /// instead of the bed's (`config.normal_damping` does not apply: it is `law`'s). Per-
+    /// contact history, if `law` has any, starts empty: the bed is read as unloaded
+    /// tangentially.
+    pub fn with_law<B: ContactLaw>(
+        bed: World<B>,
+        law: L,
+        config: DropConfig,
+    ) -> Result<Self, ScenarioError> {
+        config.validate()?;
+        if bed.particles().species.contains(&SPECIES_PROJECTILE) {
+            return Err(ScenarioError::invalid(
+                "bed",
+                0.0,
+                "a bed without a projectile (species 2 found)",
+            ));
+        }
+        Self::launch(bed.with_law(law)?, config)
+    }
+
     /// Also writes every sample, as it is taken, as a CSV row to `out` (header first),
     /// flushed every simulated millisecond: a run killed without warning (SIGKILL, power
     /// loss) keeps its time series up to the last flush. A write error stops the stream and
@@ -363,21 +397,8 @@ impl DropRun {
         self.force_stream.flush(w);
     }
 
-    /// Adds the projectile above `bed` (a relaxed bed world) at the launch point of spec §5.1.
-    pub fn new(mut bed: World<Pc04Law>, config: DropConfig) -> Result<Self, ScenarioError> {
-        config.validate()?;
-        if bed.particles().species.contains(&SPECIES_PROJECTILE) {
-            return Err(ScenarioError::invalid(
-                "bed",
-                0.0,
-                "a bed without a projectile (species 2 found)",
-            ));
-        }
-        let mut law = *bed.law();
-        if let Some(d) = config.normal_damping {
-            law.normal_damping = d;
-        }
-        bed.set_law(law)?;
+    /// Sets the drop's step and launches the projectile (spec §5.1) on a checked bed.
+    fn launch(mut bed: World<L>, config: DropConfig) -> Result<Self, ScenarioError> {
         bed.set_params(SimParams {
             dt: config.dt_s,
             integrator: config.integrator,
@@ -488,7 +509,7 @@ impl DropRun {
     }
 
     /// The world (bed + projectile).
-    pub fn world(&self) -> &World<Pc04Law> {
+    pub fn world(&self) -> &World<L> {
         &self.world
     }
 
@@ -797,7 +818,7 @@ impl DropRun {
 }
 
 /// x of the left and right walls (or of the grain extent when there are none), m.
-pub fn wall_extent(world: &World<Pc04Law>) -> (f64, f64) {
+pub fn wall_extent<L: ContactLaw>(world: &World<L>) -> (f64, f64) {
     let p = world.particles();
     let mut left = (0..p.len())
         .map(|i| p.x[i] - p.radius[i])

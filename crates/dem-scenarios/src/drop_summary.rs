@@ -11,6 +11,7 @@ use crate::analysis::psd::{fit_power_law, welch, PowerLawFit, Spectrum};
 use crate::bed_metrics::SurfaceHeights;
 use crate::drop::DropRun;
 use crate::error::ScenarioError;
+use dem_core::law::ContactLaw;
 
 /// Welch segment length for the force spectrum, s (4096 samples at the default 100 kHz); at
 /// another cadence the segment keeps this duration, and so the frequency resolution.
@@ -128,7 +129,7 @@ pub struct DropSummary {
 }
 
 /// The force spectrum of F_y over the penetration window, if the record covers it.
-pub fn force_spectrum(run: &DropRun) -> Option<Spectrum> {
+pub fn force_spectrum<L: ContactLaw>(run: &DropRun<L>) -> Option<Spectrum> {
     let s = &run.record().samples;
     let interval = run.config().actual_sample_interval_s();
     let fs = 1.0 / interval;
@@ -142,14 +143,14 @@ pub fn force_spectrum(run: &DropRun) -> Option<Spectrum> {
 }
 
 /// Builds the summary of `run` with a status line.
-pub fn summarize(run: &DropRun, status: &str) -> DropSummary {
+pub fn summarize<L: ContactLaw>(run: &DropRun<L>, status: &str) -> DropSummary {
     summarize_with_spectrum(run, status, force_spectrum(run).as_ref())
 }
 
 /// As [`summarize`], with the force spectrum already computed by the caller (so that a
 /// caller that keeps the spectrum computes it once).
-pub fn summarize_with_spectrum(
-    run: &DropRun,
+pub fn summarize_with_spectrum<L: ContactLaw>(
+    run: &DropRun<L>,
     status: &str,
     spectrum: Option<&Spectrum>,
 ) -> DropSummary {

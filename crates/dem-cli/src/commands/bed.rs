@@ -46,6 +46,15 @@ pub struct BedArgs {
     /// relaxation uses the paper's law. 0 (default): the paper's law throughout.
     #[arg(long, value_parser = non_negative, default_value_t = 0.0, value_name = "RATIO")]
     settle_tangential_spring: f64,
+    /// Coulomb coefficient during collapse and drag (default: the paper's 0.28 throughout);
+    /// with --settle-tangential-spring a higher one holds looser arches. The final
+    /// relaxation uses the paper's 0.28.
+    #[arg(long, value_parser = non_negative, value_name = "MU")]
+    settle_friction: Option<f64>,
+    /// Run the final relaxation under the collapse's law too (spring and --settle-friction),
+    /// so that a loose bed comes to rest as prepared; the saved bed carries the paper's law.
+    #[arg(long)]
+    relax_under_settle_law: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -111,11 +120,15 @@ pub fn run(a: BedArgs) -> Result<()> {
         (Some(w), Some(h)) => BedConfig {
             settle_dt_s: a.settle_dt,
             settle_tangential_stiffness_ratio: a.settle_tangential_spring,
+            settle_friction: a.settle_friction,
+            relax_under_settle_law: a.relax_under_settle_law,
             ..BedConfig::scaled(a.seed, w, h)
         },
         _ => BedConfig {
             settle_dt_s: a.settle_dt,
             settle_tangential_stiffness_ratio: a.settle_tangential_spring,
+            settle_friction: a.settle_friction,
+            relax_under_settle_law: a.relax_under_settle_law,
             ..BedConfig::pc04(a.seed)
         },
     };

@@ -31,6 +31,10 @@ pub struct BenchArgs {
     /// Box width of a CSV bed, m (default PC04's 1.026 m).
     #[arg(long, value_parser = positive, value_name = "M")]
     width: Option<f64>,
+    /// Instruction set of the hot loops: auto (the best this CPU has), generic, avx2, avx512
+    /// (same results on every path; default: DEM_SIMD, else auto).
+    #[arg(long, value_name = "PATH")]
+    simd: Option<String>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -57,16 +61,35 @@ pub struct BenchReport {
     pub wall_time_s: f64,
     /// particles × steps / wall time.
     pub particle_steps_per_s: f64,
+    /// Instruction set the hot loops ran (`generic`, `avx2`, `avx512`).
+    pub simd_path: String,
+    /// The CPU (`/proc/cpuinfo`'s model name).
+    pub cpu_model: String,
+    /// Neighbour-list skin, m.
+    pub skin_m: f64,
+    /// Integration scheme.
+    pub integrator: String,
+    /// How the binary was built (profile, opt-level, target, rustflags).
+    pub build: String,
+    /// Steps this bench took (warm-up included): 100 + `steps`.
+    pub steps_taken: u64,
+    /// CRC-32 of the final state's snapshot bytes (positions, velocities, spins, clock), in
+    /// hex: what a library run of the same steps must reproduce bit for bit.
+    pub final_state_crc32: String,
 }
 
 /// Runs the command.
 pub fn run(a: BenchArgs) -> Result<()> {
     let threads = a.threads.install()?;
+    if let Some(path) = &a.simd {
+        crate::machine::set_simd(path).map_err(|e| anyhow::anyhow!("--simd: {e}"))?;
+    }
     let (mut world, _) =
         load_bed(&a.bed, a.width).with_context(|| format!("loading bed {}", a.bed.display()))?;
     if let Some(d) = a.normal_damping {
         world.set_law(world.law().with_normal_damping(d.into()))?;
     }
+    let step0 = world.step_count();
     world.run(WARM_UP_STEPS)?;
     let rebuilds0 = world.neighbors().rebuilds();
     let start = Instant::now();
@@ -88,19 +111,31 @@ pub fn run(a: BenchArgs) -> Result<()> {
         rebuilds: world.neighbors().rebuilds() - rebuilds0,
         wall_time_s: wall,
         particle_steps_per_s: (n as f64 * a.steps as f64) / wall.max(1e-12),
+        simd_path: dem_core::simd::active().name().into(),
+        cpu_model: crate::machine::cpu_model(),
+        skin_m: world.neighbors().skin(),
+        integrator: format!("{:?}", world.params().integrator),
+        build: crate::machine::build().into(),
+        steps_taken: world.step_count() - step0,
+        final_state_crc32: format!("{:08x}", crc32fast::hash(&world.snapshot().to_bytes()?)),
     };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!(
-            "{:.4e} particle-steps/s ({} particles, {} steps, {:.3} s, {} thread(s), {}, {} rebuilds)",
+            "{:.4e} particle-steps/s ({} particles, {} steps, {:.3} s, {} thread(s), {}, {} rebuilds, {} path, skin {} m, {}; {}; {})",
             report.particle_steps_per_s,
             report.particles,
             report.steps,
             report.wall_time_s,
             report.threads,
             report.normal_damping,
-            report.rebuilds
+            report.rebuilds,
+            report.simd_path,
+            report.skin_m,
+            report.integrator,
+            report.cpu_model,
+            report.build
         );
     }
     Ok(())

@@ -321,6 +321,13 @@ fn extent(world: &dem_core::world::World<Pc04Law>) -> (f64, f64) {
 /// Largest relative change a reduction may cause on any bed to become a default.
 pub const DEFAULT_TOLERANCE: f64 = 0.02;
 
+/// The rule a reduction passes to become a default: no failed run, at least 3 beds, and every
+/// observable's largest relative change (A/g, t_stop, z_f, PSD exponent; NaN where a run
+/// lacks it) within [`DEFAULT_TOLERANCE`].
+fn may_become_default(max_changes: &[f64; 4], beds: usize, any_failed: bool) -> bool {
+    !any_failed && beds >= 3 && max_changes.iter().all(|m| *m <= DEFAULT_TOLERANCE)
+}
+
 /// One reduction on one bed, against the full model on that bed.
 #[derive(Debug, Serialize)]
 struct ReductionRun {
@@ -448,8 +455,10 @@ fn reductions(a: ReductionArgs) -> Result<()> {
             })
             .collect();
         let worst = |f: &dyn Fn(&ReductionRun) -> f64| {
+            // NaN anywhere (a run without the observable) makes the worst NaN: f64::max
+            // alone would drop a NaN met before a number
             runs.iter().map(|r| f(r).abs()).fold(0.0f64, |m, x| {
-                if x.is_nan() {
+                if x.is_nan() || m.is_nan() {
                     f64::NAN
                 } else {
                     m.max(x)
@@ -478,9 +487,7 @@ fn reductions(a: ReductionArgs) -> Result<()> {
             max_abs_t_stop_change: max[1],
             max_abs_depth_change: max[2],
             max_abs_psd_exponent_change: max[3],
-            may_become_default: !any_failed
-                && a.beds.len() >= 3
-                && max.iter().all(|m| *m <= DEFAULT_TOLERANCE),
+            may_become_default: may_become_default(&max, a.beds.len(), any_failed),
             runs,
         });
     }
@@ -523,4 +530,23 @@ fn reductions(a: ReductionArgs) -> Result<()> {
         .with_context(|| format!("writing {}", a.out.join("reductions.md").display()))?;
     print!("{table}");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reduction_becomes_a_default_only_within_tolerance_on_three_beds() {
+        let small = [0.01, 0.019, 0.0, 0.02];
+        assert!(may_become_default(&small, 3, false));
+        assert!(
+            !may_become_default(&small, 2, false),
+            "two beds are too few"
+        );
+        assert!(!may_become_default(&small, 3, true), "a failed run");
+        assert!(!may_become_default(&[0.01, 0.021, 0.0, 0.0], 3, false));
+        // a run without a stopping time (NaN) cannot pass
+        assert!(!may_become_default(&[0.01, f64::NAN, 0.0, 0.0], 5, false));
+    }
 }

@@ -12,9 +12,8 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use anyhow::{anyhow, bail, Context, Result};
 use dem_scenarios::reproduce::member::{ensure_member, write_atomic, CampaignDir, MemberResult};
 use dem_scenarios::reproduce::plan::{Plan, PlanSizes};
-use dem_scenarios::reproduce::table::{
-    summarize_campaign, CampaignRun, Provenance, ReproduceSummary,
-};
+use dem_scenarios::reproduce::sensitivity::{self, Knob};
+use dem_scenarios::reproduce::table::{summarize_campaign, CampaignRun, Provenance};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::args::{time_step, IntegratorArg, ThreadArgs};
@@ -23,7 +22,7 @@ use crate::reproduce_plots::write_figures;
 use dem_scenarios::step_preset::FAST;
 
 /// The drops' time step and integrator, shared by the whole-campaign run and `plan`.
-#[derive(Clone, Copy, Debug, clap::Args)]
+#[derive(Clone, Debug, clap::Args)]
 pub struct StepArgs {
     /// Time step of the drops, s (the `half-dt` variant runs at half of it); default: the
     /// plan's (1 us full, 2 us quick). The members keep their ids, beds and abscissae, so a
@@ -46,6 +45,18 @@ pub struct StepArgs {
     /// (100 drops). Meant with --fast.
     #[arg(long, conflicts_with = "quick")]
     strength: bool,
+    /// The sensitivity study of alpha (issue 16, item 2): nine knobs of the model and the
+    /// bed (k, gamma_n, gamma_s, mu grain-grain, mu grain-wall, projectile mass, bed width,
+    /// the drop under Cundall-Strack, a looser bed), each at two levels on the same 4 beds x
+    /// 5 abscissae at 238 cm/s (720 s of wall time per knob on two cores at the fast step).
+    /// Meant with --fast; collect writes summary.json, README.md and fig_sensitivity.
+    #[arg(long, conflicts_with_all = ["quick", "strength"])]
+    sensitivity: bool,
+    /// With --sensitivity: knobs that also run at 112 and 400 cm/s (comma-separated names:
+    /// k, gamma-n, gamma-s, mu-grains, mu-walls, mass, width, cs-drop, loose-bed), chosen
+    /// after the 238 cm/s runs; a campaign resumes into a plan with more of them.
+    #[arg(long, value_delimiter = ',', value_parser = knob, requires = "sensitivity", value_name = "KNOBS")]
+    speed_knobs: Vec<Knob>,
     /// No figure run: no member keeps the Fig. 1/3/4 data (7.5 MB in full mode), for a
     /// campaign that is only compared with another (`dem reproduce compare`).
     #[arg(long)]
@@ -59,6 +70,11 @@ impl StepArgs {
             PlanSizes::quick()
         } else if self.strength {
             PlanSizes::strength()
+        } else if self.sensitivity {
+            PlanSizes {
+                sensitivity_speed_knobs: self.speed_knobs.clone(),
+                ..PlanSizes::sensitivity()
+            }
         } else {
             PlanSizes::full()
         };
@@ -83,6 +99,13 @@ impl StepArgs {
         if self.strength {
             f.push_str(" --strength");
         }
+        if self.sensitivity {
+            f.push_str(" --sensitivity");
+        }
+        if !self.speed_knobs.is_empty() {
+            let names: Vec<&str> = self.speed_knobs.iter().map(|k| k.name()).collect();
+            f.push_str(&format!(" --speed-knobs {}", names.join(",")));
+        }
         if let Some(dt) = self.dt {
             f.push_str(&format!(" --dt {dt:e}"));
         }
@@ -94,6 +117,17 @@ impl StepArgs {
         }
         f
     }
+}
+
+/// A sensitivity knob by its name ([`Knob::name`]).
+fn knob(name: &str) -> Result<Knob, String> {
+    Knob::ALL
+        .into_iter()
+        .find(|k| k.name() == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = Knob::ALL.iter().map(|k| k.name()).collect();
+            format!("unknown knob {name:?}: one of {}", names.join(", "))
+        })
 }
 
 /// Arguments shared by the whole-campaign run and `plan`.
@@ -580,19 +614,6 @@ fn beds_wall_time_s(dir: &CampaignDir, plan: &Plan) -> Option<f64> {
         .sum()
 }
 
-/// The CPU's model name from /proc/cpuinfo ("unknown" elsewhere).
-fn cpu_model() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split_once(':'))
-                .map(|(_, v)| v.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown".into())
-}
-
 fn iso_date(t: SystemTime) -> String {
     let secs = t.duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs()) as i64;
     let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
@@ -623,7 +644,7 @@ fn machine() -> String {
 }
 
 /// Builds summary.json, README.md and the figures from the finished members.
-pub fn collect(out: &Path, commands: &[String]) -> Result<ReproduceSummary> {
+pub fn collect(out: &Path, commands: &[String]) -> Result<()> {
     let dir = CampaignDir::new(out);
     let plan = dir
         .load_plan()
@@ -658,11 +679,14 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<ReproduceSummary> {
         date: iso_date(SystemTime::now()),
         step: Some((plan.sizes.dt_s, plan.sizes.integrator)),
         preset: plan.sizes.preset.clone(),
-        cpu_model: cpu_model(),
+        cpu_model: crate::machine::cpu_model(),
         runs_wall_time_s: runs.iter().map(|r| r.wall_s).sum(),
         runs,
         beds_wall_time_s: beds_wall_time_s(&dir, &plan),
     };
+    if plan.sizes.mode == sensitivity::MODE {
+        return collect_sensitivity(out, &plan, &results, provenance);
+    }
     let summary = summarize_campaign(&plan, &results, provenance);
     write_atomic(
         &out.join("summary.json"),
@@ -698,5 +722,30 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<ReproduceSummary> {
             }
         );
     }
-    Ok(summary)
+    Ok(())
+}
+
+/// `collect` of a sensitivity campaign: summary.json, README.md and fig_sensitivity.
+fn collect_sensitivity(
+    out: &Path,
+    plan: &Plan,
+    results: &[MemberResult],
+    provenance: Provenance,
+) -> Result<()> {
+    let summary = sensitivity::summarize_sensitivity(plan, results, provenance);
+    write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    let figure = crate::reproduce_plots::write_sensitivity_figure(out, &summary)?;
+    let readme = crate::sensitivity_report::readme(&summary, &figure);
+    write_atomic(&out.join("README.md"), readme.as_bytes())?;
+    print!("{}", crate::sensitivity_report::table(&summary));
+    eprintln!(
+        "collected {} of {} members into {}",
+        summary.members_done,
+        summary.members_planned,
+        out.join("summary.json").display()
+    );
+    Ok(())
 }

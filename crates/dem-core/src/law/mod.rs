@@ -15,9 +15,14 @@
 
 mod cundall_strack;
 mod pc04;
+mod wall_split;
 
 pub use cundall_strack::{CundallStrackLaw, TangentialSpring, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
 pub use pc04::{NormalDamping, Pc04Law};
+pub use wall_split::WallSplitLaw;
+
+/// The species tag [`ContactKinematics::species_j`] carries for a wall.
+pub const WALL_SPECIES: u16 = u16::MAX;
 
 use serde::{Deserialize, Serialize};
 
@@ -35,7 +40,7 @@ pub struct ContactKinematics {
     pub reduced_mass: f64,
     /// Species tag of i.
     pub species_i: u16,
-    /// Species tag of j (`u16::MAX` for a wall).
+    /// Species tag of j ([`WALL_SPECIES`] for a wall).
     pub species_j: u16,
 }
 

@@ -13,9 +13,11 @@ use crate::bed_metrics::bed_metrics;
 use crate::drop::{DropConfig, DropRun, ForcePicture, ProjectileContact};
 use crate::drop_summary::{force_spectrum, summarize_with_spectrum, DropSummary};
 use crate::error::ScenarioError;
-use crate::grains::{PROJECTILE, SMALL_GRAIN};
+use crate::grains::{DiskKind, PROJECTILE, SMALL_GRAIN};
 use crate::progress::ProgressSink;
 use crate::reproduce::plan::{Member, Plan};
+use crate::reproduce::sensitivity::{DropLaw, Knob, STIFFNESS_RELAX_S};
+use dem_core::law::ContactLaw;
 
 /// Cadence of the kept trajectories (block averages of the 10 µs record), s.
 pub const COARSE_INTERVAL_S: f64 = 5e-4;
@@ -213,7 +215,7 @@ pub fn member_bed(
     Ok(load_bed(&path, None)?.0)
 }
 
-fn coarse(run: &DropRun) -> CoarseSeries {
+fn coarse<L: ContactLaw>(run: &DropRun<L>) -> CoarseSeries {
     let mut out = CoarseSeries::default();
     let mut acc = [0.0; 4];
     let mut n = 0usize;
@@ -276,17 +278,28 @@ pub fn drop_config(member: &Member, width_m: f64) -> DropConfig {
         } else {
             Vec::new()
         },
+        relax_s: match member.change {
+            Some(c) if c.knob == Knob::Stiffness => STIFFNESS_RELAX_S,
+            _ => 0.0,
+        },
+        projectile: match member.change {
+            Some(c) if c.knob == Knob::ProjectileMass => DiskKind {
+                mass: PROJECTILE.mass * c.value,
+                ..PROJECTILE
+            },
+            _ => PROJECTILE,
+        },
         ..DropConfig::default()
     }
 }
 
-/// Runs `member` (its bed first if needed) and returns its result and the finished drop.
-/// Does not write the result: see [`CampaignDir::result`] and [`write_atomic`].
+/// Runs `member` (its bed first if needed) and returns its result. Does not write the
+/// result: see [`CampaignDir::result`] and [`write_atomic`].
 pub fn run_member(
     dir: &CampaignDir,
     member: &Member,
     progress: &mut dyn ProgressSink,
-) -> Result<(MemberResult, DropRun), ScenarioError> {
+) -> Result<MemberResult, ScenarioError> {
     let bed = member_bed(dir, member, progress)?;
     let width = member.bed.width_d1 * SMALL_GRAIN.diameter;
     let metrics = bed_metrics(bed.particles(), width, 0.0);
@@ -297,7 +310,40 @@ pub fn run_member(
     };
     let config = drop_config(member, width);
     config.validate()?;
-    let mut run = DropRun::new(bed, config)?;
+    let law = bed.law().with_normal_damping(member.normal_damping);
+    let drop_law = member
+        .change
+        .map_or(DropLaw::Pc04(law), |change| change.law(law));
+    // one monomorphised drop per law
+    match drop_law {
+        DropLaw::Pc04(l) => finish_member(
+            member,
+            bed_numbers,
+            DropRun::with_law(bed, l, config)?,
+            progress,
+        ),
+        DropLaw::WallSplit(l) => finish_member(
+            member,
+            bed_numbers,
+            DropRun::with_law(bed, l, config)?,
+            progress,
+        ),
+        DropLaw::CundallStrack(l) => finish_member(
+            member,
+            bed_numbers,
+            DropRun::with_law(bed, l, config)?,
+            progress,
+        ),
+    }
+}
+
+/// Runs the launched drop of `member` and keeps what the collection needs.
+fn finish_member<L: ContactLaw>(
+    member: &Member,
+    bed_numbers: BedNumbers,
+    mut run: DropRun<L>,
+    progress: &mut dyn ProgressSink,
+) -> Result<MemberResult, ScenarioError> {
     run.run(progress)?;
     let full_spectrum = force_spectrum(&run);
     let summary = summarize_with_spectrum(&run, "completed", full_spectrum.as_ref());
@@ -335,7 +381,7 @@ pub fn run_member(
                 .collect(),
         }
     });
-    let result = MemberResult {
+    Ok(MemberResult {
         member: member.clone(),
         summary,
         bed: bed_numbers,
@@ -343,8 +389,7 @@ pub fn run_member(
         spectrum,
         force_counts,
         figure,
-    };
-    Ok((result, run))
+    })
 }
 
 /// Runs `member` unless its result is already there, and writes the result atomically.
@@ -357,7 +402,7 @@ pub fn ensure_member(
     if let Some(r) = dir.finished(member) {
         return Ok((r, false));
     }
-    let (result, _) = run_member(dir, member, progress)?;
+    let result = run_member(dir, member, progress)?;
     let json = serde_json::to_vec(&result)
         .map_err(|e| ScenarioError::Analysis(format!("serialising {}: {e}", member.id)))?;
     let path = dir.result(member);

@@ -8,4 +8,5 @@ pub mod ensemble;
 pub mod equivalence;
 pub mod member;
 pub mod plan;
+pub mod sensitivity;
 pub mod table;

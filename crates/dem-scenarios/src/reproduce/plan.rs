@@ -9,6 +9,7 @@ use dem_core::law::{NormalDamping, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
 
 use crate::bed::BedConfig;
 use crate::grains::{PROJECTILE, SMALL_GRAIN};
+pub use crate::reproduce::sensitivity::{Knob, ModelChange};
 use crate::step_preset::{PresetRecord, StepPreset};
 
 /// PC04's impact speeds, m/s (Fig. 2).
@@ -83,6 +84,13 @@ pub struct BedSpec {
     /// k_t / k of the tangential spring during collapse and drag (0: the paper's law).
     #[serde(default)]
     pub settle_tangential_spring: f64,
+    /// μ during collapse and drag (`None`: the law's; [`BedConfig::settle_friction`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settle_friction: Option<f64>,
+    /// Whether the relaxation runs under the collapse's law too
+    /// ([`BedConfig::relax_under_settle_law`]).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub relax_under_settle_law: bool,
     /// The named step preset every preparation phase runs at (`--fast`); `None`: the
     /// spec's preparation (collapse and drag at 5 µs, relaxation at 1 µs, half-step).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -98,6 +106,8 @@ impl BedSpec {
         };
         let config = BedConfig {
             settle_tangential_stiffness_ratio: self.settle_tangential_spring,
+            settle_friction: self.settle_friction,
+            relax_under_settle_law: self.relax_under_settle_law,
             ..base
         };
         match &self.preset {
@@ -119,11 +129,17 @@ impl BedSpec {
     /// The key of the same bed prepared the spec's way (without the preset's suffix): what
     /// pairs a bed made at a preset's step with the reference bed of the same seed.
     pub fn reference_key(&self) -> String {
-        let spring = if self.settle_tangential_spring > 0.0 {
+        let mut spring = if self.settle_tangential_spring > 0.0 {
             format!("_cs{:.3}", self.settle_tangential_spring)
         } else {
             String::new()
         };
+        if let Some(mu) = self.settle_friction {
+            spring.push_str(&format!("_mu{mu:.2}"));
+        }
+        if self.relax_under_settle_law {
+            spring.push_str("_relaxed");
+        }
         match self.height_d1 {
             None => format!("pc04{spring}_seed{}", self.seed),
             Some(h) => format!("w{}_h{}{spring}_seed{}", self.width_d1, h, self.seed),
@@ -162,6 +178,10 @@ pub struct Member {
     /// Whether this member also keeps what only one run needs (Fig. 1 pictures, Fig. 3's
     /// full-rate force, Fig. 4's per-contact forces): the first baseline run at 238 cm/s.
     pub figure_run: bool,
+    /// What a sensitivity member changes in the model or the bed (issue 16, item 2; absent:
+    /// nothing, the spec's model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub change: Option<ModelChange>,
 }
 
 impl Member {
@@ -238,6 +258,10 @@ pub struct PlanSizes {
     /// 1 ..= n, sharing the baseline runs there.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub own_variant_baselines: bool,
+    /// The sensitivity campaign's knobs that also run at 112 and 400 cm/s (mode
+    /// `sensitivity`: the largest effects at 238 cm/s, chosen after them); absent: none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sensitivity_speed_knobs: Vec<Knob>,
 }
 
 /// The order of the variants' seed blocks when each has its own baseline runs
@@ -279,6 +303,22 @@ impl PlanSizes {
             abscissae_variant: None,
             bed_preset: None,
             own_variant_baselines: false,
+            sensitivity_speed_knobs: Vec::new(),
+        }
+    }
+
+    /// The sensitivity study of issue 16, item 2 (meant with the fast step): every knob of
+    /// [`Knob::ALL`] at two levels on the same 4 beds × 5 abscissae (20 runs per level,
+    /// paired by bed and abscissa) at 238 cm/s; the knobs of `sensitivity_speed_knobs` also
+    /// at 112 and 400 cm/s. See [`crate::reproduce::sensitivity`].
+    pub fn sensitivity() -> Self {
+        Self {
+            mode: crate::reproduce::sensitivity::MODE.into(),
+            speeds_m_per_s: vec![V112, V238, 4.00],
+            seeds_variant: Some(4),
+            abscissae_variant: Some(5),
+            figures: false,
+            ..Self::full()
         }
     }
 
@@ -310,9 +350,13 @@ impl PlanSizes {
     /// [`Self::own_variant_baselines`] (the one option that only appends).
     pub fn extends(&self, older: &PlanSizes) -> bool {
         (self.own_variant_baselines || !older.own_variant_baselines)
+            && self
+                .sensitivity_speed_knobs
+                .starts_with(&older.sensitivity_speed_knobs)
             && *self
                 == PlanSizes {
                     own_variant_baselines: self.own_variant_baselines,
+                    sensitivity_speed_knobs: self.sensitivity_speed_knobs.clone(),
                     ..older.clone()
                 }
     }
@@ -360,6 +404,7 @@ impl PlanSizes {
             abscissae_variant: None,
             bed_preset: None,
             own_variant_baselines: false,
+            sensitivity_speed_knobs: Vec::new(),
         }
     }
 
@@ -408,6 +453,9 @@ impl Plan {
     /// round — first one run of every ensemble, then a second, … — so that a campaign cut
     /// short still covers every speed and variant.
     pub fn new(sizes: PlanSizes) -> Self {
+        if sizes.mode == crate::reproduce::sensitivity::MODE {
+            return crate::reproduce::sensitivity::plan(sizes);
+        }
         struct Draft {
             variant: Variant,
             v0: f64,
@@ -420,6 +468,8 @@ impl Plan {
             width_d1: sizes.width_d1,
             height_d1: height,
             settle_tangential_spring: 0.0,
+            settle_friction: None,
+            relax_under_settle_law: false,
             preset: sizes.bed_preset.clone(),
         };
         let mut ensembles: Vec<Vec<Draft>> = Vec::new();
@@ -560,6 +610,7 @@ impl Plan {
                     NormalDamping::Loading
                 },
                 figure_run: d.figure_run,
+                change: None,
             });
         }
         Plan { sizes, members }

@@ -1,0 +1,138 @@
+//! The sensitivity campaign's README (issue 16, item 2): the table of every knob's effect on
+//! α, with its elasticity, its resolution and what it would take to reach PC04's α.
+
+use std::fmt::Write as _;
+
+use dem_scenarios::reproduce::sensitivity::{Knob, SensitivitySummary};
+
+/// "1.234e-3 ± 0.012e-3"-style α in s/cm with its SE.
+fn alpha_pm(mean: f64, se: f64) -> String {
+    format!("{:.5} ± {:.5}", mean, se)
+}
+
+/// The table of effects as Markdown, one row per knob and speed.
+pub fn table(s: &SensitivitySummary) -> String {
+    let mut t = String::from(
+        "| knob | parameter | v0 (cm/s) | levels (p/p0) | alpha low (s/cm, ± SE) | alpha high (s/cm, ± SE) | pairs | paired change of alpha (± SE) | elasticity d ln alpha/d ln p (± SE) | resolved: 2 SE / Bonferroni | factor on p for PC04's alpha |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for e in &s.effects {
+        let [lo, hi] = &e.levels;
+        let change_se = e.log_ratio_se * (1.0 + e.alpha_change);
+        let _ = writeln!(
+            t,
+            "| {} | {} | {:.0} | {:.3} / {:.3} | {} | {} | {} | {:+.1} ± {:.1} % | {} | {} / {} | {} |",
+            e.knob.name(),
+            e.parameter,
+            e.v0_cm_per_s,
+            lo.relative_parameter,
+            hi.relative_parameter,
+            alpha_pm(lo.alpha_s_per_cm.mean, lo.alpha_se),
+            alpha_pm(hi.alpha_s_per_cm.mean, hi.alpha_se),
+            if e.pairs == e.planned_pairs {
+                format!("{}", e.pairs)
+            } else {
+                format!("**{} of {}** (runs failed or missing)", e.pairs, e.planned_pairs)
+            },
+            100.0 * e.alpha_change,
+            100.0 * change_se,
+            if e.elasticity.is_finite() {
+                format!("{:+.3} ± {:.3}", e.elasticity, e.elasticity_se)
+            } else {
+                "n/a (a change of law)".into()
+            },
+            if e.resolved { "yes" } else { "no" },
+            if e.resolved_bonferroni { "yes" } else { "no" },
+            if e.factor_for_pc04.is_finite() {
+                format!("{:.2}", e.factor_for_pc04)
+            } else {
+                "beyond x100 (or n/a)".into()
+            },
+        );
+    }
+    t
+}
+
+/// The campaign's README.md.
+pub fn readme(s: &SensitivitySummary, figure: &str) -> String {
+    let mut t = String::new();
+    let p = &s.provenance;
+    let _ = writeln!(
+        t,
+        "# What moves alpha: the sensitivity campaign (issue 16, item 2)\n\n{} of {} members done{}. Made by: `{}`. Wall time: {:.0} s over {} local run(s) on {} ({}); the drops alone {:.0} s summed over their processes.\n",
+        s.members_done,
+        s.members_planned,
+        if s.missing.is_empty() {
+            String::new()
+        } else {
+            format!(" ({} missing, listed in summary.json)", s.missing.len())
+        },
+        p.commands.join("`, `"),
+        p.runs_wall_time_s,
+        p.runs.len(),
+        p.machine,
+        p.cpu_model,
+        p.members_wall_time_s,
+    );
+    let _ = writeln!(
+        t,
+        "Design: one knob at a time, each at two levels on the same beds and impact abscissae (4 bed seeds × 5 abscissae = 20 runs per level at 238 cm/s, the fast step of docs/results/coarse_dt), so each pair shares its bed and the bed-to-bed scatter cancels. Scale knobs run at p0/f and p0·f (f = 2; the width 159 and 318 d1 at the same 72 d1 height): their elasticity d ln alpha / d ln p is the mean over the pairs of ln(alpha_high/alpha_low) divided by ln(p_high/p_low), needing no baseline run. The two switch knobs run their reference (the spec's model) as their own baseline on four bed seeds of their own (cs-drop: seeds 17-20; loose-bed: 21-24). No two knobs share a run, so their estimates are independent. alpha = (A/g)/v0 of each run's penetration-window parabola (the like-for-like P1 reading). Every ± is an SE over the runs (levels) or over the pairs (changes, elasticities). {} comparisons; Bonferroni at family-wise 5 %: |t| > {:.2} (Student, {} pairs; a row with fewer pairs at its own count).\n",
+        s.comparisons,
+        s.critical_t,
+        s.effects.iter().map(|e| e.pairs).max().unwrap_or(0),
+    );
+    let _ = writeln!(
+        t,
+        "How each knob is set: k, gamma_n, gamma_s scale the law in the drop (for k the bed first relaxes {} s at the new k: it was settled at k0); mu-grains scales mu between particles (grain-grain and grain-projectile) with mu = 0.28 at the walls, mu-walls the reverse (a law split by contact kind, `WallSplitLaw`); mass scales the projectile's mass at the same diameter; width uses scaled beds of the same height and composition; cs-drop runs the drop (not the preparation) under PC04's law plus a Cundall-Strack spring k_t = 2k/7 (static friction; springs start unstretched on the bed at rest); loose-bed prepares the bed with that spring and mu = {} in collapse, drag and relaxation (it comes to rest at phi ≈ 0.81; relaxed under PC04's law instead it creeps back to phi ≈ 0.83), then drops under PC04's law, on which the bed is not static: it creeps during the drop.\n",
+        dem_scenarios::reproduce::sensitivity::STIFFNESS_RELAX_S,
+        dem_scenarios::reproduce::sensitivity::LOOSE_PREPARATION_FRICTION,
+    );
+    t.push_str(&table(s));
+    let _ = writeln!(
+        t,
+        "\nThe last column is the factor on the parameter that would take alpha at p0 to PC04's {} s/cm if the elasticity held (constant in logs) beyond the levels run: a statement of scale, not a prediction, and not a fit to PC04.\n",
+        s.pc04_alpha_s_per_cm
+    );
+    let incomplete: Vec<String> = s
+        .effects
+        .iter()
+        .filter(|e| e.pairs < e.planned_pairs)
+        .map(|e| {
+            format!(
+                "{} at {:.0} cm/s ({} of {} pairs)",
+                e.knob.name(),
+                e.v0_cm_per_s,
+                e.pairs,
+                e.planned_pairs
+            )
+        })
+        .collect();
+    if !incomplete.is_empty() {
+        let _ = writeln!(
+            t,
+            "**Incomplete rows**: {}. Their other runs failed (each stops with a named error, kept in logs/ of the run) or are missing (`missing` in summary.json); the surviving pairs need not be a fair sample, so these rows are not evidence either way.\n",
+            incomplete.join("; ")
+        );
+    }
+    let speed_knobs: Vec<&str> = s
+        .effects
+        .iter()
+        .filter(|e| (e.v0_cm_per_s - 238.0).abs() >= 0.5)
+        .map(|e| e.knob.name())
+        .fold(Vec::new(), |mut v, k| {
+            if !v.contains(&k) {
+                v.push(k);
+            }
+            v
+        });
+    if !speed_knobs.is_empty() {
+        let _ = writeln!(
+            t,
+            "Knobs also run at 112 and 400 cm/s (chosen after the 238 cm/s runs as the largest effects): {}.\n",
+            speed_knobs.join(", ")
+        );
+    }
+    let _ = writeln!(t, "Figure: `{figure}.png` (and `.svg`).\n");
+    let names: Vec<&str> = Knob::ALL.iter().map(|k| k.name()).collect();
+    let _ = writeln!(t, "Knob names (`--speed-knobs`): {}.", names.join(", "));
+    t
+}
