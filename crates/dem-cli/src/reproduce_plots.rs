@@ -1140,17 +1140,7 @@ pub fn write_sensitivity_figure(dir: &Path, summary: &SensitivitySummary) -> Res
     let n = main.len() as f64;
     b.curve("", 7, Kind::Dashed, vec![(0.5, 0.0), (n + 0.5, 0.0)]);
     let mut panels = vec![a, b];
-    let extra: Vec<Knob> = summary
-        .effects
-        .iter()
-        .filter(|e| (e.v0_cm_per_s - 238.0).abs() >= 0.5)
-        .map(|e| e.knob)
-        .fold(Vec::new(), |mut v, k| {
-            if !v.contains(&k) {
-                v.push(k);
-            }
-            v
-        });
+    let extra = summary.speed_knobs();
     if !extra.is_empty() {
         let mut c = Panel::new(
             "elasticity d ln alpha / d ln p against v0 (± SE over the pairs; complete rows only)",

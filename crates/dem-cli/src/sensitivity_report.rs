@@ -113,17 +113,7 @@ pub fn readme(s: &SensitivitySummary, figure: &str) -> String {
             incomplete.join("; ")
         );
     }
-    let speed_knobs: Vec<&str> = s
-        .effects
-        .iter()
-        .filter(|e| (e.v0_cm_per_s - 238.0).abs() >= 0.5)
-        .map(|e| e.knob.name())
-        .fold(Vec::new(), |mut v, k| {
-            if !v.contains(&k) {
-                v.push(k);
-            }
-            v
-        });
+    let speed_knobs: Vec<&str> = s.speed_knobs().iter().map(|k| k.name()).collect();
     if !speed_knobs.is_empty() {
         let _ = writeln!(
             t,

@@ -363,6 +363,23 @@ pub struct SensitivitySummary {
     pub provenance: crate::reproduce::table::Provenance,
 }
 
+impl SensitivitySummary {
+    /// The knobs that also ran at speeds other than 238 cm/s, in plan order.
+    pub fn speed_knobs(&self) -> Vec<Knob> {
+        let mut knobs = Vec::new();
+        for e in self
+            .effects
+            .iter()
+            .filter(|e| (e.v0_cm_per_s - 238.0).abs() >= 0.5)
+        {
+            if !knobs.contains(&e.knob) {
+                knobs.push(e.knob);
+            }
+        }
+        knobs
+    }
+}
+
 /// What the summary reads of one finished sensitivity member.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunReading {
