@@ -441,7 +441,7 @@ pub struct Plan {
 }
 
 /// Offsets of `n` abscissae `spacing` apart, centred on 0 (n = 5: −2, −1, 0, 1, 2 spacings).
-fn offsets(n: usize, spacing: f64) -> Vec<f64> {
+pub(crate) fn offsets(n: usize, spacing: f64) -> Vec<f64> {
     (0..n)
         .map(|k| (k as f64 - (n as f64 - 1.0) / 2.0) * spacing)
         .collect()

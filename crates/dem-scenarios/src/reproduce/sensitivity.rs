@@ -212,9 +212,7 @@ pub enum DropLaw {
 /// covers every knob); then each knob of `sensitivity_speed_knobs` at 112 and 400 cm/s.
 pub fn plan(sizes: PlanSizes) -> Plan {
     let n_abscissae = sizes.abscissae_variant.unwrap_or(sizes.abscissae_other);
-    let offsets: Vec<f64> = (0..n_abscissae)
-        .map(|k| (k as f64 - (n_abscissae as f64 - 1.0) / 2.0) * sizes.abscissa_spacing_m)
-        .collect();
+    let offsets = crate::reproduce::plan::offsets(n_abscissae, sizes.abscissa_spacing_m);
     let arms = |knob: Knob, v0: f64| -> Vec<(f64, BedSpec, f64, ModelChange)> {
         let mut runs = Vec::new();
         for seed in knob.seeds() {
