@@ -137,6 +137,10 @@ fn bench_refuses_bad_input_naming_the_flag() {
             vec!["bench", "--bed", "no/such.snap", "--steps", "10"],
             "no/such.snap",
         ),
+        (
+            vec!["bench", "--bed", BED, "--steps", "10", "--skin", "-1e-3"],
+            "--skin",
+        ),
     ] {
         let out = dem(&args);
         assert!(!out.status.success());
@@ -144,6 +148,136 @@ fn bench_refuses_bad_input_naming_the_flag() {
         assert!(err.contains(flag), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+}
+
+/// A stand-in for LAMMPS with known speeds: 1e7 particle-steps/s at a 1 mm skin, 2e7 at
+/// 0.5 mm, 1.5× that with `-sf omp`; it writes the `Loop time` line LAMMPS logs.
+const FAKE_LMP: &str = r#"#!/usr/bin/env bash
+if [ "$1" = -h ]; then
+  printf '\nLarge-scale Atomic/Molecular Massively Parallel Simulator - fake\n\n'
+  printf 'Installed packages:\n\nGRANULAR OPENMP\n\nList of individual style options\n'
+  exit 0
+fi
+n=0; skin=0.001; log=log.lammps; omp=1
+while [ $# -gt 0 ]; do
+  case $1 in
+    -var) [ "$2" = nsteps ] && n=$3; [ "$2" = skin ] && skin=$3; shift 3 ;;
+    -log) log=$2; shift 2 ;;
+    -sf) omp=1.5; shift 2 ;;
+    -pk) shift 3 ;;
+    *) shift ;;
+  esac
+done
+t=$(awk -v n="$n" -v s="$skin" -v o="$omp" 'BEGIN{printf "%.12g", 15000*n/((s == 0.0005 ? 2e7 : 1e7)*o)}')
+echo "Loop time of $t on 1 procs for $n steps with 15000 atoms" > "$log"
+"#;
+
+/// Median as the script takes it (mean of the middle two for an even count).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// The printed ratio of a summary row, e.g. `**2.99×**` → 2.99.
+fn row_ratio(out: &str, row: &str) -> f64 {
+    let line = out
+        .lines()
+        .find(|l| l.starts_with(&format!("| {row} |")))
+        .unwrap_or_else(|| panic!("no row {row:?} in\n{out}"));
+    let bold = line.split("**").nth(1).expect("a bold ratio");
+    bold.trim_end_matches('×').parse().unwrap()
+}
+
+#[test]
+fn side_by_side_script_reports_the_ratios_of_its_runs() {
+    let dir = tmp("side-by-side");
+    let lmp = dir.join("lmp");
+    let mpirun = dir.join("mpirun");
+    std::fs::write(&lmp, FAKE_LMP).unwrap();
+    // "mpirun T cmd ..." -> cmd ... (the fake's speed does not depend on its ranks)
+    std::fs::write(&mpirun, "#!/bin/sh\nshift\nexec \"$@\"\n").unwrap();
+    for f in [&lmp, &mpirun] {
+        Command::new("chmod").arg("+x").arg(f).status().unwrap();
+    }
+    let rates = dir.join("rates");
+    let out = Command::new("bash")
+        .current_dir(repo())
+        .args(["benches/lammps/side_by_side.sh", "20", "2", "1", "2"])
+        .env("LMP", &lmp)
+        .env("MPIRUN", &mpirun)
+        .env("DEM", env!("CARGO_BIN_EXE_dem"))
+        .env("SKINS", "0.001 0.0005")
+        .env("OUT", &rates)
+        .output()
+        .expect("bash runs");
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // the scan finds the fake's best skin; the header names the CPU and the binary
+    assert!(text.contains("best skin: LAMMPS 0.0005 m"), "{text}");
+    assert!(
+        text.contains("CPU: ") && text.contains("OPENMP: yes"),
+        "{text}"
+    );
+    let read = |label: &str| -> Vec<f64> {
+        std::fs::read_to_string(rates.join(format!("rate_{label}")))
+            .unwrap_or_else(|e| panic!("{label}: {e}"))
+            .lines()
+            .map(|l| l.parse().unwrap())
+            .collect()
+    };
+    // every LAMMPS rate is the fake's own speed, read back from its log
+    for (label, want) in [
+        ("lammps:mpi:1:0.001", 1e7),
+        ("lammps:mpi:1:0.0005", 2e7),
+        ("lammps:mpi:2:0.0005", 2e7),
+        ("lammps:omp:2:0.0005", 3e7),
+    ] {
+        for r in read(label) {
+            assert!((r / want - 1.0).abs() < 1e-5, "{label}: {r}");
+        }
+    }
+    // each ratio is the median of the per-round ratios of its own two configurations
+    let dem1 = read("dem:threads:1:0.001");
+    assert_eq!(dem1.len(), 2, "two rounds");
+    let want = median(dem1.iter().map(|d| d / 1e7).collect());
+    let got = row_ratio(&text, "pc04-dem / LAMMPS, 1 core(s), same skin");
+    assert!((got - want).abs() <= 0.0051, "{got} vs {want}");
+    // this engine's best skin is whichever of the two ran faster here
+    let scan = text.lines().find(|l| l.contains("best skin:")).unwrap();
+    let dem_skin = scan
+        .rsplit("pc04-dem ")
+        .next()
+        .unwrap()
+        .trim_end_matches(" m");
+    let dem2 = read(&format!("dem:threads:2:{dem_skin}"));
+    let want = median(dem2.iter().map(|d| d / 3e7).collect());
+    let best = text
+        .lines()
+        .find(|l| l.starts_with("| pc04-dem / LAMMPS's best 2-core configuration |"))
+        .expect("the best 2-core row");
+    assert!(best.contains("lammps:omp:2:0.0005"), "{best}");
+    let got = row_ratio(&text, "pc04-dem / LAMMPS's best 2-core configuration");
+    assert!((got - want).abs() <= 0.0051, "{got} vs {want}");
+    assert_eq!(
+        row_ratio(
+            &text,
+            "LAMMPS scaling 1 rank → 2 OpenMP threads (best skin)"
+        ),
+        1.5
+    );
+    assert_eq!(
+        row_ratio(&text, "LAMMPS scaling 1 → 2 MPI ranks (best skin)"),
+        1.0
+    );
 }
 
 #[test]

@@ -274,8 +274,53 @@ fn pair_contact_with(
     s: &PairState,
     force: impl FnOnce(&ContactKinematics, bool) -> ContactForce,
 ) -> PairContact {
-    let dx = s.xi - s.xj;
-    let dy = s.yi - s.yj;
+    relative_contact(&s.relative(), force)
+}
+
+/// What the contact of a pair depends on: j's state relative to i's, the radii, the reduced
+/// mass and the species. Every path computes a contact from this, with the same operations.
+#[derive(Clone, Copy)]
+struct RelativeState {
+    dx: f64,
+    dy: f64,
+    ri: f64,
+    rj: f64,
+    dvx: f64,
+    dvy: f64,
+    wi: f64,
+    wj: f64,
+    reduced_mass: f64,
+    si: u16,
+    sj: u16,
+}
+
+impl PairState {
+    #[inline(always)]
+    fn relative(&self) -> RelativeState {
+        RelativeState {
+            dx: self.xi - self.xj,
+            dy: self.yi - self.yj,
+            ri: self.ri,
+            rj: self.rj,
+            dvx: self.vxi - self.vxj,
+            dvy: self.vyi - self.vyj,
+            wi: self.wi,
+            wj: self.wj,
+            reduced_mass: self.reduced_mass,
+            si: self.si,
+            sj: self.sj,
+        }
+    }
+}
+
+/// The contact of a pair from its [`RelativeState`] (straight-line arithmetic: in a loop over
+/// arrays of these, the compiler vectorises it without gathers).
+#[inline(always)]
+fn relative_contact(
+    s: &RelativeState,
+    force: impl FnOnce(&ContactKinematics, bool) -> ContactForce,
+) -> PairContact {
+    let (dx, dy) = (s.dx, s.dy);
     let sum = s.ri + s.rj;
     let d2 = dx * dx + dy * dy;
     let touching = d2 < sum * sum;
@@ -286,8 +331,7 @@ fn pair_contact_with(
     let overlap = sum - d;
     let li = s.ri - 0.5 * overlap;
     let lj = s.rj - 0.5 * overlap;
-    let dvx = s.vxi - s.vxj;
-    let dvy = s.vyi - s.vyj;
+    let (dvx, dvy) = (s.dvx, s.dvy);
     let normal_velocity = dvx * nx + dvy * ny;
     let tangential_velocity = -dvx * ny + dvy * nx - (li * s.wi + lj * s.wj);
     let force = force(
@@ -368,8 +412,26 @@ fn pair_forces_by<O: ContactObserver>(
     }
 }
 
+/// One block's gathered pair states (structure of arrays).
+struct Gathered {
+    dx: [f64; BLOCK],
+    dy: [f64; BLOCK],
+    ri: [f64; BLOCK],
+    rj: [f64; BLOCK],
+    dvx: [f64; BLOCK],
+    dvy: [f64; BLOCK],
+    wi: [f64; BLOCK],
+    wj: [f64; BLOCK],
+    reduced_mass: [f64; BLOCK],
+    si: [u16; BLOCK],
+    sj: [u16; BLOCK],
+    /// j lies in the input (false for a cross pair).
+    inside: [bool; BLOCK],
+}
+
 /// One block's computed forces (structure of arrays, zero for pairs that do not touch).
 struct Block {
+    gathered: Gathered,
     fx: [f64; BLOCK],
     fy: [f64; BLOCK],
     ti: [f64; BLOCK],
@@ -381,6 +443,20 @@ impl Block {
     fn new() -> Self {
         let z = [0.0; BLOCK];
         Self {
+            gathered: Gathered {
+                dx: z,
+                dy: z,
+                ri: z,
+                rj: z,
+                dvx: z,
+                dvy: z,
+                wi: z,
+                wj: z,
+                reduced_mass: z,
+                si: [0; BLOCK],
+                sj: [0; BLOCK],
+                inside: [false; BLOCK],
+            },
             fx: z,
             fy: z,
             ti: z,
@@ -391,8 +467,10 @@ impl Block {
 
     /// Forces of `pairs` (at most [`BLOCK`]) into the block's arrays; returns the number of
     /// touching pairs and the largest overlap ratio. A pair whose j lies beyond the input is
-    /// skipped (zero, not counted). Branch-free with clamped indices (so no bounds check is
-    /// left in the loop): the compiler vectorises it with gathers.
+    /// skipped (zero, not counted). Two loops: a scalar gather of each pair's relative state
+    /// into arrays (clamped indices, so no bounds check is left), then the contacts, branch-free
+    /// over those arrays, which the compiler vectorises on every SIMD path (a single loop with
+    /// the gathers inside stays scalar on AVX2, where the cost model rejects gathers).
     #[inline(always)]
     fn compute<L: ContactLaw>(
         &mut self,
@@ -408,31 +486,62 @@ impl Block {
             return (0, 0.0);
         }
         let (lo, last) = (inp.offset, n - 1);
-        let mut touching = 0usize;
+        // 1. gather: each pair's relative state into arrays (scalar loads, no arithmetic but
+        //    the differences)
+        let g = &mut self.gathered;
         for k in 0..len {
             let [a, b] = pp[k];
             let (i, j) = ((a as usize).wrapping_sub(lo), (b as usize).wrapping_sub(lo));
-            let inside = j < n;
+            g.inside[k] = j < n;
             // in valid input i < n, and j < n except for cross pairs; clamping proves the
             // bounds to the compiler
             let (i, j) = (i.min(last), j.min(last));
-            let s = PairState::gather(inp, i, j, mr[k]);
-            let c = pair_contact(law, &s);
+            let r = PairState::gather(inp, i, j, mr[k]).relative();
+            g.dx[k] = r.dx;
+            g.dy[k] = r.dy;
+            g.ri[k] = r.ri;
+            g.rj[k] = r.rj;
+            g.dvx[k] = r.dvx;
+            g.dvy[k] = r.dvy;
+            g.wi[k] = r.wi;
+            g.wj[k] = r.wj;
+            g.reduced_mass[k] = r.reduced_mass;
+            g.si[k] = r.si;
+            g.sj[k] = r.sj;
+        }
+        // 2. the contacts: straight-line arithmetic over the arrays, vectorised on every SIMD
+        //    path. A pair that does not touch (or is a cross pair) is zeroed with a bit mask,
+        //    not a select: a select would become a branch around the square root and the
+        //    division, and the loop would stay scalar.
+        let g = &self.gathered;
+        let mut touching = 0usize;
+        // one index over twelve arrays of the same length: clearer than a twelve-way zip
+        #[allow(clippy::needless_range_loop)]
+        for k in 0..len {
+            let r = RelativeState {
+                dx: g.dx[k],
+                dy: g.dy[k],
+                ri: g.ri[k],
+                rj: g.rj[k],
+                dvx: g.dvx[k],
+                dvy: g.dvy[k],
+                wi: g.wi[k],
+                wj: g.wj[k],
+                reduced_mass: g.reduced_mass[k],
+                si: g.si[k],
+                sj: g.sj[k],
+            };
+            let c = relative_contact(&r, |kin, _| law.force(kin));
             let f = c.force;
-            let on = c.touching & inside;
-            self.fx[k] = if on {
-                f.normal * c.nx - f.tangential * c.ny
-            } else {
-                0.0
-            };
-            self.fy[k] = if on {
-                f.normal * c.ny + f.tangential * c.nx
-            } else {
-                0.0
-            };
-            self.ti[k] = if on { c.li * f.tangential } else { 0.0 };
-            self.tj[k] = if on { c.lj * f.tangential } else { 0.0 };
-            self.ratio[k] = if on { c.overlap * ir[k] } else { 0.0 };
+            let on = c.touching & g.inside[k];
+            // all ones when on, else zero: x & mask is x or +0.0
+            let mask = (on as u64).wrapping_neg();
+            let keep = |x: f64| f64::from_bits(x.to_bits() & mask);
+            self.fx[k] = keep(f.normal * c.nx - f.tangential * c.ny);
+            self.fy[k] = keep(f.normal * c.ny + f.tangential * c.nx);
+            self.ti[k] = keep(c.li * f.tangential);
+            self.tj[k] = keep(c.lj * f.tangential);
+            self.ratio[k] = keep(c.overlap * ir[k]);
             touching += on as usize;
         }
         // a separate loop: an ordered max reduction would keep the loop above from vectorising

@@ -413,6 +413,10 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
 
     /// Advances `n` steps.
     pub fn run(&mut self, n: u64) -> Result<(), DemError> {
+        // on a pool thread, so that each step's fork stays inside the pool
+        if crate::parallel::should_run_on_worker() {
+            return rayon::scope(|_| self.run(n));
+        }
         for _ in 0..n {
             self.step()?;
         }

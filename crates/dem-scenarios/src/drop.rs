@@ -570,7 +570,13 @@ impl<L: ContactLaw> DropRun<L> {
     pub fn run(&mut self, progress: &mut dyn ProgressSink) -> Result<(), ScenarioError> {
         let start = Instant::now();
         let launch_step = self.world.step_count();
-        let result = self.run_inner(progress).map_err(|e| match e {
+        // on a pool thread, so that each step's fork stays inside the pool
+        let result = if dem_core::parallel::should_run_on_worker() {
+            rayon::scope(|_| self.run_inner(progress))
+        } else {
+            self.run_inner(progress)
+        };
+        let result = result.map_err(|e| match e {
             // engine errors in the drop's own time, not the bed's clock
             ScenarioError::Core(source) => {
                 let dt = self.config.dt_s;

@@ -22,13 +22,14 @@ pub enum Control {
     Stop,
 }
 
-/// Receives progress reports.
-pub trait ProgressSink {
+/// Receives progress reports. `Send`, because a run reports from the thread of the rayon
+/// pool it steps on (see [`dem_core::parallel::should_run_on_worker`]).
+pub trait ProgressSink: Send {
     /// Called periodically; return [`Control::Stop`] to interrupt.
     fn report(&mut self, info: &ProgressInfo<'_>) -> Control;
 }
 
-impl<F: FnMut(&ProgressInfo<'_>) -> Control> ProgressSink for F {
+impl<F: FnMut(&ProgressInfo<'_>) -> Control + Send> ProgressSink for F {
     fn report(&mut self, info: &ProgressInfo<'_>) -> Control {
         self(info)
     }

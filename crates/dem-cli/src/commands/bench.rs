@@ -8,7 +8,7 @@ use dem_core::law::NormalDamping;
 use dem_scenarios::bed_file::load_bed;
 use serde::Serialize;
 
-use crate::args::{positive, DampingArg, ThreadArgs};
+use crate::args::{non_negative, positive, DampingArg, ThreadArgs};
 
 /// Steps run before the timing starts (first force evaluation and neighbour list).
 const WARM_UP_STEPS: u64 = 100;
@@ -31,6 +31,10 @@ pub struct BenchArgs {
     /// Box width of a CSV bed, m (default PC04's 1.026 m).
     #[arg(long, value_parser = positive, value_name = "M")]
     width: Option<f64>,
+    /// Neighbour-list (Verlet) skin, m (default: the bed's, 0.5 mm for a CSV bed). LAMMPS's
+    /// `neighbor SKIN bin` is the same distance.
+    #[arg(long, value_parser = non_negative, value_name = "M")]
+    skin: Option<f64>,
     /// Instruction set of the hot loops: auto (the best this CPU has), generic, avx2, avx512
     /// (same results on every path; default: DEM_SIMD, else auto).
     #[arg(long, value_name = "PATH")]
@@ -88,6 +92,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
         load_bed(&a.bed, a.width).with_context(|| format!("loading bed {}", a.bed.display()))?;
     if let Some(d) = a.normal_damping {
         world.set_law(world.law().with_normal_damping(d.into()))?;
+    }
+    if let Some(skin) = a.skin {
+        let params = dem_core::world::SimParams {
+            skin,
+            ..*world.params()
+        };
+        world.set_params(params).context("--skin")?;
     }
     let step0 = world.step_count();
     world.run(WARM_UP_STEPS)?;
