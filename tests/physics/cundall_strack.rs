@@ -147,3 +147,33 @@ fn sleeping_is_refused_and_the_law_can_be_swapped() {
     assert_eq!((paper.time(), paper.step_count()), (t, 100));
     assert_eq!(paper.particles().len(), 1);
 }
+
+/// A law with history runs on one range whatever the pool (issue 18, class 10): a cluster big
+/// enough that a memoryless law would be cut into two ranges gives, on a 2-thread pool, the
+/// same bits as on one thread, and its springs are really loaded.
+#[test]
+fn history_law_is_thread_independent_by_construction() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let pitch = 2.0 * SMALL.radius * 0.99;
+            let p = random_lattice(2 * 1024 + 100, 7, 0.2, Vector2::new(0.1, 0.1), 0.0, pitch);
+            let mut w = World::new(
+                p,
+                open_box(1.0),
+                CundallStrackLaw::paper_with_spring(),
+                params_no_gravity(1e-6),
+            )
+            .unwrap();
+            w.run(300).unwrap();
+            let snap = w.snapshot().to_bytes().unwrap();
+            (snap, w.last_stats().kernel.pair_contacts)
+        })
+    };
+    let (one, contacts) = run(1);
+    assert!(contacts > 1000, "a dense cluster: {contacts} contacts");
+    assert!(run(2).0 == one, "2 threads gave other bits than 1");
+}

@@ -58,10 +58,11 @@ fn no_panic<T>(what: &str, input: &[u8], f: impl FnOnce() -> T) -> T {
 const CSV: &str = "# bed\nid,type,diameter_m,mass_kg,x_m,y_m\n1,1,0.00456,4.9e-05,0.1,0.01\n2,2,0.00635,9.7e-05,0.2,0.02\n3,1,0.00456,4.9e-05,0.3,0.01\n";
 
 /// Regression: found by this fuzzer (FUZZ_CASES=200000), a bed whose grain is so small that
-/// I = m r²/2 underflows to 0 was accepted with 1/I = inf.
+/// I = m r²/2 underflows to 0 was accepted with 1/I = inf. (Diameters below 1 µm are now
+/// refused first; a 1 µm grain of 1e-300 kg still underflows.)
 #[test]
 fn csv_grain_with_underflowing_inertia_is_refused() {
-    let text = "1,1,1e-160,1e-160,0.1,0.01\n";
+    let text = "1,1,1e-6,1e-300,0.1,0.01\n";
     let e = parse_bed_csv(std::io::Cursor::new(text), "tiny.csv").unwrap_err();
     assert!(e.to_string().contains("I = m r^2/2"), "{e}");
 }
@@ -185,4 +186,81 @@ fn snapshot_loader_never_panics() {
                 .expect("a loaded snapshot passes validation");
         }
     }
+}
+
+/// Hostile values in any field of a decoded world (particles, walls, law, parameters, clock),
+/// with a valid checksum: whatever loads is stepped, and must step without a panic and with
+/// a finite state, or stop with an error (issue 18, class 1).
+#[test]
+fn loaded_worlds_are_stepped_safely() {
+    let good = small_snapshot();
+    let path = Path::new("fuzz.snap");
+    let specials = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        -1.0,
+        0.0,
+        1e308,
+        -1e300,
+        5e-324,
+        2.0,
+        1e13,
+    ];
+    let mut rng = Pcg64::seed_from_u64(4);
+    let (mut loaded, mut refused) = (0, 0);
+    // each loaded world is stepped: fewer cases than the pure decoders
+    for _ in 0..cases() / 5 {
+        let mut s = good.clone();
+        let v = specials[rng.random_range(0..specials.len())];
+        let i = rng.random_range(0..s.particles.len());
+        let w = rng.random_range(0..s.walls.len());
+        match rng.random_range(0..16) {
+            0 => s.walls[w].normal.x = v,
+            1 => s.walls[w].normal.y = v,
+            2 => s.walls[w].point.x = v,
+            3 => s.walls[w].point.y = v,
+            4 => s.law.stiffness = v,
+            5 => s.law.normal_damping_rate = v,
+            6 => s.law.tangential_damping_rate = v,
+            7 => s.law.friction = v,
+            8 => s.params.gravity.x = v,
+            9 => s.params.gravity.y = v,
+            10 => s.params.dt = v,
+            11 => s.params.skin = v,
+            12 => s.time = v,
+            13 => s.max_overlap_ratio_seen = v,
+            14 => s.particles.vx[i] = v,
+            _ => s.particles.y[i] = v,
+        }
+        let b = s.to_bytes().unwrap();
+        no_panic("load and step a decoded world", &b, || {
+            let world = Snapshot::<Pc04Law>::from_bytes(&b, path)
+                .map_err(|e| e.to_string())
+                .and_then(|s| World::from_snapshot(s, CellList::new()).map_err(|e| e.to_string()));
+            match world {
+                Err(_) => refused += 1,
+                Ok(mut w) => {
+                    loaded += 1;
+                    if w.run(50).is_ok() {
+                        let p = w.particles();
+                        assert!(
+                            p.x.iter()
+                                .chain(&p.y)
+                                .chain(&p.vx)
+                                .chain(&p.vy)
+                                .all(|x| x.is_finite()),
+                            "a world that stepped without error holds a non-finite state"
+                        );
+                        assert!(w.time().is_finite());
+                    }
+                }
+            }
+        });
+    }
+    // both outcomes are exercised
+    assert!(
+        loaded > 0 && refused > 0,
+        "loaded {loaded}, refused {refused}"
+    );
 }

@@ -7,6 +7,7 @@ mod committed_campaign;
 mod common;
 mod cundall_strack;
 mod custom_law;
+mod engine_invariants;
 mod fast_preset_evidence;
 mod fuzz_loaders;
 mod guard;

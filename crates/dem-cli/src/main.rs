@@ -39,6 +39,8 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    // before any work: a signal while a bed loads or relaxes still ends in a clean stop
+    dem_cli::progress::install_stop_handler();
     let result = dem_cli::machine::apply_simd_env().and_then(|()| match cli.command {
         Command::Contact(a) => commands::contact::run(a),
         Command::Bed(a) => commands::bed::run(a),

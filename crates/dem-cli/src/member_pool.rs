@@ -9,8 +9,6 @@
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
@@ -57,10 +55,7 @@ pub fn run_members(out: &Path, members: &[&Member], jobs: usize) -> Result<PoolO
     let dir = CampaignDir::new(out);
     let logs = out.join("logs");
     std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    // a handler installed already (a test harness) leaves Ctrl-C to the default action
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    crate::progress::install_stop_handler();
 
     let mut pending: VecDeque<&Member> = members
         .iter()
@@ -79,7 +74,7 @@ pub fn run_members(out: &Path, members: &[&Member], jobs: usize) -> Result<PoolO
     let mut running: Vec<Running> = Vec::new();
     let mut outcome = PoolOutcome::default();
     loop {
-        if stop.load(Ordering::SeqCst) {
+        if crate::progress::stop_requested() {
             for r in &mut running {
                 let _ = r.child.kill();
                 let _ = r.child.wait();
@@ -135,7 +130,7 @@ pub fn run_members(out: &Path, members: &[&Member], jobs: usize) -> Result<PoolO
                     let r = running.swap_remove(k);
                     if status.success() && dir.finished(r.member).is_some() {
                         let _ = std::fs::remove_file(&r.log);
-                    } else if stop.load(Ordering::SeqCst) {
+                    } else if crate::progress::stop_requested() {
                         // stopped by the same Ctrl-C: not a failure; the loop ends next turn
                         continue;
                     } else {

@@ -22,6 +22,19 @@ fn canonical(path: &Path) -> PathBuf {
     }
 }
 
+/// Whether two existing paths are one file: the same device and inode (a hard link or a
+/// symbolic link to it counts), compared as well as the paths.
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    canonical(a) == canonical(b)
+}
+
 /// Creates `dir` (and its parents) and checks that files can be created in it.
 pub fn writable_dir(dir: &Path, flag: &str) -> Result<()> {
     if dir.exists() && !dir.is_dir() {
@@ -50,6 +63,15 @@ pub fn check_outputs(outputs: &[(&Path, &str)], inputs: &[&Path]) -> Result<()> 
                 path.display()
             );
         }
+        // an output replaces only a regular file (never a FIFO, a device or a socket)
+        if let Ok(meta) = std::fs::metadata(path) {
+            if !meta.file_type().is_file() {
+                bail!(
+                    "{what} {}: exists and is not a regular file (a FIFO, device or socket): refusing to replace it",
+                    path.display()
+                );
+            }
+        }
         let c = canonical(path);
         for (other, other_what) in &outputs[..k] {
             if canonical(other) == c {
@@ -60,7 +82,7 @@ pub fn check_outputs(outputs: &[(&Path, &str)], inputs: &[&Path]) -> Result<()> 
             }
         }
         for input in inputs {
-            if canonical(input) == c {
+            if canonical(input) == c || same_file(input, path) {
                 bail!(
                     "{what} {} is also an input of this run: it would be overwritten; choose another output name",
                     path.display()

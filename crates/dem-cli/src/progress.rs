@@ -1,31 +1,46 @@
 //! Progress bar with ETA (indicatif) that also turns Ctrl-C into a clean stop.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::Once;
 
 use dem_scenarios::progress::{Control, ProgressInfo, ProgressSink};
 use indicatif::{ProgressBar, ProgressStyle};
+
+/// Set by Ctrl-C, SIGTERM or SIGHUP once [`install_stop_handler`] has run.
+static STOP: AtomicBool = AtomicBool::new(false);
+static INSTALL: Once = Once::new();
+
+/// Installs the process's one Ctrl-C / SIGTERM / SIGHUP handler, which only records the
+/// request (see [`stop_requested`]). `main` calls it before any work, so that a signal during
+/// loading or a bed's relaxation is honoured at the run's first check instead of killing the
+/// process without a summary. Idempotent.
+pub fn install_stop_handler() {
+    INSTALL.call_once(|| {
+        // a handler installed already (a test harness) leaves the signals to their default
+        let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    });
+}
+
+/// Whether a stop was requested by a signal.
+pub fn stop_requested() -> bool {
+    STOP.load(Ordering::SeqCst)
+}
 
 /// A progress sink that draws one bar per phase (simulated milliseconds) and stops the run
 /// on Ctrl-C so that its outputs are still written.
 pub struct Bar {
     bar: Option<ProgressBar>,
     phase: String,
-    stop: Arc<AtomicBool>,
     quiet: bool,
 }
 
 impl Bar {
     /// A bar on stderr; `quiet` hides it (the Ctrl-C handling stays).
     pub fn new(quiet: bool) -> Self {
-        let stop = Arc::new(AtomicBool::new(false));
-        let flag = stop.clone();
-        // A second handler cannot be installed (e.g. in tests); then Ctrl-C just kills.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+        install_stop_handler();
         Self {
             bar: None,
             phase: String::new(),
-            stop,
             quiet,
         }
     }
@@ -57,7 +72,7 @@ impl ProgressSink for Bar {
                 b.set_position((info.done_s * 1e3).round() as u64);
             }
         }
-        if self.stop.load(Ordering::SeqCst) {
+        if stop_requested() {
             Control::Stop
         } else {
             Control::Continue

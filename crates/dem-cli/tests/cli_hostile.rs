@@ -29,6 +29,12 @@ fn case(args: &[&str], expect: &'static str) -> Case {
 
 /// A tiny valid world saved as a snapshot, with `edit` applied to its particles first.
 fn snapshot_with(path: &Path, edit: impl FnOnce(&mut Particles)) {
+    snapshot_edited(path, |snap| edit(&mut snap.particles));
+}
+
+/// A tiny valid world saved as a snapshot (valid checksum), with `edit` applied to any of its
+/// fields first.
+fn snapshot_edited(path: &Path, edit: impl FnOnce(&mut dem_core::snapshot::Snapshot<Pc04Law>)) {
     let mut p = Particles::new();
     for k in 0..4 {
         p.push(ParticleSpec::at_rest(
@@ -47,7 +53,7 @@ fn snapshot_with(path: &Path, edit: impl FnOnce(&mut Particles)) {
     )
     .unwrap();
     let mut snap = world.snapshot();
-    edit(&mut snap.particles);
+    edit(&mut snap);
     snap.save(path).unwrap();
 }
 
@@ -690,8 +696,282 @@ fn corpus(dir: &Path) -> Vec<Case> {
         &["run", &d("fast_frames.toml"), "--out", &d("run_out")],
         "below dt_s",
     ));
+    round_two(dir, &mut cases);
     cases.retain(|c| !c.args.is_empty());
     cases
+}
+
+/// Issue 18's hostile campaign, one or more cases per class.
+fn round_two(dir: &Path, cases: &mut Vec<Case>) {
+    let d = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    let out = d("drop_out_2");
+    // 1 + 7: every field of a loaded world is checked, whatever its source
+    type Edit = fn(&mut dem_core::snapshot::Snapshot<Pc04Law>);
+    let worlds: [(&str, Edit, &str); 9] = [
+        (
+            "wall_nan.snap",
+            |s| s.walls[0].normal.y = f64::NAN,
+            "wall.normal",
+        ),
+        (
+            "wall_long.snap",
+            |s| s.walls[0].normal.y = 2.0,
+            "wall.normal",
+        ),
+        (
+            "wall_point.snap",
+            |s| s.walls[1].point.x = f64::INFINITY,
+            "wall.point",
+        ),
+        ("k_zero.snap", |s| s.law.stiffness = 0.0, "law.stiffness"),
+        (
+            "k_nan.snap",
+            |s| s.law.stiffness = f64::NAN,
+            "law.stiffness",
+        ),
+        (
+            "gamma_huge.snap",
+            |s| s.law.normal_damping_rate = 1e200,
+            "law.normal_damping_rate",
+        ),
+        (
+            "gravity_huge.snap",
+            |s| s.params.gravity.y = -1e300,
+            "gravity.y",
+        ),
+        ("time_nan.snap", |s| s.time = f64::NAN, "snapshot.time"),
+        ("dt_neg.snap", |s| s.params.dt = -1e-6, "dt"),
+    ];
+    for (name, edit, field) in worlds {
+        snapshot_edited(&dir.join(name), edit);
+        cases.push(case(
+            &[
+                "drop",
+                "--bed",
+                &d(name),
+                "--v0",
+                "2",
+                "--out",
+                &out,
+                "--no-vtk",
+            ],
+            field,
+        ));
+        cases.push(case(&["bench", "--bed", &d(name), "--steps", "10"], field));
+    }
+    snapshot_edited(&dir.join("gravity_up.snap"), |s| s.params.gravity.y = 9.81);
+    cases.push(case(
+        &[
+            "drop",
+            "--bed",
+            &d("gravity_up.snap"),
+            "--v0",
+            "2",
+            "--out",
+            &out,
+            "--no-vtk",
+        ],
+        "gravity.y",
+    ));
+    // 2: sizes derived from data are bounded before anything is allocated
+    let header = "id,type,diameter_m,mass_kg,x_m,y_m\n";
+    let grain = |id: u32, d: &str, x: &str, y: &str| format!("{id},1,{d},4.9e-5,{x},{y}\n");
+    let row = |k: u32| {
+        grain(
+            k,
+            "0.00456",
+            &format!("{}", 0.05 + 0.005 * k as f64),
+            "0.003",
+        )
+    };
+    let beds: [(&str, String, &str); 6] = [
+        (
+            "tiny_grain.csv",
+            format!("{header}{}{}", grain(1, "1e-12", "0.1", "0.01"), row(2)),
+            "diameter_m",
+        ),
+        (
+            "far_grain.csv",
+            format!("{header}{}{}", grain(1, "0.00456", "1e5", "0.01"), row(2)),
+            "x_m",
+        ),
+        // 8: one grain 1000 m up would set the launch height
+        (
+            "high_grain.csv",
+            format!(
+                "{header}{}{}{}",
+                row(1),
+                row(2),
+                grain(3, "0.00456", "0.3", "1000")
+            ),
+            "bed grain y",
+        ),
+        // 9: columns in another order are refused, not misread; type 0 is not a LAMMPS type
+        (
+            "swapped.csv",
+            format!("id,type,mass_kg,diameter_m,x_m,y_m\n{}", row(1)),
+            "header",
+        ),
+        (
+            "type_zero.csv",
+            format!("{header}1,0,0.00456,4.9e-5,0.1,0.01\n"),
+            "type",
+        ),
+        (
+            "huge_number.csv",
+            format!("{header}1,1,0.00456,4.9e300,0.1,0.01\n{}", row(2)),
+            "mass",
+        ),
+    ];
+    for (name, text, expect) in &beds {
+        std::fs::write(dir.join(name), text).unwrap();
+        cases.push(case(
+            &[
+                "drop",
+                "--bed",
+                &d(name),
+                "--v0",
+                "2",
+                "--relax",
+                "0",
+                "--out",
+                &out,
+                "--no-vtk",
+            ],
+            expect,
+        ));
+    }
+    cases.push(case(
+        &[
+            "bench",
+            "--bed",
+            &d("bed.snap"),
+            "--steps",
+            "10",
+            "--skin",
+            "10",
+        ],
+        "skin",
+    ));
+    // 6: a planned budget beyond DEM_MAX_STEPS is refused before the first step
+    cases.push(case(
+        &[
+            "contact",
+            "--mass-a",
+            "4.9e-5",
+            "--radius-a",
+            "2.28e-3",
+            "--wall",
+            "--speed",
+            "1",
+            "--dt",
+            "1e-10",
+            "--stiffness",
+            "1e-3",
+        ],
+        "DEM_MAX_STEPS",
+    ));
+    // 7: parameters whose derived scales would overflow
+    cases.push(case(
+        &[
+            "contact",
+            "--mass-a",
+            "4.9e-5",
+            "--radius-a",
+            "2.28e-3",
+            "--wall",
+            "--speed",
+            "1",
+            "--dt",
+            "1e-6",
+            "--normal-damping-rate",
+            "1e200",
+        ],
+        "normal_damping_rate",
+    ));
+    // 3: files are compared, not paths: an output hard-linked to the input bed is refused
+    std::fs::copy(dir.join("bed.snap"), dir.join("bed_linked.snap")).unwrap();
+    std::fs::create_dir_all(dir.join("linked_out")).unwrap();
+    std::fs::hard_link(
+        dir.join("bed_linked.snap"),
+        dir.join("linked_out/timeseries.csv"),
+    )
+    .unwrap();
+    cases.push(case(
+        &[
+            "drop",
+            "--bed",
+            &d("bed_linked.snap"),
+            "--v0",
+            "2",
+            "--out",
+            &d("linked_out"),
+            "--no-vtk",
+        ],
+        "also an input",
+    ));
+    // ... and nothing but a regular file is replaced (the FIFO lives outside the corpus
+    // folder, which the harness reads back file by file)
+    let fifo = dir.with_extension("fifo");
+    let _ = std::fs::remove_file(&fifo);
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        cases.push(case(
+            &[
+                "bed",
+                "--out",
+                &fifo.to_string_lossy(),
+                "--width-d1",
+                "20",
+                "--height-d1",
+                "10",
+                "--seed",
+                "1",
+            ],
+            "not a regular file",
+        ));
+    }
+    // 10: a plan with no members (every use of a plan counts on a first and a last one)
+    let plan_text =
+        std::fs::read_to_string(repo().join("docs/results/reproduction_fast/plan.json")).unwrap();
+    let mut plan: serde_json::Value = serde_json::from_str(&plan_text).unwrap();
+    plan["members"] = serde_json::json!([]);
+    std::fs::create_dir_all(dir.join("no_members")).unwrap();
+    std::fs::write(dir.join("no_members/plan.json"), plan.to_string()).unwrap();
+    cases.push(case(
+        &[
+            "reproduce",
+            "member",
+            "--out",
+            &d("no_members"),
+            "--index",
+            "0",
+        ],
+        "no members",
+    ));
+    // 9: a negative index is a bad value of --index, not an unknown argument
+    cases.push(case(
+        &[
+            "reproduce",
+            "member",
+            "--out",
+            &d("no_members"),
+            "--index",
+            "-1",
+        ],
+        "--index",
+    ));
+    // 8: a scene shorter than half a step would run no step
+    let scene = std::fs::read_to_string(repo().join("examples/scenes/pour_into_box.toml")).unwrap();
+    std::fs::write(
+        dir.join("blink_scene.toml"),
+        scene.replace("duration_s = 0.1", "duration_s = 1e-9"),
+    )
+    .unwrap();
+    cases.push(case(
+        &["run", &d("blink_scene.toml"), "--out", &d("run_out_2")],
+        "duration_s",
+    ));
 }
 
 #[test]

@@ -276,6 +276,82 @@ fn run_scene_file() {
     assert!(dir.join("final.snap").exists() && dir.join("vtk/scene.pvd").exists());
 }
 
+/// A bed is read once: one from a pipe (here bash's process substitution) loads (issue 18,
+/// class 3: the file was opened twice, and the second read of the pipe found it empty).
+#[test]
+fn a_bed_from_a_pipe_is_read_once() {
+    let out = Command::new("bash")
+        .current_dir(repo())
+        .arg("-c")
+        .arg(format!(
+            "'{}' bench --bed <(gzip -dc data/lammps_settled_bed.csv.gz | head -300) --steps 10 --json",
+            env!("CARGO_BIN_EXE_dem")
+        ))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // a comment line, the header and 298 grains
+    assert_eq!(v["particles"], 298);
+}
+
+/// A signal before the drop steps (here SIGTERM while a CSV bed relaxes, issue 18 class 4)
+/// still ends in a clean, non-zero exit with an "interrupted" summary: the handler is
+/// installed before any work.
+#[test]
+fn sigterm_while_a_csv_bed_relaxes_is_a_clean_stop() {
+    let dir = tmp("interrupt-relax");
+    let bed = repo().join("data/lammps_settled_bed.csv.gz");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dem"))
+        .args([
+            "drop",
+            "--bed",
+            bed.to_str().unwrap(),
+            "--v0",
+            "2.38",
+            "--relax",
+            "0.01",
+            "--duration",
+            "0.01",
+            "--no-vtk",
+            "--json",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // the bed loads in tens of milliseconds; its 10 000 relaxation steps of 15 000 grains
+    // take seconds
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "finished before the signal"
+    );
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert!(
+        status.code().is_some_and(|c| c != 0),
+        "a clean, non-zero exit, not death by the signal ({status:?})"
+    );
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        s["status"].as_str().unwrap().starts_with("interrupted"),
+        "{}",
+        s["status"]
+    );
+}
+
 /// SIGINT (Ctrl-C), SIGTERM and SIGHUP (what a batch scheduler sends at a time limit or on
 /// preemption) all stop a drop cleanly: exit non-zero, every output written, the summary
 /// says "interrupted". After SIGKILL the streamed time series and the provisional summary

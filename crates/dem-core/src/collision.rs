@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::DemError;
 use crate::guard::{TimeStepGuard, SUGGESTED_STEPS_PER_CONTACT};
 use crate::integrate::Integrator;
-use crate::law::{ContactLaw, PairInertia};
+use crate::law::{ContactLaw, PairInertia, PairScales};
 use crate::neighbors::BruteForce;
 use crate::particles::{solid_disk_inertia, ParticleSpec, Particles};
 use crate::walls::Wall;
@@ -60,6 +60,33 @@ pub struct CollisionOutcome {
 }
 
 impl HeadOnCollision {
+    /// The binary-collision scales of this pair under `law`.
+    fn scales<L: ContactLaw>(&self, law: &L) -> PairScales {
+        let b = self.b.unwrap_or(Disk {
+            mass: f64::INFINITY,
+            radius: f64::INFINITY,
+        });
+        law.pair_scales(&PairInertia {
+            mass_i: self.a.mass,
+            mass_j: b.mass,
+            radius_i: self.a.radius,
+            radius_j: b.radius,
+            inertia_i: solid_disk_inertia(self.a.mass, self.a.radius),
+            inertia_j: solid_disk_inertia(b.mass, b.radius),
+        })
+    }
+
+    /// The most steps [`Self::run`] takes before it gives up: 100 contact durations (at most
+    /// 100 s) and ten times the approach, plus 10 000; a caller can check this budget before
+    /// it starts (a soft law at a tiny dt plans very many).
+    pub fn planned_steps<L: ContactLaw>(&self, law: &L) -> u64 {
+        let gap0 = (2.0 + self.onset_phase) * self.speed * self.dt;
+        let duration = self.scales(law).contact_duration_s;
+        let expected = if duration.is_finite() { duration } else { 1.0 };
+        (((100.0 * expected.min(1.0) + 10.0 * gap0 / self.speed) / self.dt) as u64)
+            .saturating_add(10_000)
+    }
+
     /// Runs the collision without gravity until the bodies separate.
     pub fn run<L: ContactLaw>(&self, law: &L) -> Result<CollisionOutcome, DemError> {
         let positive = |field, v: f64| {
@@ -110,18 +137,7 @@ impl HeadOnCollision {
             time_step_guard: TimeStepGuard::Override,
             drag_rate: 0.0,
         };
-        let b = self.b.unwrap_or(Disk {
-            mass: f64::INFINITY,
-            radius: f64::INFINITY,
-        });
-        let scales = law.pair_scales(&PairInertia {
-            mass_i: self.a.mass,
-            mass_j: b.mass,
-            radius_i: self.a.radius,
-            radius_j: b.radius,
-            inertia_i: solid_disk_inertia(self.a.mass, self.a.radius),
-            inertia_j: solid_disk_inertia(b.mass, b.radius),
-        });
+        let scales = self.scales(law);
         if self.dt > scales.critical_time_step_s && self.time_step_guard == TimeStepGuard::Enforce {
             return Err(DemError::TimeStepTooLarge {
                 dt: self.dt,
@@ -143,13 +159,7 @@ impl HeadOnCollision {
                 None => w.walls()[0].signed_distance(p.x[0], p.y[0]) - p.radius[0],
             }
         };
-        let expected = if scales.contact_duration_s.is_finite() {
-            scales.contact_duration_s
-        } else {
-            1.0
-        };
-        let max_steps =
-            ((100.0 * expected.min(1.0) + 10.0 * gap0 / self.speed) / self.dt) as u64 + 10_000;
+        let max_steps = self.planned_steps(law);
         let (mut prev_gap, mut prev_t) = (gap(&world), world.time());
         let (mut start, mut end) = (None, None);
         let mut max_overlap: f64 = 0.0;

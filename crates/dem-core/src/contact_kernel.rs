@@ -160,6 +160,10 @@ pub struct KernelStats {
     /// Largest relative overlap. The kernels fill in only `ratio`; the bodies are looked up
     /// (with [`locate_extreme`]) when they are needed.
     pub max_overlap: OverlapExtreme,
+    /// Cross pairs met without a precomputed force left to take (always 0 unless the caller's
+    /// cross-pair buffer is short: a step reports it as an internal error, never drops the
+    /// force silently).
+    pub unmatched_cross_pairs: usize,
 }
 
 impl KernelStats {
@@ -169,6 +173,7 @@ impl KernelStats {
         KernelStats {
             pair_contacts: self.pair_contacts + later.pair_contacts,
             wall_contacts: self.wall_contacts + later.wall_contacts,
+            unmatched_cross_pairs: self.unmatched_cross_pairs + later.unmatched_cross_pairs,
             max_overlap: if later.max_overlap.ratio > self.max_overlap.ratio {
                 later.max_overlap
             } else {
@@ -595,6 +600,8 @@ pub fn pair_forces_blocked<L: ContactLaw>(
                 fy[i] += f.fy;
                 tq[i] -= f.ti;
                 *cross = rest;
+            } else {
+                stats.unmatched_cross_pairs += 1;
             }
         }
         start += len;

@@ -97,6 +97,9 @@ pub enum DemError {
     /// A feature that the world's contact law cannot be combined with.
     #[error("not supported: {0}")]
     Unsupported(&'static str),
+    /// An invariant of the engine itself failed (a bug: please report it with the input).
+    #[error("internal error (a bug in the engine, please report it): {0}")]
+    Internal(String),
     /// A snapshot file could not be read or written.
     #[error("snapshot {path}: {reason}")]
     Snapshot {

@@ -157,6 +157,15 @@ impl TimeStepReport {
                 allowed: "finite and > 0 (seconds)",
             });
         }
+        // NaN or zero: the law's scales overflowed or degenerated; no dt is known to be stable
+        let limit = self.critical_time_step_s;
+        if limit.is_nan() || limit <= 0.0 {
+            return Err(DemError::InvalidParameter {
+                field: "stability limit of the scene (law parameters with grain masses and radii)",
+                value: self.critical_time_step_s,
+                allowed: "a positive time step: these parameters, masses or radii give none",
+            });
+        }
         let mut warnings = Vec::new();
         if dt > self.critical_time_step_s {
             if guard == TimeStepGuard::Enforce {

@@ -159,6 +159,13 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
         let file_name = path
             .file_name()
             .ok_or_else(|| err(path, "path has no file name"))?;
+        // a rename would replace whatever is there: only ever a regular file
+        if std::fs::metadata(path).is_ok_and(|m| !m.file_type().is_file()) {
+            return Err(err(
+                path,
+                "exists and is not a regular file (a folder, FIFO, device or socket): refusing to replace it",
+            ));
+        }
         let mut tmp_name = std::ffi::OsString::from(".");
         tmp_name.push(file_name);
         tmp_name.push(".tmp");

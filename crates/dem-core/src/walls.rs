@@ -35,6 +35,29 @@ impl Wall {
         })
     }
 
+    /// Checks a wall that did not come through [`Wall::new`] (a snapshot, a struct literal):
+    /// a point within ±1e6 m and a finite unit normal (|n| within 1e-9 of 1).
+    pub fn validate(&self) -> Result<(), DemError> {
+        for v in [self.point.x, self.point.y] {
+            if !(v.is_finite() && v.abs() <= 1e6) {
+                return Err(DemError::InvalidParameter {
+                    field: "wall.point",
+                    value: v,
+                    allowed: "coordinates within ±1e6 m",
+                });
+            }
+        }
+        let len = self.normal.norm();
+        if !(len.is_finite() && (len - 1.0).abs() <= 1e-9) {
+            return Err(DemError::InvalidParameter {
+                field: "wall.normal",
+                value: len,
+                allowed: "a unit vector (|n| = 1 within 1e-9)",
+            });
+        }
+        Ok(())
+    }
+
     /// Floor at height `y` (m), particles above.
     pub fn floor(y: f64) -> Self {
         Self {

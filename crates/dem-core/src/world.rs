@@ -27,6 +27,10 @@ use crate::walls::Wall;
 /// Overlap ratio above which a warning is logged once per world (spec §2: "warn above 0.5").
 pub const OVERLAP_WARNING_RATIO: f64 = 0.5;
 
+/// Largest accepted gravity component, m/s² (1e5 g: beyond it no granular time step is
+/// meaningful, and far above it positions overflow within a step).
+pub const MAX_GRAVITY: f64 = 1e6;
+
 /// Parameters of a simulation (SI).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SimParams {
@@ -74,8 +78,10 @@ impl SimParams {
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return bad("dt", self.dt, "finite and > 0 (seconds)");
         }
-        if !(self.gravity.x.is_finite() && self.gravity.y.is_finite()) {
-            return bad("gravity", self.gravity.norm(), "finite components (m/s^2)");
+        for (field, g) in [("gravity.x", self.gravity.x), ("gravity.y", self.gravity.y)] {
+            if !(g.is_finite() && g.abs() <= MAX_GRAVITY) {
+                return bad(field, g, "finite, |g| <= 1e6 (m/s^2)");
+            }
         }
         if !(self.skin.is_finite() && self.skin >= 0.0) {
             return bad("skin", self.skin, "finite and >= 0 (metres)");
@@ -168,6 +174,11 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     ) -> Result<Self, DemError> {
         params.validate()?;
         particles.validate()?;
+        law.validate()?;
+        for wall in &walls {
+            wall.validate()?;
+        }
+        check_skin(params.skin, &particles)?;
         let report = TimeStepReport::new(&law, &particles, &walls);
         let mut warnings = report.check(params.dt, params.time_step_guard)?;
         warnings.extend(integrator_warning(&params, &report));
@@ -208,6 +219,21 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             snapshot.params,
             broad_phase,
         )?;
+        if !(snapshot.time.is_finite() && snapshot.time >= 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "snapshot.time",
+                value: snapshot.time,
+                allowed: "finite and >= 0 (seconds)",
+            });
+        }
+        let ratio = snapshot.max_overlap_ratio_seen;
+        if !(ratio.is_finite() && ratio >= 0.0) {
+            return Err(DemError::InvalidParameter {
+                field: "snapshot.max_overlap_ratio_seen",
+                value: ratio,
+                allowed: "finite and >= 0",
+            });
+        }
         world.time = snapshot.time;
         world.step = snapshot.step;
         world.forces_valid = snapshot.forces_valid;
@@ -345,6 +371,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     /// Replaces the parameters (validated; re-applies the time-step guard).
     pub fn set_params(&mut self, params: SimParams) -> Result<(), DemError> {
         params.validate()?;
+        check_skin(params.skin, &self.particles)?;
         let mut warnings = self.report.check(params.dt, params.time_step_guard)?;
         self.warnings.append(&mut warnings);
         self.warnings
@@ -645,6 +672,10 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             Pass::Forces(r) => r,
             Pass::Fused => self.partition.threads,
         };
+        // A law with history runs on one range whatever was asked: its per-contact state
+        // lives in one list and is advanced by the one job that sees all contacts (the
+        // multi-range jobs below get none).
+        let ranges = if L::HAS_HISTORY { 1 } else { ranges };
         self.refresh_sleep();
         let version = self.topology();
         let p = &self.partition;
@@ -748,6 +779,12 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     }
 
     fn check_state(&mut self, stats: &StepStats, non_finite: bool) -> Result<(), DemError> {
+        if stats.kernel.unmatched_cross_pairs > 0 {
+            return Err(DemError::Internal(format!(
+                "step {}: {} cross-range pairs found no precomputed force",
+                self.step, stats.kernel.unmatched_cross_pairs
+            )));
+        }
         let p = &self.particles;
         if non_finite {
             let ids: Vec<u32> = (0..p.len())
@@ -836,6 +873,23 @@ pub const PREDICTED_VELOCITY_DENSE_FRACTION: f64 = 0.7;
 
 /// A warning when the predicted-velocity integrator runs close to its (lower) dense-packing
 /// limit, which the binary-collision guard does not see.
+/// Largest accepted Verlet skin, in diameters of the largest grain: beyond it the candidate
+/// list grows towards all pairs (a 10 m skin on a 15 000-grain bed asks for gigabytes).
+pub const MAX_SKIN_DIAMETERS: f64 = 10.0;
+
+/// Refuses a skin above [`MAX_SKIN_DIAMETERS`] grain diameters.
+fn check_skin(skin: f64, particles: &Particles) -> Result<(), DemError> {
+    let d_max = particles.radius.iter().fold(0.0f64, |m, &r| m.max(2.0 * r));
+    if d_max > 0.0 && skin > MAX_SKIN_DIAMETERS * d_max {
+        return Err(DemError::InvalidParameter {
+            field: "skin",
+            value: skin,
+            allowed: "at most 10 times the largest grain diameter (metres)",
+        });
+    }
+    Ok(())
+}
+
 fn integrator_warning(params: &SimParams, report: &TimeStepReport) -> Option<String> {
     let limit = PREDICTED_VELOCITY_DENSE_FRACTION * report.critical_time_step_s;
     (params.integrator == Integrator::PredictedVelocity && params.dt > limit).then(|| {

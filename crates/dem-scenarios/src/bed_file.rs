@@ -10,7 +10,10 @@ use dem_core::world::{SimParams, World};
 
 use crate::error::ScenarioError;
 use crate::grains::PC04_WIDTH;
-use crate::import::read_bed_csv;
+use crate::import::parse_bed_bytes;
+
+/// Largest bed file read, bytes (a snapshot's largest payload and its header).
+pub const MAX_BED_FILE_BYTES: u64 = dem_core::snapshot::MAX_PAYLOAD + 64;
 
 /// Where a bed came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -27,20 +30,31 @@ pub fn load_bed(
     path: &Path,
     width: Option<f64>,
 ) -> Result<(World<Pc04Law>, BedSource), ScenarioError> {
-    let mut head = [0u8; 8];
-    let n = {
+    // read once (a pipe or process substitution cannot be opened twice), bounded
+    let bytes = {
         use std::io::Read;
-        let mut f = std::fs::File::open(path).map_err(|e| ScenarioError::io(path, e))?;
-        f.read(&mut head).map_err(|e| ScenarioError::io(path, e))?
+        let f = std::fs::File::open(path).map_err(|e| ScenarioError::io(path, e))?;
+        let mut bytes = Vec::new();
+        f.take(MAX_BED_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| ScenarioError::io(path, e))?;
+        if bytes.len() as u64 > MAX_BED_FILE_BYTES {
+            return Err(ScenarioError::invalid(
+                "bed file size",
+                bytes.len() as f64,
+                format!("at most {MAX_BED_FILE_BYTES} bytes"),
+            ));
+        }
+        bytes
     };
-    if n == 8 && &head == MAGIC {
-        let snap = Snapshot::<Pc04Law>::load(path)?;
+    if bytes.starts_with(MAGIC) {
+        let snap = Snapshot::<Pc04Law>::from_bytes(&bytes, path)?;
         return Ok((
             World::from_snapshot(snap, CellList::new())?,
             BedSource::Snapshot,
         ));
     }
-    let mut particles = read_bed_csv(path)?;
+    let mut particles = parse_bed_bytes(&bytes, &path.display().to_string())?;
     let x_min = (0..particles.len())
         .map(|i| particles.x[i] - particles.radius[i])
         .fold(f64::MAX, f64::min);

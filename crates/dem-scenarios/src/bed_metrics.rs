@@ -223,4 +223,71 @@ mod tests {
             );
         }
     }
+
+    /// A square lattice of touching disks (pitch d = 2r, 30 rows × 20 columns, columns of
+    /// alternating species), against closed forms (issue 18, class 11): every column's top is
+    /// 30 d; φ(y) in a row is √(1 − ((y − y_c)/r)²), so the bulk mean is π/4 and half of it is
+    /// reached 0.9197 r above the top row's centre; the overall fraction is the solid area
+    /// over W × that height; one grain moving at 1 m/s and one spinning at 10 rad/s give the
+    /// translational and rotational energies per grain exactly; the layer [0, 0.1) m is half
+    /// large grains.
+    #[test]
+    fn metrics_of_a_square_lattice() {
+        use dem_core::nalgebra::Vector2;
+        use dem_core::particles::ParticleSpec;
+        let (r, m) = (2.28e-3, 4.9e-5);
+        let d = 2.0 * r;
+        let (rows, cols) = (30, 20);
+        let mut p = Particles::new();
+        for k in 0..rows {
+            for c in 0..cols {
+                let species = if c % 2 == 0 {
+                    SPECIES_SMALL
+                } else {
+                    SPECIES_LARGE
+                };
+                let at = Vector2::new((c as f64 + 0.5) * d, (k as f64 + 0.5) * d);
+                p.push(ParticleSpec::at_rest(at, r, m, species)).unwrap();
+            }
+        }
+        p.vx[0] = 1.0;
+        p.omega[1] = 10.0;
+        let width = cols as f64 * d;
+        let b = bed_metrics(&p, width, 0.0);
+        let n = (rows * cols) as f64;
+        assert_eq!((b.n_small, b.n_large), (300, 300));
+        assert!(
+            (b.surface.column_top_m - rows as f64 * d).abs() < 1e-12,
+            "{b:?}"
+        );
+        let pi = std::f64::consts::PI;
+        assert!((b.area_fraction_bulk - pi / 4.0).abs() < 0.01, "{b:?}");
+        let u = (1.0 - (pi / 8.0) * (pi / 8.0)).sqrt(); // 0.9197
+        let half = (rows as f64 - 0.5) * d + u * r;
+        assert!(
+            (b.surface.half_bulk_m - half).abs() < 0.05 * d,
+            "{} vs {half}",
+            b.surface.half_bulk_m
+        );
+        let overall = n * pi * r * r / (width * b.surface.half_bulk_m);
+        assert!((b.area_fraction_overall - overall).abs() < 1e-12);
+        let translational = 0.5 * m / n;
+        let rotational = 0.5 * (0.5 * m * r * r) * 100.0 / n;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(close(
+            b.kinetic_energy_per_grain_j,
+            translational + rotational
+        ));
+        assert!(close(
+            b.kinetic_energy_per_grain_over_m1gd1,
+            (translational + rotational) / M1_G_D1
+        ));
+        assert!(close(
+            b.translational_kinetic_energy_per_grain_over_m1gd1,
+            translational / M1_G_D1
+        ));
+        assert!(close(b.height_over_d1_column_top, rows as f64));
+        assert_eq!(b.large_fraction_by_layer.len(), 1);
+        assert_eq!(b.large_fraction_by_layer[0].2, 0.5);
+    }
 }

@@ -21,6 +21,9 @@ use crate::error::ScenarioError;
 use crate::grains::{DiskKind, PROJECTILE, SPECIES_PROJECTILE};
 use crate::progress::{Control, ProgressInfo, ProgressSink};
 
+/// Most bins the drop's surface profile (bins of 0.1 d1 up to the bed's top) may have.
+pub const MAX_PROFILE_BINS: f64 = 1e7;
+
 /// How a drop is launched and what is recorded. Defaults follow spec §5.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -412,15 +415,36 @@ impl<L: ContactLaw> DropRun<L> {
             run_for(&mut bed, config.relax_s)?;
         }
         let g = bed.params().gravity;
-        if g.x != 0.0 || g.y >= 0.0 {
+        if g.x != 0.0 {
             return Err(ScenarioError::invalid(
                 "gravity.x",
                 g.x,
-                "0 with gravity pointing down (-y) for a drop",
+                "0 for a drop (gravity along -y)",
+            ));
+        }
+        if g.y >= 0.0 {
+            return Err(ScenarioError::invalid(
+                "gravity.y",
+                g.y,
+                "< 0 for a drop (gravity pointing down)",
             ));
         }
         let p = bed.particles();
         let (left, right) = wall_extent(&bed);
+        // the bed itself, before the projectile is placed in it: every grain's centre between
+        // the walls (a settled grain overlaps a wall slightly; one beyond it is not in the box)
+        if let Some(i) = (0..p.len()).find(|&i| !(p.x[i] > left && p.x[i] < right)) {
+            return Err(ScenarioError::invalid(
+                "bed grain x",
+                p.x[i],
+                format!(
+                    "within the walls ({}, {}) m: grain {} (index {i}) is outside",
+                    dem_core::error::readable(left),
+                    dem_core::error::readable(right),
+                    p.id[i]
+                ),
+            ));
+        }
         let impact_x = config.impact_x_m.unwrap_or(0.5 * (left + right));
         let rp = config.projectile.radius();
         if impact_x - rp <= left || impact_x + rp >= right {
@@ -428,17 +452,50 @@ impl<L: ContactLaw> DropRun<L> {
                 drop_key("impact_x_m"),
                 impact_x,
                 format!(
-                    "({:.4}, {:.4}) m so that the projectile fits between the walls",
-                    left + rp,
-                    right - rp
+                    "({}, {}) m so that the projectile fits between the walls",
+                    dem_core::error::readable(left + rp),
+                    dem_core::error::readable(right - rp)
                 ),
             ));
         }
         let d1 = (0..p.len())
             .map(|i| 2.0 * p.radius[i])
             .fold(f64::MAX, f64::min);
+        let top = (0..p.len())
+            .map(|i| p.y[i] + p.radius[i])
+            .fold(0.0, f64::max);
+        // the surface profile has bins of 0.1 d1 up to the top grain: bounded before it is made
+        let bins = top / (0.1 * d1);
+        if bins.is_nan() || bins > MAX_PROFILE_BINS {
+            return Err(ScenarioError::invalid(
+                "smallest grain diameter d1",
+                d1,
+                format!(
+                    ">= {} m for a bed {} m high (the surface profile has bins of 0.1 d1, at most {MAX_PROFILE_BINS:e})",
+                    dem_core::error::readable(top / (0.1 * MAX_PROFILE_BINS)),
+                    dem_core::error::readable(top)
+                ),
+            ));
+        }
         let strip = 2.0 * config.projectile.diameter;
         let surface = surface_heights(p, impact_x - strip, impact_x + strip, d1);
+        // a settled bed: no grain far above its surface (a stray grain would set the launch
+        // height, or meet the projectile in flight)
+        let d_max = (0..p.len()).map(|i| 2.0 * p.radius[i]).fold(0.0, f64::max);
+        let ceiling = surface.column_top_m.max(surface.half_bulk_m) + 10.0 * d_max;
+        if let Some(i) = (0..p.len()).find(|&i| p.y[i] - p.radius[i] > ceiling) {
+            return Err(ScenarioError::invalid(
+                "bed grain y",
+                p.y[i],
+                format!(
+                    "<= {} m (10 grain diameters above the bed's surface at {} m): grain {} \
+                     (index {i}) is not part of a settled bed",
+                    dem_core::error::readable(ceiling),
+                    dem_core::error::readable(surface.half_bulk_m),
+                    p.id[i]
+                ),
+            ));
+        }
         let touch_center = (0..p.len())
             .filter_map(|i| {
                 let reach = rp + p.radius[i];

@@ -8,21 +8,49 @@ use dem_core::nalgebra::Vector2;
 use dem_core::particles::{ParticleSpec, Particles};
 
 use crate::error::ScenarioError;
+use dem_core::error::readable;
 
 /// Longest line a bed CSV may have, bytes.
 pub const MAX_LINE_BYTES: u64 = 4096;
 
+/// The only header a bed CSV may have (columns are read by position, so another order is
+/// refused rather than misread).
+pub const HEADER: &str = "id,type,diameter_m,mass_kg,x_m,y_m";
+
+/// Accepted grain diameters, m: from 1 µm (below, the bed's derived grids and profiles, sized
+/// by the smallest grain, grow without bound) to 10 m.
+pub const DIAMETER_RANGE_M: std::ops::RangeInclusive<f64> = 1e-6..=10.0;
+
+/// Largest accepted grain mass, kg.
+pub const MAX_MASS_KG: f64 = 1e6;
+
+/// Largest accepted |x| or |y| of a grain centre, m.
+pub const MAX_COORDINATE_M: f64 = 1e4;
+
 /// Reads a bed CSV. Lines starting with `#` and a header line starting with `id` are skipped.
 /// Particles are at rest; `type` becomes the species tag (type − 1, so LAMMPS type 1 → 0).
-/// A `.gz` file is decompressed on the fly.
+/// A `.gz` file is decompressed on the fly, every member of it (`cat a.gz b.gz` is one bed).
 pub fn read_bed_csv(path: &Path) -> Result<Particles, ScenarioError> {
     let file = std::fs::File::open(path).map_err(|e| ScenarioError::io(path, e))?;
     let reader: Box<dyn Read> = if path.extension().is_some_and(|e| e == "gz") {
-        Box::new(flate2::read::GzDecoder::new(file))
+        Box::new(flate2::read::MultiGzDecoder::new(file))
     } else {
         Box::new(file)
     };
     parse_bed_csv(BufReader::new(reader), &path.display().to_string())
+}
+
+/// Parses a bed CSV held in memory, gzip-compressed (every member) or not, told apart by the
+/// gzip magic bytes; `name` is used in error messages.
+pub fn parse_bed_bytes(bytes: &[u8], name: &str) -> Result<Particles, ScenarioError> {
+    if bytes.starts_with(&[0x1f, 0x8b]) {
+        parse_bed_csv(
+            BufReader::new(flate2::read::MultiGzDecoder::new(bytes)),
+            name,
+        )
+    } else {
+        parse_bed_csv(bytes, name)
+    }
 }
 
 /// Parses bed CSV text from any reader; `name` is used in error messages.
@@ -55,8 +83,24 @@ pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, Scen
             ));
         }
         let line = std::str::from_utf8(&buf).map_err(|_| err(line_no, "not UTF-8 text".into()))?;
+        // a byte-order mark is not part of the first line's text
+        let line = if line_no == 1 {
+            line.strip_prefix('\u{feff}').unwrap_or(line)
+        } else {
+            line
+        };
         let t = line.trim();
-        if t.is_empty() || t.starts_with('#') || t.starts_with("id") {
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        if t.starts_with("id") {
+            let header: String = t.chars().filter(|c| !c.is_whitespace()).collect();
+            if header != HEADER {
+                return Err(err(
+                    line_no,
+                    format!("header '{t}' is not '{HEADER}' (the columns are read in that order)"),
+                ));
+            }
             continue;
         }
         let cols: Vec<&str> = t.split(',').map(str::trim).collect();
@@ -74,7 +118,10 @@ pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, Scen
                 .parse()
                 .map_err(|_| err(line_no, format!("{what} '{}' is not a number", cols[c])))?;
             if !v.is_finite() {
-                return Err(err(line_no, format!("{what} = {v} is not finite")));
+                return Err(err(
+                    line_no,
+                    format!("{what} = {} is not finite", readable(v)),
+                ));
             }
             Ok(v)
         };
@@ -84,7 +131,7 @@ pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, Scen
                 format!("id '{}' is not a non-negative integer", cols[0]),
             )
         })?;
-        let kind: u16 = cols[1].parse().map_err(|_| {
+        let kind: u16 = cols[1].parse().ok().filter(|&k| k >= 1).ok_or_else(|| {
             err(
                 line_no,
                 format!("type '{}' is not an integer in 1..65535", cols[1]),
@@ -92,14 +139,37 @@ pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, Scen
         })?;
         let diameter = num(2, "diameter_m")?;
         let mass = num(3, "mass_kg")?;
-        if diameter <= 0.0 || mass <= 0.0 {
+        if !DIAMETER_RANGE_M.contains(&diameter) {
             return Err(err(
                 line_no,
-                format!("diameter_m = {diameter} and mass_kg = {mass} must be > 0"),
+                format!(
+                    "diameter_m = {} is outside {:e}..={:e} m",
+                    readable(diameter),
+                    DIAMETER_RANGE_M.start(),
+                    DIAMETER_RANGE_M.end()
+                ),
             ));
         }
+        if !(mass > 0.0 && mass <= MAX_MASS_KG) {
+            return Err(err(
+                line_no,
+                format!(
+                    "mass_kg = {} is outside (0, {MAX_MASS_KG:e}] kg",
+                    readable(mass)
+                ),
+            ));
+        }
+        let (x, y) = (num(4, "x_m")?, num(5, "y_m")?);
+        for (what, v) in [("x_m", x), ("y_m", y)] {
+            if v.abs() > MAX_COORDINATE_M {
+                return Err(err(
+                    line_no,
+                    format!("{what} = {} is beyond ±{MAX_COORDINATE_M:e} m", readable(v)),
+                ));
+            }
+        }
         let spec = ParticleSpec::at_rest(
-            Vector2::new(num(4, "x_m")?, num(5, "y_m")?),
+            Vector2::new(x, y),
             0.5 * diameter,
             mass,
             kind.saturating_sub(1),
@@ -142,6 +212,73 @@ mod tests {
         ] {
             let e = parse_bed_csv(bad.as_bytes(), "t").unwrap_err().to_string();
             assert!(e.starts_with("t:"), "{e}");
+        }
+    }
+
+    const ROWS: [&str; 2] = [
+        "1,1,0.00456,4.9e-05,0.1,0.2\n",
+        "2,2,0.00635,9.7e-5,0.3,0.4\n",
+    ];
+
+    /// `cat a.gz b.gz > bed.csv.gz` is one gzip stream of two members: both are read (issue
+    /// 18, class 8: the first member alone was taken for the whole bed).
+    #[test]
+    fn every_gzip_member_is_read() {
+        use std::io::Write;
+        let mut bytes = Vec::new();
+        for text in [format!("{HEADER}\n{}", ROWS[0]), ROWS[1].to_string()] {
+            let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+            gz.write_all(text.as_bytes()).unwrap();
+            bytes.extend(gz.finish().unwrap());
+        }
+        let path =
+            std::env::temp_dir().join(format!("dem-two-members-{}.csv.gz", std::process::id()));
+        std::fs::write(&path, bytes).unwrap();
+        let p = read_bed_csv(&path);
+        let _ = std::fs::remove_file(&path);
+        let p = p.unwrap();
+        assert_eq!(p.len(), 2);
+        assert_eq!(p.id, vec![1, 2]);
+    }
+
+    /// A byte-order mark before the header is not text; a header in another column order is
+    /// refused (the columns are read by position); type 0 is no LAMMPS type (issue 18, class 9).
+    #[test]
+    fn headers_are_checked_by_name() {
+        let bom = format!("\u{feff}{HEADER}\n{}{}", ROWS[0], ROWS[1]);
+        assert_eq!(parse_bed_csv(bom.as_bytes(), "t").unwrap().len(), 2);
+        let spaced = format!("id, type, diameter_m, mass_kg, x_m, y_m\n{}", ROWS[0]);
+        assert_eq!(parse_bed_csv(spaced.as_bytes(), "t").unwrap().len(), 1);
+        let swapped = format!("id,type,mass_kg,diameter_m,x_m,y_m\n{}", ROWS[0]);
+        let e = parse_bed_csv(swapped.as_bytes(), "t")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("t:1:") && e.contains(HEADER), "{e}");
+        let e = parse_bed_csv("1,0,0.00456,4.9e-5,0.1,0.2\n".as_bytes(), "t")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("type '0'"), "{e}");
+    }
+
+    /// Sizes, masses and positions are bounded at the edge, and the message prints a number
+    /// a person can read (issue 18, classes 2 and 9).
+    #[test]
+    fn ranges_are_checked_with_readable_numbers() {
+        for (row, what) in [
+            ("1,1,1e-12,4.9e-5,0.1,0.2\n", "diameter_m"),
+            ("1,1,20,4.9e-5,0.1,0.2\n", "diameter_m"),
+            ("1,1,0.00456,1e300,0.1,0.2\n", "mass_kg"),
+            ("1,1,0.00456,4.9e-5,1e300,0.2\n", "x_m"),
+            ("1,1,0.00456,4.9e-5,0.1,-2e4\n", "y_m"),
+        ] {
+            let e = parse_bed_csv(row.as_bytes(), "t").unwrap_err().to_string();
+            assert!(e.contains(what), "{e}");
+            let digits = e
+                .split(|c: char| !c.is_ascii_digit())
+                .map(str::len)
+                .max()
+                .unwrap();
+            assert!(digits <= 24, "{e}");
         }
     }
 }

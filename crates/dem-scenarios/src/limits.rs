@@ -51,6 +51,20 @@ pub fn step_count(what: &str, duration_s: f64, dt_s: f64) -> Result<u64, Scenari
     Ok(steps as u64)
 }
 
+/// Checks a planned number of steps (e.g. a collision's budget times its phases) against the
+/// cap; returns it.
+pub fn planned_steps(what: &str, steps: f64) -> Result<u64, ScenarioError> {
+    let limit = cap("DEM_MAX_STEPS", MAX_STEPS);
+    if !(steps.is_finite() && steps >= 0.0 && steps <= limit as f64) {
+        return Err(ScenarioError::invalid(
+            what,
+            steps,
+            format!("at most {limit} steps (set DEM_MAX_STEPS to raise the cap)"),
+        ));
+    }
+    Ok(steps as u64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

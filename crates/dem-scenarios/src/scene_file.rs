@@ -197,6 +197,16 @@ impl SceneFile {
         let pos = ScenarioError::require_positive;
         pos("dt_s", self.dt_s)?;
         pos("duration_s", self.duration_s)?;
+        if (self.duration_s / self.dt_s).round() < 1.0 {
+            return Err(ScenarioError::invalid(
+                "duration_s",
+                self.duration_s,
+                format!(
+                    ">= dt_s / 2 = {} s (a shorter scene runs no step)",
+                    dem_core::error::readable(0.5 * self.dt_s)
+                ),
+            ));
+        }
         pos("output.every_s", self.output.every_s)?;
         for (k, l) in self.lattices.iter().enumerate() {
             pos(&format!("lattices[{k}].pitch_m"), l.pitch_m)?;

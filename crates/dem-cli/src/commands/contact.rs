@@ -78,22 +78,27 @@ pub fn run(a: ContactArgs) -> Result<()> {
         (Some(mass), Some(radius)) => Some(Disk { mass, radius }),
         _ => None,
     };
+    // the whole budget, checked before the first step
+    let collision = |k: u32| HeadOnCollision {
+        a: disk_a,
+        b: disk_b,
+        speed: a.speed,
+        dt: a.dt,
+        integrator: a.integrator.into(),
+        onset_phase: k as f64 / a.phases as f64,
+        time_step_guard: if a.override_dt_guard {
+            TimeStepGuard::Override
+        } else {
+            TimeStepGuard::Enforce
+        },
+    };
+    dem_scenarios::limits::planned_steps(
+        "the collisions' step budget (--dt, the law's contact time, --phases)",
+        collision(0).planned_steps(&law) as f64 * a.phases as f64,
+    )?;
     let mut outcomes = Vec::new();
     for k in 0..a.phases {
-        let collision = HeadOnCollision {
-            a: disk_a,
-            b: disk_b,
-            speed: a.speed,
-            dt: a.dt,
-            integrator: a.integrator.into(),
-            onset_phase: k as f64 / a.phases as f64,
-            time_step_guard: if a.override_dt_guard {
-                TimeStepGuard::Override
-            } else {
-                TimeStepGuard::Enforce
-            },
-        };
-        outcomes.push(collision.run(&law)?);
+        outcomes.push(collision(k).run(&law)?);
     }
     let n = outcomes.len() as f64;
     let mean = |f: &dyn Fn(&dem_core::collision::CollisionOutcome) -> f64| {

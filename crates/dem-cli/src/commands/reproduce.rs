@@ -5,6 +5,7 @@
 //! `members/ID.json` (one atomic file per finished member), `summary.json`, `README.md` and
 //! the figures `figN_….png/.svg`.
 
+use dem_scenarios::reproduce::member::LockOwner;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
@@ -243,7 +244,7 @@ pub struct MemberArgs {
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Member index (default: $SLURM_ARRAY_TASK_ID).
-    #[arg(long, value_name = "I")]
+    #[arg(long, value_name = "I", allow_negative_numbers = true)]
     index: Option<usize>,
     #[command(flatten)]
     threads: ThreadArgs,
@@ -408,8 +409,10 @@ fn member(a: MemberArgs) -> Result<()> {
 }
 
 /// While a member prepares a bed that is not there yet, other members of the same bed wait
-/// for it instead of preparing it too (`beds/KEY.lock`, created exclusively; a lock older
-/// than [`BedLock::STALE`] is taken over, e.g. after its holder was killed).
+/// for it instead of preparing it too (`beds/KEY.lock`, created exclusively, holding
+/// `HOST PID`). A lock whose holder ran on this host and is gone is taken over at once; any
+/// other is waited for, saying so, and taken over once older than [`BedLock::STALE`] (a
+/// holder on another node, killed).
 struct BedLock {
     path: Option<PathBuf>,
 }
@@ -422,6 +425,7 @@ impl BedLock {
         let snap = dir.beds().join(format!("{key}.snap"));
         let lock = dir.beds().join(format!("{key}.lock"));
         std::fs::create_dir_all(dir.beds())?;
+        let mut told = false;
         loop {
             if snap.exists() {
                 return Ok(Self { path: None });
@@ -432,17 +436,36 @@ impl BedLock {
                 .open(&lock)
             {
                 Ok(mut f) => {
-                    let _ = writeln!(f, "{}", std::process::id());
+                    let _ = writeln!(f, "{}", LockOwner::this_process().line());
                     return Ok(Self { path: Some(lock) });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let owner = std::fs::read_to_string(&lock)
+                        .ok()
+                        .and_then(|t| LockOwner::parse(&t));
                     let age = std::fs::metadata(&lock)
                         .and_then(|md| md.modified())
                         .ok()
                         .and_then(|t| t.elapsed().ok());
-                    if age.is_some_and(|a| a > Self::STALE) {
+                    let dead = owner.as_ref().is_some_and(LockOwner::is_dead);
+                    if dead || age.is_some_and(|a| a > Self::STALE) {
+                        eprintln!(
+                            "taking over {}: its holder ({}) is {}",
+                            lock.display(),
+                            owner.map_or("unknown".into(), |o| o.line()),
+                            if dead { "gone" } else { "older than an hour" }
+                        );
                         let _ = std::fs::remove_file(&lock);
                         continue;
+                    }
+                    if !told {
+                        eprintln!(
+                            "waiting for {} (bed {key} being prepared by {}); taken over if its holder dies on this host or after {} min",
+                            lock.display(),
+                            owner.map_or("an unknown process".into(), |o| format!("pid {} on {}", o.pid, o.host)),
+                            Self::STALE.as_secs() / 60
+                        );
+                        told = true;
                     }
                     std::thread::sleep(Duration::from_secs(2));
                 }

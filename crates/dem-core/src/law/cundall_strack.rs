@@ -64,11 +64,11 @@ impl CundallStrackLaw {
     pub fn validate(&self) -> Result<(), DemError> {
         self.base.validate()?;
         let r = self.tangential_stiffness_ratio;
-        if !(r.is_finite() && r >= 0.0) {
+        if !(r.is_finite() && (0.0..=1e3).contains(&r)) {
             return Err(DemError::InvalidParameter {
                 field: "law.tangential_stiffness_ratio",
                 value: r,
-                allowed: "finite and >= 0",
+                allowed: ">= 0 and <= 1e3",
             });
         }
         Ok(())
@@ -77,6 +77,10 @@ impl CundallStrackLaw {
 
 impl ContactLaw for CundallStrackLaw {
     type History = TangentialSpring;
+
+    fn validate(&self) -> Result<(), DemError> {
+        CundallStrackLaw::validate(self)
+    }
 
     #[inline(always)]
     fn force(&self, contact: &ContactKinematics) -> ContactForce {

@@ -26,6 +26,8 @@ pub const WALL_SPECIES: u16 = u16::MAX;
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::DemError;
+
 /// What a law sees of one contact. Sign conventions of `physics-spec.md` §1.2: the normal n̂
 /// points from j to i, t̂ = ẑ × n̂, and the force is the one *on i*.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -146,6 +148,13 @@ pub trait ContactLaw: Clone + Send + Sync + 'static {
     /// Binary-collision time scales for a pair with the given mass properties, used by the
     /// time-step guard.
     fn pair_scales(&self, pair: &PairInertia) -> PairScales;
+
+    /// Checks the law's parameters, naming the field and its allowed range. A world checks
+    /// its law whenever it is built (from code, a scene file or a snapshot). The default
+    /// accepts any parameters.
+    fn validate(&self) -> Result<(), DemError> {
+        Ok(())
+    }
 
     /// Short human-readable name used in reports.
     fn name(&self) -> String {

@@ -26,6 +26,11 @@ pub enum NormalDamping {
     TwoSided,
 }
 
+/// Largest accepted stiffness (N/m), damping rate (1/s) or friction coefficient of the
+/// built-in laws: far beyond any granular material (PC04: 3.2e3 N/m, 1e4 and 8e3 1/s, 0.28),
+/// and small enough that the guard's squares and products stay finite.
+pub const MAX_LAW_PARAMETER: f64 = 1e12;
+
 /// PC04's linear spring with one-sided normal dashpot and capped viscous tangential force.
 /// Missing fields in a serialized form take the paper's values.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,7 +72,9 @@ impl Pc04Law {
         self
     }
 
-    /// Checks every parameter; errors name the field and the allowed range.
+    /// Checks every parameter; errors name the field and the allowed range. Each is bounded
+    /// by [`MAX_LAW_PARAMETER`], so that no derived scale of the time-step guard (a square of
+    /// a rate, a product of two) can overflow.
     pub fn validate(&self) -> Result<(), DemError> {
         let fields = [
             ("law.stiffness", self.stiffness, true),
@@ -80,15 +87,18 @@ impl Pc04Law {
             ("law.friction", self.friction, false),
         ];
         for (field, value, strictly_positive) in fields {
-            let bad = !value.is_finite() || value < 0.0 || (strictly_positive && value == 0.0);
+            let bad = !value.is_finite()
+                || value < 0.0
+                || (strictly_positive && value == 0.0)
+                || value > MAX_LAW_PARAMETER;
             if bad {
                 return Err(DemError::InvalidParameter {
                     field,
                     value,
                     allowed: if strictly_positive {
-                        "finite and > 0"
+                        "> 0 and <= 1e12 (SI)"
                     } else {
-                        "finite and >= 0"
+                        ">= 0 and <= 1e12 (SI)"
                     },
                 });
             }
@@ -99,6 +109,10 @@ impl Pc04Law {
 
 impl ContactLaw for Pc04Law {
     type History = ();
+
+    fn validate(&self) -> Result<(), DemError> {
+        Pc04Law::validate(self)
+    }
 
     #[inline(always)]
     fn force(&self, c: &ContactKinematics) -> ContactForce {

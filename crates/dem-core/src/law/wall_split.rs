@@ -3,6 +3,7 @@
 //! split, reduced to the one distinction a boxed bed needs).
 
 use super::{ContactForce, ContactKinematics, ContactLaw, PairInertia, PairScales, WALL_SPECIES};
+use crate::error::DemError;
 
 /// `particles` for particle–particle contacts, `walls` for particle–wall ones (contacts whose
 /// `species_j` is [`WALL_SPECIES`]). Both laws share one history type.
@@ -16,6 +17,11 @@ pub struct WallSplitLaw<L: ContactLaw> {
 
 impl<L: ContactLaw> ContactLaw for WallSplitLaw<L> {
     type History = L::History;
+
+    fn validate(&self) -> Result<(), DemError> {
+        self.particles.validate()?;
+        self.walls.validate()
+    }
 
     #[inline(always)]
     fn force(&self, c: &ContactKinematics) -> ContactForce {

@@ -86,16 +86,33 @@ impl BroadPhase for CellList {
         let regular = n - self.oversized.len();
         if regular > 0 {
             // Cell edge ≥ the largest regular reach; grown when particles are spread so thin that
-            // the grid would have far more cells than particles.
+            // the grid would have far more cells than particles, in area or along either axis
+            // alone (a line of grains, or one grain flung far away): the grid never has more
+            // than ≈ 3 (4n + 64) cells, whatever the positions.
             let reach = 2.0 * r_max + skin;
-            let area = (x_hi - x_lo + reach) * (y_hi - y_lo + reach);
-            let h = reach.max((area / (4.0 * regular as f64 + 64.0)).sqrt());
+            let (width, height) = (x_hi - x_lo, y_hi - y_lo);
+            let budget = 4.0 * regular as f64 + 64.0;
+            let area = (width + reach) * (height + reach);
+            let h = reach
+                .max((area / budget).sqrt())
+                .max(width / budget)
+                .max(height / budget);
+            // finite positions give a finite h; a non-finite one (never stored by a step, which
+            // stops first) gets one cell
+            let cells_along = |extent: f64| {
+                let k = (extent / h).floor();
+                if k.is_finite() && k >= 0.0 {
+                    k.min(budget) as usize + 1
+                } else {
+                    1
+                }
+            };
             let grid = Grid {
                 x0: x_lo,
                 y0: y_lo,
                 inv_h: 1.0 / h,
-                nx: ((x_hi - x_lo) / h) as usize + 1,
-                ny: ((y_hi - y_lo) / h) as usize + 1,
+                nx: cells_along(width),
+                ny: cells_along(height),
             };
             let cells = grid.nx * grid.ny;
             // Counting sort of the regular particles by cell.

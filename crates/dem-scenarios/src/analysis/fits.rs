@@ -151,4 +151,31 @@ mod tests {
         assert!((f.r_squared - 1.0).abs() < 1e-12);
         assert!(polyfit(&t[..2], &y[..2], 2).is_err());
     }
+
+    /// Non-uniform weights against closed forms (issue 18, class 11: with every weight 1, a
+    /// mutated weight survived). A constant fitted to y = (0, 1) with w = (1, 2) minimises
+    /// β² + 4(β − 1)²: β = 4/5, weighted SSE = (4/5)² + 4 (1/5)² = 4/5. A line through
+    /// (0, 0), (1, 1), (2, 5) with the last weight 0 is the line through the first two.
+    #[test]
+    fn weights_enter_squared() {
+        let (beta, sse) =
+            weighted_least_squares(&[vec![1.0], vec![1.0]], &[0.0, 1.0], &[1.0, 2.0]).unwrap();
+        assert!((beta[0] - 0.8).abs() < 1e-14, "{beta:?}");
+        assert!((sse - 0.8).abs() < 1e-14, "{sse}");
+        let rows = [vec![1.0, 0.0], vec![1.0, 1.0], vec![1.0, 2.0]];
+        let (beta, sse) =
+            weighted_least_squares(&rows, &[0.0, 1.0, 5.0], &[1.0, 1.0, 0.0]).unwrap();
+        assert!(
+            beta[0].abs() < 1e-14 && (beta[1] - 1.0).abs() < 1e-14,
+            "{beta:?}"
+        );
+        assert!(sse.abs() < 1e-24, "{sse}");
+        // weights (1, 1, 1): the ordinary fit, β = (−1/2, 5/2), SSE = 3/2
+        let (beta, sse) = weighted_least_squares(&rows, &[0.0, 1.0, 5.0], &[1.0; 3]).unwrap();
+        assert!(
+            (beta[0] + 0.5).abs() < 1e-13 && (beta[1] - 2.5).abs() < 1e-13,
+            "{beta:?}"
+        );
+        assert!((sse - 1.5).abs() < 1e-13, "{sse}");
+    }
 }
