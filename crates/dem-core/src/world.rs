@@ -331,8 +331,10 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         &self.law
     }
 
-    /// Replaces the contact law (re-applies the time-step guard).
+    /// Replaces the contact law (validated with [`ContactLaw::validate`]; re-applies the
+    /// time-step guard).
     pub fn set_law(&mut self, law: L) -> Result<(), DemError> {
+        law.validate()?;
         let old = std::mem::replace(&mut self.law, law);
         self.forces_valid = false;
         self.next_rebuild = None;
