@@ -36,6 +36,21 @@ fn unstable_dt_is_refused_and_coarse_dt_warns() {
     assert!(warnings.iter().any(|m| m.contains("steps")), "{warnings:?}");
 }
 
+/// The limiting pair is named by the store's species tag and by the type a bed CSV gave it
+/// (tags start at 0, LAMMPS types at 1: type 3 was reported as "species 2" alone, issue 18
+/// class 9).
+#[test]
+fn the_limiting_pair_names_the_csv_type() {
+    let mut p = pair(1.0);
+    p.species[0] = 2;
+    p.species[1] = 2;
+    let err = World::new(p, vec![], Pc04Law::paper(), params_no_gravity(1e-4))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("species 2 (type 3 in a bed CSV"), "{err}");
+}
+
 #[test]
 fn excessive_overlap_stops_the_run_with_ids_step_and_time() {
     // a soft undamped law and a fast approach: the overlap passes 0.8 R

@@ -29,7 +29,7 @@ pub enum TimeStepGuard {
 /// Time scales of one pair class.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PairReport {
-    /// Which pair, e.g. "species 0 (R = 2.280e-3 m, m = 4.900e-5 kg) – wall".
+    /// Which pair, e.g. "species 0 (type 1 in a bed CSV; R = 2.280e-3 m, m = 4.900e-5 kg) – wall".
     pub pair: String,
     /// The law's binary-collision scales for it.
     pub scales: PairScales,
@@ -58,9 +58,13 @@ struct Class {
 
 impl Class {
     fn label(&self) -> String {
+        // the store's tags start at 0; a bed CSV's (LAMMPS) types at 1
         format!(
-            "species {} (R = {:.3e} m, m = {:.3e} kg)",
-            self.species, self.radius, self.mass
+            "species {} (type {} in a bed CSV; R = {:.3e} m, m = {:.3e} kg)",
+            self.species,
+            u32::from(self.species) + 1,
+            self.radius,
+            self.mass
         )
     }
 }
