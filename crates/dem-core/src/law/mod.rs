@@ -18,7 +18,7 @@ mod pc04;
 mod wall_split;
 
 pub use cundall_strack::{CundallStrackLaw, TangentialSpring, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
-pub use pc04::{NormalDamping, Pc04Law};
+pub use pc04::{NormalDamping, Pc04Law, MAX_LAW_PARAMETER};
 pub use wall_split::WallSplitLaw;
 
 /// The species tag [`ContactKinematics::species_j`] carries for a wall.

@@ -586,7 +586,7 @@ fn group_key(r: &MemberResult) -> (Variant, u64) {
     (r.member.variant, r.member.v0_m_per_s.to_bits())
 }
 
-/// The pairs: (reference, candidate) with the same [`Member::pair_key`] (the same id in
+/// The pairs: (reference, candidate) with the same [`Member::pair_key`](crate::reproduce::plan::Member::pair_key) (the same id in
 /// plans of the same sizes), in the candidate's order.
 pub fn pairs<'a>(
     reference: &'a [MemberResult],
