@@ -434,6 +434,42 @@ struct Gathered {
     inside: [bool; BLOCK],
 }
 
+impl Gathered {
+    /// Stores pair `k`'s state.
+    #[inline(always)]
+    fn put(&mut self, k: usize, r: RelativeState) {
+        self.dx[k] = r.dx;
+        self.dy[k] = r.dy;
+        self.ri[k] = r.ri;
+        self.rj[k] = r.rj;
+        self.dvx[k] = r.dvx;
+        self.dvy[k] = r.dvy;
+        self.wi[k] = r.wi;
+        self.wj[k] = r.wj;
+        self.reduced_mass[k] = r.reduced_mass;
+        self.si[k] = r.si;
+        self.sj[k] = r.sj;
+    }
+
+    /// Pair `k`'s state.
+    #[inline(always)]
+    fn get(&self, k: usize) -> RelativeState {
+        RelativeState {
+            dx: self.dx[k],
+            dy: self.dy[k],
+            ri: self.ri[k],
+            rj: self.rj[k],
+            dvx: self.dvx[k],
+            dvy: self.dvy[k],
+            wi: self.wi[k],
+            wj: self.wj[k],
+            reduced_mass: self.reduced_mass[k],
+            si: self.si[k],
+            sj: self.sj[k],
+        }
+    }
+}
+
 /// One block's computed forces (structure of arrays, zero for pairs that do not touch).
 struct Block {
     gathered: Gathered,
@@ -501,18 +537,7 @@ impl Block {
             // in valid input i < n, and j < n except for cross pairs; clamping proves the
             // bounds to the compiler
             let (i, j) = (i.min(last), j.min(last));
-            let r = PairState::gather(inp, i, j, mr[k]).relative();
-            g.dx[k] = r.dx;
-            g.dy[k] = r.dy;
-            g.ri[k] = r.ri;
-            g.rj[k] = r.rj;
-            g.dvx[k] = r.dvx;
-            g.dvy[k] = r.dvy;
-            g.wi[k] = r.wi;
-            g.wj[k] = r.wj;
-            g.reduced_mass[k] = r.reduced_mass;
-            g.si[k] = r.si;
-            g.sj[k] = r.sj;
+            g.put(k, PairState::gather(inp, i, j, mr[k]).relative());
         }
         // 2. the contacts: straight-line arithmetic over the arrays, vectorised on every SIMD
         //    path. A pair that does not touch (or is a cross pair) is zeroed with a bit mask,
@@ -520,23 +545,10 @@ impl Block {
         //    division, and the loop would stay scalar.
         let g = &self.gathered;
         let mut touching = 0usize;
-        // one index over twelve arrays of the same length: clearer than a twelve-way zip
+        // one index over the gathered arrays, `ir` and the five outputs: clearer than a zip
         #[allow(clippy::needless_range_loop)]
         for k in 0..len {
-            let r = RelativeState {
-                dx: g.dx[k],
-                dy: g.dy[k],
-                ri: g.ri[k],
-                rj: g.rj[k],
-                dvx: g.dvx[k],
-                dvy: g.dvy[k],
-                wi: g.wi[k],
-                wj: g.wj[k],
-                reduced_mass: g.reduced_mass[k],
-                si: g.si[k],
-                sj: g.sj[k],
-            };
-            let c = relative_contact(&r, |kin, _| law.force(kin));
+            let c = relative_contact(&g.get(k), |kin, _| law.force(kin));
             let f = c.force;
             let on = c.touching & g.inside[k];
             // all ones when on, else zero: x & mask is x or +0.0

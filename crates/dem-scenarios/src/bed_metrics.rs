@@ -224,42 +224,41 @@ mod tests {
         }
     }
 
-    /// A square lattice of touching disks (pitch d = 2r, 30 rows × 20 columns, columns of
-    /// alternating species), against closed forms (issue 18, class 11): every column's top is
-    /// 30 d; φ(y) in a row is √(1 − ((y − y_c)/r)²), so the bulk mean is π/4 and half of it is
-    /// reached 0.9197 r above the top row's centre; the overall fraction is the solid area
-    /// over W × that height; one grain moving at 1 m/s and one spinning at 10 rad/s give the
-    /// translational and rotational energies per grain exactly; the layer [0, 0.1) m is half
-    /// large grains.
+    /// A square lattice of touching disks (pitch d = 2r, 30 rows × 20 columns, one more grain
+    /// on top of column 0, large grains in the bottom 10 rows), against closed forms (issue
+    /// 18, class 11): the columns' tops are 31 d and 19 × 30 d; φ(y) in a row is
+    /// √(1 − ((y − y_c)/r)²), so the bulk mean is π/4 and half of it is reached 0.9197 r above
+    /// the top full row's centre; the overall fraction is the solid area over W × that height;
+    /// one grain moving at 1 m/s and one spinning at 10 rad/s give the translational and
+    /// rotational energies per grain exactly; the layer [0, 0.1) m holds 26 rows, 10 of them
+    /// large. A strip starting on column 0's centre still counts column 0.
     #[test]
     fn metrics_of_a_square_lattice() {
         use dem_core::nalgebra::Vector2;
         use dem_core::particles::ParticleSpec;
-        let (r, m) = (2.28e-3, 4.9e-5);
+        // r = 2^-9 m: every centre, difference and ratio below is exact in binary
+        let (r, m) = (1.0 / 512.0, 4.9e-5);
         let d = 2.0 * r;
         let (rows, cols) = (30, 20);
         let mut p = Particles::new();
+        let at = |c: usize, k: usize| Vector2::new((c as f64 + 0.5) * d, (k as f64 + 0.5) * d);
         for k in 0..rows {
             for c in 0..cols {
-                let species = if c % 2 == 0 {
-                    SPECIES_SMALL
-                } else {
-                    SPECIES_LARGE
-                };
-                let at = Vector2::new((c as f64 + 0.5) * d, (k as f64 + 0.5) * d);
-                p.push(ParticleSpec::at_rest(at, r, m, species)).unwrap();
+                let species = if k < 10 { SPECIES_LARGE } else { SPECIES_SMALL };
+                p.push(ParticleSpec::at_rest(at(c, k), r, m, species))
+                    .unwrap();
             }
         }
+        p.push(ParticleSpec::at_rest(at(0, rows), r, m, SPECIES_SMALL))
+            .unwrap();
         p.vx[0] = 1.0;
         p.omega[1] = 10.0;
         let width = cols as f64 * d;
         let b = bed_metrics(&p, width, 0.0);
-        let n = (rows * cols) as f64;
-        assert_eq!((b.n_small, b.n_large), (300, 300));
-        assert!(
-            (b.surface.column_top_m - rows as f64 * d).abs() < 1e-12,
-            "{b:?}"
-        );
+        let n = p.len() as f64;
+        assert_eq!((b.n_small, b.n_large), (401, 200));
+        let tops = (31.0 + 19.0 * 30.0) / 20.0 * d;
+        assert!((b.surface.column_top_m - tops).abs() < 1e-12, "{b:?}");
         let pi = std::f64::consts::PI;
         assert!((b.area_fraction_bulk - pi / 4.0).abs() < 0.01, "{b:?}");
         let u = (1.0 - (pi / 8.0) * (pi / 8.0)).sqrt(); // 0.9197
@@ -286,8 +285,16 @@ mod tests {
             b.translational_kinetic_energy_per_grain_over_m1gd1,
             translational / M1_G_D1
         ));
-        assert!(close(b.height_over_d1_column_top, rows as f64));
+        assert!(close(b.height_over_d1_column_top, tops / d));
+        assert!((b.height_over_d1_half_bulk - half / d).abs() < 0.05);
         assert_eq!(b.large_fraction_by_layer.len(), 1);
-        assert_eq!(b.large_fraction_by_layer[0].2, 0.5);
+        let (lo, hi, large) = b.large_fraction_by_layer[0];
+        assert_eq!((lo, hi), (0.0, 0.1));
+        assert_eq!(large, 200.0 / 520.0);
+        // a strip from column 0's centre: 19 columns, column 0 (31 d) in the first, columns 18
+        // and 19 (30 d) in the last
+        let strip = surface_heights(&p, 0.5 * d, width, d);
+        let want = (31.0 + 18.0 * 30.0) / 19.0 * d;
+        assert!((strip.column_top_m - want).abs() < 1e-12, "{strip:?}");
     }
 }
