@@ -854,39 +854,25 @@ fn round_two(dir: &Path, cases: &mut Vec<Case>) {
         "skin",
     ));
     // 6: a planned budget beyond DEM_MAX_STEPS is refused before the first step
+    let wall_contact = [
+        "contact",
+        "--mass-a",
+        "4.9e-5",
+        "--radius-a",
+        "2.28e-3",
+        "--wall",
+        "--speed",
+        "1",
+    ];
+    let soft_and_fine = ["--dt", "1e-10", "--stiffness", "1e-3"];
     cases.push(case(
-        &[
-            "contact",
-            "--mass-a",
-            "4.9e-5",
-            "--radius-a",
-            "2.28e-3",
-            "--wall",
-            "--speed",
-            "1",
-            "--dt",
-            "1e-10",
-            "--stiffness",
-            "1e-3",
-        ],
+        &[&wall_contact[..], &soft_and_fine].concat(),
         "DEM_MAX_STEPS",
     ));
     // 7: parameters whose derived scales would overflow
+    let absurd_damping = ["--dt", "1e-6", "--normal-damping-rate", "1e200"];
     cases.push(case(
-        &[
-            "contact",
-            "--mass-a",
-            "4.9e-5",
-            "--radius-a",
-            "2.28e-3",
-            "--wall",
-            "--speed",
-            "1",
-            "--dt",
-            "1e-6",
-            "--normal-damping-rate",
-            "1e200",
-        ],
+        &[&wall_contact[..], &absurd_damping].concat(),
         "normal_damping_rate",
     ));
     // 3: files are compared, not paths: an output hard-linked to the input bed is refused
