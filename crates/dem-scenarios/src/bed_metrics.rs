@@ -225,13 +225,13 @@ mod tests {
     }
 
     /// A square lattice of touching disks (pitch d = 2r, 30 rows × 20 columns, one more grain
-    /// on top of column 0, large grains in the bottom 10 rows), against closed forms (issue
-    /// 18, class 11): the columns' tops are 31 d and 19 × 30 d; φ(y) in a row is
+    /// on top of the first and the last column, large grains in the bottom 10 rows), against
+    /// closed forms (issue 18, class 11): the columns' tops are 2 × 31 d and 18 × 30 d; φ(y) in a row is
     /// √(1 − ((y − y_c)/r)²), so the bulk mean is π/4 and half of it is reached 0.9197 r above
     /// the top full row's centre; the overall fraction is the solid area over W × that height;
     /// one grain moving at 1 m/s and one spinning at 10 rad/s give the translational and
     /// rotational energies per grain exactly; the layer [0, 0.1) m holds 26 rows, 10 of them
-    /// large. A strip starting on column 0's centre still counts column 0.
+    /// large. A strip starting on a column's centre counts that column, and no other outside it.
     #[test]
     fn metrics_of_a_square_lattice() {
         use dem_core::nalgebra::Vector2;
@@ -249,22 +249,25 @@ mod tests {
                     .unwrap();
             }
         }
-        p.push(ParticleSpec::at_rest(at(0, rows), r, m, SPECIES_SMALL))
-            .unwrap();
+        for c in [0, cols - 1] {
+            p.push(ParticleSpec::at_rest(at(c, rows), r, m, SPECIES_SMALL))
+                .unwrap();
+        }
         p.vx[0] = 1.0;
         p.omega[1] = 10.0;
         let width = cols as f64 * d;
         let b = bed_metrics(&p, width, 0.0);
         let n = p.len() as f64;
-        assert_eq!((b.n_small, b.n_large), (401, 200));
-        let tops = (31.0 + 19.0 * 30.0) / 20.0 * d;
+        assert_eq!((b.n_small, b.n_large), (402, 200));
+        let tops = (2.0 * 31.0 + 18.0 * 30.0) / 20.0 * d;
         assert!((b.surface.column_top_m - tops).abs() < 1e-12, "{b:?}");
         let pi = std::f64::consts::PI;
         assert!((b.area_fraction_bulk - pi / 4.0).abs() < 0.01, "{b:?}");
         let u = (1.0 - (pi / 8.0) * (pi / 8.0)).sqrt(); // 0.9197
         let half = (rows as f64 - 0.5) * d + u * r;
+        // the binned estimator reads 0.005 d low here (bins of 0.1 d, interpolated)
         assert!(
-            (b.surface.half_bulk_m - half).abs() < 0.05 * d,
+            (b.surface.half_bulk_m - half).abs() < 0.01 * d,
             "{} vs {half}",
             b.surface.half_bulk_m
         );
@@ -286,15 +289,19 @@ mod tests {
             translational / M1_G_D1
         ));
         assert!(close(b.height_over_d1_column_top, tops / d));
-        assert!((b.height_over_d1_half_bulk - half / d).abs() < 0.05);
+        assert!((b.height_over_d1_half_bulk - half / d).abs() < 0.01);
         assert_eq!(b.large_fraction_by_layer.len(), 1);
         let (lo, hi, large) = b.large_fraction_by_layer[0];
         assert_eq!((lo, hi), (0.0, 0.1));
         assert_eq!(large, 200.0 / 520.0);
         // a strip from column 0's centre: 19 columns, column 0 (31 d) in the first, columns 18
-        // and 19 (30 d) in the last
+        // and 19 (30 d and 31 d) in the last
         let strip = surface_heights(&p, 0.5 * d, width, d);
-        let want = (31.0 + 18.0 * 30.0) / 19.0 * d;
+        let want = (2.0 * 31.0 + 17.0 * 30.0) / 19.0 * d;
         assert!((strip.column_top_m - want).abs() < 1e-12, "{strip:?}");
+        // a strip from column 1's centre to column 9's: columns 1-8 only (30 d), neither
+        // taller column
+        let strip = surface_heights(&p, 1.5 * d, 9.5 * d, d);
+        assert!((strip.column_top_m - 30.0 * d).abs() < 1e-12, "{strip:?}");
     }
 }
