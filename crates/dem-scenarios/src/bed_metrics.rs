@@ -229,8 +229,8 @@ mod tests {
     /// closed forms (issue 18, class 11): the columns' tops are 2 × 31 d and 18 × 30 d; φ(y) in a row is
     /// √(1 − ((y − y_c)/r)²), so the bulk mean is π/4 and half of it is reached 0.9197 r above
     /// the top full row's centre; the overall fraction is the solid area over W × that height;
-    /// one grain moving at 1 m/s and one spinning at 10 rad/s give the translational and
-    /// rotational energies per grain exactly; the layer [0, 0.1) m holds 26 rows, 10 of them
+    /// grains moving at 1 m/s (x) and 0.5 m/s (y) and one spinning at 10 rad/s give the
+    /// translational and rotational energies per grain exactly; the layer [0, 0.1) m holds 26 rows, 10 of them
     /// large. A strip starting on a column's centre counts that column, and no other outside it.
     #[test]
     fn metrics_of_a_square_lattice() {
@@ -254,6 +254,7 @@ mod tests {
                 .unwrap();
         }
         p.vx[0] = 1.0;
+        p.vy[2] = 0.5;
         p.omega[1] = 10.0;
         let width = cols as f64 * d;
         let b = bed_metrics(&p, width, 0.0);
@@ -273,7 +274,7 @@ mod tests {
         );
         let overall = n * pi * r * r / (width * b.surface.half_bulk_m);
         assert!((b.area_fraction_overall - overall).abs() < 1e-12);
-        let translational = 0.5 * m / n;
+        let translational = 0.5 * m * (1.0 + 0.25) / n;
         let rotational = 0.5 * (0.5 * m * r * r) * 100.0 / n;
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
         assert!(close(
