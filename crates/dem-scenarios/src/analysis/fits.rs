@@ -178,4 +178,20 @@ mod tests {
         );
         assert!((sse - 1.5).abs() < 1e-13, "{sse}");
     }
+
+    /// Shapes that give no fit are refused, each on its own (the full mutation run of issue
+    /// 18 left each clause of the check alive): no column, fewer rows than unknowns, y or w
+    /// of another length, and a singular system (two identical rows for two unknowns).
+    #[test]
+    fn shapes_without_a_fit_are_refused() {
+        let two = [vec![1.0, 0.0], vec![1.0, 1.0]];
+        assert!(weighted_least_squares(&two, &[0.0, 1.0], &[1.0, 1.0]).is_ok());
+        assert!(weighted_least_squares(&[vec![], vec![]], &[0.0, 1.0], &[1.0, 1.0]).is_err());
+        assert!(weighted_least_squares(&two[..1], &[0.0], &[1.0]).is_err());
+        assert!(weighted_least_squares(&two, &[0.0], &[1.0, 1.0]).is_err());
+        assert!(weighted_least_squares(&two, &[0.0, 1.0], &[1.0]).is_err());
+        let same = [vec![1.0, 1.0], vec![1.0, 1.0]];
+        let e = weighted_least_squares(&same, &[0.0, 1.0], &[1.0, 1.0]).unwrap_err();
+        assert!(e.to_string().contains("singular"), "{e}");
+    }
 }
