@@ -188,8 +188,11 @@ mod tests {
         assert!(weighted_least_squares(&two, &[0.0, 1.0], &[1.0, 1.0]).is_ok());
         assert!(weighted_least_squares(&[vec![], vec![]], &[0.0, 1.0], &[1.0, 1.0]).is_err());
         assert!(weighted_least_squares(&two[..1], &[0.0], &[1.0]).is_err());
-        assert!(weighted_least_squares(&two, &[0.0], &[1.0, 1.0]).is_err());
-        assert!(weighted_least_squares(&two, &[0.0, 1.0], &[1.0]).is_err());
+        // three rows for two unknowns: a y or w one short would still leave a solvable
+        // system if the lengths were not checked
+        let three = [vec![1.0, 0.0], vec![1.0, 1.0], vec![1.0, 2.0]];
+        assert!(weighted_least_squares(&three, &[0.0, 1.0], &[1.0; 3]).is_err());
+        assert!(weighted_least_squares(&three, &[0.0, 1.0, 2.0], &[1.0; 2]).is_err());
         let same = [vec![1.0, 1.0], vec![1.0, 1.0]];
         let e = weighted_least_squares(&same, &[0.0, 1.0], &[1.0, 1.0]).unwrap_err();
         assert!(e.to_string().contains("singular"), "{e}");
