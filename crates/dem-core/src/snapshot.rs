@@ -25,6 +25,8 @@ pub const FORMAT_VERSION: u32 = 1;
 /// Largest payload accepted when loading, bytes (1 GiB).
 pub const MAX_PAYLOAD: u64 = 1 << 30;
 const HEADER_LEN: usize = 8 + 4 + 8 + 4;
+/// Largest snapshot file, bytes: the largest payload and its header.
+pub const MAX_FILE_BYTES: u64 = MAX_PAYLOAD + HEADER_LEN as u64;
 
 /// The full state of a world: everything needed to continue a run bit-identically.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -184,7 +186,7 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
             path: path.display().to_string(),
             source,
         })?;
-        if meta.len() > MAX_PAYLOAD + HEADER_LEN as u64 {
+        if meta.len() > MAX_FILE_BYTES {
             return Err(err(
                 path,
                 format!("file of {} bytes is too large", meta.len()),

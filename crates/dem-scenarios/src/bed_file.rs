@@ -12,8 +12,8 @@ use crate::error::ScenarioError;
 use crate::grains::PC04_WIDTH;
 use crate::import::parse_bed_bytes;
 
-/// Largest bed file read, bytes (a snapshot's largest payload and its header).
-pub const MAX_BED_FILE_BYTES: u64 = dem_core::snapshot::MAX_PAYLOAD + 64;
+/// Largest bed file read, bytes: the largest snapshot file.
+pub const MAX_BED_FILE_BYTES: u64 = dem_core::snapshot::MAX_FILE_BYTES;
 
 /// Where a bed came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
