@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use pc04_dem::core::law::NormalDamping;
+use pc04_dem::engine::law::NormalDamping;
 use pc04_dem::scenarios::bed_file::load_bed;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -2,7 +2,7 @@
 //! mixture) and a custom projectile (a 30 mm, 12 g disk), through the library API only.
 //! `cargo run --release --example custom_scene` (about 15 s).
 
-use pc04_dem::core::law::{NormalDamping, Pc04Law};
+use pc04_dem::engine::law::{NormalDamping, Pc04Law};
 use pc04_dem::scenarios::bed::BedConfig;
 use pc04_dem::scenarios::drop::{DropConfig, DropRun};
 use pc04_dem::scenarios::drop_summary::summarize;

@@ -14,18 +14,13 @@ impl ContactLaw for Hertzian {
 
     fn force(&self, c: &ContactKinematics) -> ContactForce {
         let f = self.k * c.overlap * c.overlap.sqrt();
-        ContactForce {
-            normal: f,
-            normal_elastic: f,
-            tangential: 0.0,
-        }
+        ContactForce::new(f, f, 0.0)
     }
 
-    fn pair_scales(&self, pair: &PairInertia) -> PairScales {
-        // Hertz: δ_max = (5 m_r v² / 4k)^{2/5}, t_c = 2.9432 δ_max / v (2∫₀¹ dx/√(1−x^{5/2}) = 2.9432);
-        // quoted at v = 1 m/s
+    fn pair_scales(&self, pair: &PairInertia, v: f64) -> PairScales {
+        // Hertz: δ_max = (5 m_r v² / 4k)^{2/5}, t_c = 2.9432 δ_max / v (2∫₀¹ dx/√(1−x^{5/2}) = 2.9432)
         let m = pair.reduced_mass();
-        let t_c = 2.943_206 * (1.25 * m / self.k).powf(0.4);
+        let t_c = 2.943_206 * (1.25 * m * v * v / self.k).powf(0.4) / v;
         PairScales {
             contact_duration_s: t_c,
             critical_time_step_s: t_c / 5.0,

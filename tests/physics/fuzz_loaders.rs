@@ -7,7 +7,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
-use pc04_dem::core::prelude::*;
+use pc04_dem::engine::prelude::*;
 use pc04_dem::scenarios::import::parse_bed_csv;
 use pc04_dem::scenarios::scene_file::SceneFile;
 use rand::{RngExt, SeedableRng};

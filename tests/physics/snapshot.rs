@@ -74,13 +74,19 @@ fn damaged_and_foreign_files_are_errors() {
             .unwrap_err()
             .to_string();
     assert!(e.contains("magic"), "{e}");
-    // future version
-    let mut v2 = bytes.clone();
-    v2[8..12].copy_from_slice(&2u32.to_le_bytes());
-    assert!(Snapshot::<Pc04Law>::from_bytes(&v2, p)
-        .unwrap_err()
-        .to_string()
-        .contains("version"));
+    // future version, and a format-2 payload labelled format 1 (the header decides the
+    // decoder: a mislabelled file is an error, not a misread one)
+    for version in [3u32, 1] {
+        let mut other = bytes.clone();
+        other[8..12].copy_from_slice(&version.to_le_bytes());
+        let e = Snapshot::<Pc04Law>::from_bytes(&other, p)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("version") || e.contains("decode") || e.contains("trailing"),
+            "{e}"
+        );
+    }
     // missing file
     assert!(Snapshot::<Pc04Law>::load(&tmp("does-not-exist.snap")).is_err());
 }
@@ -98,4 +104,36 @@ fn save_is_atomic_and_leaves_no_temporary() {
         .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
         .collect();
     assert!(leftovers.is_empty());
+}
+
+/// Format 2 keeps a wall's velocity and the stated impact speed; the committed bed, written
+/// in format 1, still loads (walls at rest, the default impact speed).
+#[test]
+fn moving_walls_and_impact_speed_survive_and_format_one_still_loads() {
+    let mut w = world(Integrator::HalfStepVelocity);
+    w.set_wall_velocity(2, Vector2::new(-0.01, 0.0)).unwrap();
+    w.set_params(SimParams {
+        max_impact_speed: 3.5,
+        ..*w.params()
+    })
+    .unwrap();
+    w.run(100).unwrap();
+    let path = tmp("moving.snap");
+    w.snapshot().save(&path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 2);
+    let loaded = Snapshot::<Pc04Law>::load(&path).unwrap();
+    assert_eq!(loaded.walls[2].velocity, Vector2::new(-0.01, 0.0));
+    assert_eq!(loaded.walls[2].point.x, w.walls()[2].point.x);
+    assert_eq!(loaded.params.max_impact_speed, 3.5);
+    let committed =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/bed_w75_h60_seed1.snap");
+    let bytes = std::fs::read(&committed).unwrap();
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 1);
+    let old = Snapshot::<Pc04Law>::load(&committed).unwrap();
+    assert!(old.walls.iter().all(|w| !w.is_moving()));
+    assert_eq!(
+        old.params.max_impact_speed,
+        dem_core::world::DEFAULT_MAX_IMPACT_SPEED
+    );
 }

@@ -66,14 +66,17 @@ impl HeadOnCollision {
             mass: f64::INFINITY,
             radius: f64::INFINITY,
         });
-        law.pair_scales(&PairInertia {
-            mass_i: self.a.mass,
-            mass_j: b.mass,
-            radius_i: self.a.radius,
-            radius_j: b.radius,
-            inertia_i: solid_disk_inertia(self.a.mass, self.a.radius),
-            inertia_j: solid_disk_inertia(b.mass, b.radius),
-        })
+        law.pair_scales(
+            &PairInertia {
+                mass_i: self.a.mass,
+                mass_j: b.mass,
+                radius_i: self.a.radius,
+                radius_j: b.radius,
+                inertia_i: solid_disk_inertia(self.a.mass, self.a.radius),
+                inertia_j: solid_disk_inertia(b.mass, b.radius),
+            },
+            self.speed,
+        )
     }
 
     /// The most steps [`Self::run`] takes before it gives up: 100 contact durations (at most
@@ -136,6 +139,7 @@ impl HeadOnCollision {
             // checked above against this pair's own limit
             time_step_guard: TimeStepGuard::Override,
             drag_rate: 0.0,
+            max_impact_speed: self.speed.min(crate::world::MAX_IMPACT_SPEED),
         };
         let scales = self.scales(law);
         if self.dt > scales.critical_time_step_s && self.time_step_guard == TimeStepGuard::Enforce {

@@ -347,6 +347,8 @@ fn relative_contact(
             reduced_mass: s.reduced_mass,
             species_i: s.si,
             species_j: s.sj,
+            radius_i: s.ri,
+            radius_j: s.rj,
         },
         touching,
     );
@@ -744,8 +746,11 @@ fn wall_contact_with(
     }
     let (nx, ny) = (wall.normal.x, wall.normal.y);
     let li = ri - 0.5 * overlap;
-    let normal_velocity = inp.vx[i] * nx + inp.vy[i] * ny;
-    let tangential_velocity = -inp.vx[i] * ny + inp.vy[i] * nx - li * inp.omega[i];
+    // relative to the wall (exactly the particle's velocity for a wall at rest)
+    let vx = inp.vx[i] - wall.velocity.x;
+    let vy = inp.vy[i] - wall.velocity.y;
+    let normal_velocity = vx * nx + vy * ny;
+    let tangential_velocity = -vx * ny + vy * nx - li * inp.omega[i];
     let kin = ContactKinematics {
         overlap,
         normal_velocity,
@@ -753,6 +758,8 @@ fn wall_contact_with(
         reduced_mass: 1.0 / inp.inv_mass[i],
         species_i: inp.species[i],
         species_j: crate::law::WALL_SPECIES,
+        radius_i: ri,
+        radius_j: f64::INFINITY,
     };
     let force = force(&kin);
     Some((

@@ -16,6 +16,7 @@ pub fn readable(v: f64) -> String {
 /// Everything that can go wrong in `dem-core`. Messages name the field or particle, the value
 /// and what was allowed.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum DemError {
     /// An input value is outside its allowed range.
     #[error("invalid {field} = {}: allowed {allowed}", readable(*.value))]
@@ -108,8 +109,9 @@ pub enum DemError {
         /// What went wrong.
         reason: String,
     },
-    /// An I/O error with the path it concerned.
-    #[error("{path}: {source}")]
+    /// An I/O error with the path it concerned. Its message names the path; the I/O error
+    /// is its [`source`](std::error::Error::source) (shown by `{:#}` in `anyhow`).
+    #[error("{path}")]
     Io {
         /// File path.
         path: String,
@@ -117,4 +119,17 @@ pub enum DemError {
         #[source]
         source: std::io::Error,
     },
+}
+
+/// An error's message followed by those of its sources, joined by ": " (what `anyhow`'s
+/// `{:#}` prints), for a report or a status line that keeps the whole cause.
+pub fn report(error: &dyn std::error::Error) -> String {
+    let mut out = error.to_string();
+    let mut cause = error.source();
+    while let Some(e) = cause {
+        out.push_str(": ");
+        out.push_str(&e.to_string());
+        cause = e.source();
+    }
+    out
 }

@@ -71,8 +71,14 @@ impl Class {
 
 impl TimeStepReport {
     /// Computes the scales of all distinct (species, mass, radius) classes present, pairwise
-    /// and against a wall if the scene has walls.
-    pub fn new<L: ContactLaw>(law: &L, particles: &Particles, walls: &[Wall]) -> Self {
+    /// and against a wall if the scene has walls, each for a head-on impact at
+    /// `impact_speed` (m/s).
+    pub fn new<L: ContactLaw>(
+        law: &L,
+        particles: &Particles,
+        walls: &[Wall],
+        impact_speed: f64,
+    ) -> Self {
         let mut classes: Vec<Class> = Vec::new();
         let mut keys: Vec<(u16, u64, u64)> = Vec::new();
         for i in 0..particles.len() {
@@ -114,7 +120,7 @@ impl TimeStepReport {
                 };
                 pairs.push(PairReport {
                     pair: format!("{} – {}", ca.label(), cb.label()),
-                    scales: law.pair_scales(&inertia),
+                    scales: law.pair_scales(&inertia, impact_speed),
                 });
             }
             if !walls.is_empty() {
@@ -128,7 +134,7 @@ impl TimeStepReport {
                 };
                 pairs.push(PairReport {
                     pair: format!("{} – wall", ca.label()),
-                    scales: law.pair_scales(&inertia),
+                    scales: law.pair_scales(&inertia, impact_speed),
                 });
             }
         }

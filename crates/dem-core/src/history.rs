@@ -33,6 +33,30 @@ impl<H: Copy + Default> ContactHistory<H> {
         self.walls.clear();
     }
 
+    /// Renumbers the particles of every key after a removal (`map[old]` is the new index,
+    /// `None` if removed; increasing where kept, so the keys stay sorted) and drops the keys
+    /// of removed particles. The values of the remaining contacts are kept.
+    pub fn renumber(&mut self, map: &[Option<u32>]) {
+        let new = |i: u32| map.get(i as usize).copied().flatten();
+        let keep = |keys: &mut Vec<[u32; 2]>, values: &mut Vec<H>, second_is_particle| {
+            let mut w = 0;
+            for r in 0..keys.len() {
+                let [a, b] = keys[r];
+                let b_new = if second_is_particle { new(b) } else { Some(b) };
+                if let (Some(a), Some(b)) = (new(a), b_new) {
+                    keys[w] = [a, b];
+                    values[w] = values[r];
+                    w += 1;
+                }
+            }
+            keys.truncate(w);
+            values.truncate(w);
+        };
+        keep(&mut self.pair_keys, &mut self.pairs, true);
+        keep(&mut self.wall_keys, &mut self.walls, false);
+        self.version = None;
+    }
+
     /// Aligns the values with the candidate lists of neighbour-list version `version`.
     pub fn align(&mut self, version: u64, pairs: &[[u32; 2]], walls: &[WallCandidate]) {
         if self.version == Some(version) {

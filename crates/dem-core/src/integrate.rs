@@ -58,6 +58,9 @@ pub(crate) struct RangeConst<'a> {
     pub limit_sq: f64,
     pub dt: f64,
     pub gravity: Vector2<f64>,
+    /// Per-particle body acceleration added to gravity, m/s² (empty when off).
+    pub body_acceleration_x: &'a [f64],
+    pub body_acceleration_y: &'a [f64],
     pub drag: f64,
 }
 
@@ -73,6 +76,8 @@ impl<'a> RangeConst<'a> {
             fixed: &self.fixed[start..end],
             reference_x: refs(self.reference_x),
             reference_y: refs(self.reference_y),
+            body_acceleration_x: refs(self.body_acceleration_x),
+            body_acceleration_y: refs(self.body_acceleration_y),
             ..*self
         }
     }
@@ -101,6 +106,8 @@ struct Body {
     inv_mass: f64,
     inertia: f64,
     inv_inertia: f64,
+    /// Gravity plus the body acceleration, m/s².
+    gravity: Vector2<f64>,
 }
 
 impl Body {
@@ -112,7 +119,21 @@ impl Body {
             inv_mass: c.inv_mass[k],
             inertia: c.inertia[k],
             inv_inertia: c.inv_inertia[k],
+            gravity: gravity_of(c, k),
         }
+    }
+}
+
+/// The acceleration of the field on particle k: gravity, plus its body acceleration if set.
+#[inline(always)]
+fn gravity_of(c: &RangeConst<'_>, k: usize) -> Vector2<f64> {
+    if c.body_acceleration_x.is_empty() {
+        c.gravity
+    } else {
+        Vector2::new(
+            c.gravity.x + c.body_acceleration_x[k],
+            c.gravity.y + c.body_acceleration_y[k],
+        )
     }
 }
 
@@ -148,8 +169,8 @@ fn drifted(
         px,
         py,
         pw,
-        fx: m * c.gravity.x,
-        fy: m * c.gravity.y,
+        fx: m * body.gravity.x,
+        fy: m * body.gravity.y,
         tq: 0.0,
     }
 }
@@ -180,14 +201,10 @@ pub(crate) fn drift_span(
     skip: Option<&[bool]>,
 ) -> bool {
     let c = c.slice(start, end);
-    let predicted = s.predicted.is_some();
-    match (skip, predicted, c.drag > 0.0) {
-        (None, false, false) => drift_loop::<false, false, false>(s, &c, start, end, &[]),
-        (Some(m), false, false) => drift_loop::<true, false, false>(s, &c, start, end, m),
-        (None, true, _) => drift_loop::<false, true, true>(s, &c, start, end, &[]),
-        (Some(m), true, _) => drift_loop::<true, true, true>(s, &c, start, end, m),
-        (None, false, true) => drift_loop::<false, false, true>(s, &c, start, end, &[]),
-        (Some(m), false, true) => drift_loop::<true, false, true>(s, &c, start, end, m),
+    if c.body_acceleration_x.is_empty() {
+        drift_variant::<false>(s, &c, start, end, skip);
+    } else {
+        drift_variant::<true>(s, &c, start, end, skip);
     }
     let len = end - start;
     if c.reference_x.len() != len {
@@ -204,11 +221,31 @@ pub(crate) fn drift_span(
     exceeded
 }
 
+/// [`drift_loop`]'s variant for these flags (`FIELD`: a body acceleration is set).
+#[inline(always)]
+fn drift_variant<const FIELD: bool>(
+    s: &mut RangeState<'_>,
+    c: &RangeConst<'_>,
+    start: usize,
+    end: usize,
+    skip: Option<&[bool]>,
+) {
+    let predicted = s.predicted.is_some();
+    match (skip, predicted, c.drag > 0.0) {
+        (None, false, false) => drift_loop::<false, false, false, FIELD>(s, c, start, end, &[]),
+        (Some(m), false, false) => drift_loop::<true, false, false, FIELD>(s, c, start, end, m),
+        (None, true, _) => drift_loop::<false, true, true, FIELD>(s, c, start, end, &[]),
+        (Some(m), true, _) => drift_loop::<true, true, true, FIELD>(s, c, start, end, m),
+        (None, false, true) => drift_loop::<false, false, true, FIELD>(s, c, start, end, &[]),
+        (Some(m), false, true) => drift_loop::<true, false, true, FIELD>(s, c, start, end, m),
+    }
+}
+
 /// The loop of [`drift_span`], monomorphised so that each variant is branch-free (and
 /// vectorises): `MASKED` honours `skip`, `PREDICTED` writes predicted velocities, `DRAG`
-/// adds the global drag. `c` is already cut to the span.
+/// adds the global drag, `FIELD` the body acceleration. `c` is already cut to the span.
 #[inline(always)]
-fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool>(
+fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool, const FIELD: bool>(
     s: &mut RangeState<'_>,
     c: &RangeConst<'_>,
     start: usize,
@@ -216,6 +253,11 @@ fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool>(
     skip: &[bool],
 ) {
     let len = end - start;
+    let (bax, bay) = if FIELD {
+        (&c.body_acceleration_x[..len], &c.body_acceleration_y[..len])
+    } else {
+        (&[][..], &[][..])
+    };
     let (x, y) = (&mut s.x[start..end], &mut s.y[start..end]);
     let (vx, vy, w) = (
         &mut s.vx[start..end],
@@ -268,6 +310,11 @@ fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool>(
             inv_mass: inv_mass[k],
             inertia: inertia[k],
             inv_inertia: inv_inertia[k],
+            gravity: if FIELD {
+                Vector2::new(c.gravity.x + bax[k], c.gravity.y + bay[k])
+            } else {
+                c.gravity
+            },
         };
         let mut d = drifted(c, body, x[k], y[k], vx[k], vy[k], w[k], fx[k], fy[k], tq[k]);
         if DRAG {
@@ -324,8 +371,9 @@ pub(crate) fn drift_one(s: &mut RangeState<'_>, c: &RangeConst<'_>, k: usize) {
 pub(crate) fn start_forces(s: &mut RangeState<'_>, c: &RangeConst<'_>) {
     for k in 0..s.x.len() {
         let (m, i) = (c.mass[k], c.inertia[k]);
-        s.fx[k] = m * c.gravity.x;
-        s.fy[k] = m * c.gravity.y;
+        let g = gravity_of(c, k);
+        s.fx[k] = m * g.x;
+        s.fy[k] = m * g.y;
         s.torque[k] = 0.0;
         if c.drag > 0.0 {
             s.fx[k] -= c.drag * m * s.vx[k];

@@ -38,8 +38,8 @@ pub mod prelude {
     pub use crate::guard::{TimeStepGuard, TimeStepReport};
     pub use crate::integrate::Integrator;
     pub use crate::law::{
-        ContactForce, ContactKinematics, ContactLaw, CundallStrackLaw, NormalDamping, PairInertia,
-        PairScales, Pc04Law, TangentialSpring,
+        ContactForce, ContactKinematics, ContactLaw, CundallStrackLaw, HertzMindlinLaw,
+        NormalDamping, PairInertia, PairScales, Pc04Law, TangentialSpring,
     };
     pub use crate::neighbors::{BroadPhase, BruteForce, CellList, ParryBvh, VerletList};
     pub use crate::observe::{Body, ContactObserver, ContactRecord, NoObserver};

@@ -309,6 +309,29 @@ impl Particles {
                 allowed: "a permutation of 0..len",
             });
         }
+        self.select(order);
+        Ok(())
+    }
+
+    /// Keeps the particles for which `keep(index)` is true, in their order. Returns, for
+    /// every old index, its new index (`None` if removed).
+    pub fn retain(&mut self, mut keep: impl FnMut(usize) -> bool) -> Vec<Option<u32>> {
+        let mut map = Vec::with_capacity(self.len());
+        let mut kept = Vec::with_capacity(self.len());
+        for i in 0..self.len() {
+            if keep(i) {
+                map.push(Some(kept.len() as u32));
+                kept.push(i);
+            } else {
+                map.push(None);
+            }
+        }
+        self.select(&kept);
+        map
+    }
+
+    /// Replaces every array by its entries at `order` (old indices, each < len).
+    fn select(&mut self, order: &[usize]) {
         fn apply<T: Copy>(v: &mut Vec<T>, order: &[usize]) {
             let new: Vec<T> = order.iter().map(|&k| v[k]).collect();
             *v = new;
@@ -329,6 +352,5 @@ impl Particles {
         apply(&mut self.inv_inertia, order);
         apply(&mut self.species, order);
         apply(&mut self.fixed, order);
-        Ok(())
     }
 }

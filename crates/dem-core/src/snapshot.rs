@@ -20,8 +20,13 @@ use crate::world::SimParams;
 
 /// Magic bytes at the start of every snapshot file.
 pub const MAGIC: &[u8; 8] = b"DEMSNAP\0";
-/// Current format version.
-pub const FORMAT_VERSION: u32 = 1;
+/// Current format version: 2 (walls with a velocity, [`SimParams::max_impact_speed`]).
+/// Version 1 files are still read: their walls are at rest and their impact speed is
+/// [`DEFAULT_MAX_IMPACT_SPEED`](crate::world::DEFAULT_MAX_IMPACT_SPEED).
+pub const FORMAT_VERSION: u32 = 2;
+
+/// Oldest format version this build reads.
+pub const OLDEST_FORMAT_VERSION: u32 = 1;
 /// Largest payload accepted when loading, bytes (1 GiB).
 pub const MAX_PAYLOAD: u64 = 1 << 30;
 const HEADER_LEN: usize = 8 + 4 + 8 + 4;
@@ -55,6 +60,79 @@ struct Payload<L> {
     snapshot: Snapshot<L>,
 }
 
+/// Format 1's payload: walls without a velocity, parameters without an impact speed.
+#[derive(Deserialize)]
+struct PayloadV1<L> {
+    law_type: String,
+    snapshot: SnapshotV1<L>,
+}
+
+#[derive(Deserialize)]
+struct SnapshotV1<L> {
+    particles: Particles,
+    walls: Vec<WallV1>,
+    law: L,
+    params: SimParamsV1,
+    time: f64,
+    step: u64,
+    forces_valid: bool,
+    max_overlap_ratio_seen: f64,
+}
+
+#[derive(Deserialize)]
+struct WallV1 {
+    point: nalgebra::Vector2<f64>,
+    normal: nalgebra::Vector2<f64>,
+}
+
+#[derive(Deserialize)]
+struct SimParamsV1 {
+    dt: f64,
+    gravity: nalgebra::Vector2<f64>,
+    integrator: crate::integrate::Integrator,
+    skin: f64,
+    max_overlap_ratio: f64,
+    time_step_guard: crate::guard::TimeStepGuard,
+    drag_rate: f64,
+}
+
+impl<L> PayloadV1<L> {
+    fn upgrade(self) -> Payload<L> {
+        let s = self.snapshot;
+        let p = s.params;
+        Payload {
+            law_type: self.law_type,
+            snapshot: Snapshot {
+                particles: s.particles,
+                walls: s
+                    .walls
+                    .into_iter()
+                    .map(|w| Wall {
+                        point: w.point,
+                        normal: w.normal,
+                        velocity: nalgebra::Vector2::zeros(),
+                    })
+                    .collect(),
+                law: s.law,
+                params: SimParams {
+                    dt: p.dt,
+                    gravity: p.gravity,
+                    integrator: p.integrator,
+                    skin: p.skin,
+                    max_overlap_ratio: p.max_overlap_ratio,
+                    time_step_guard: p.time_step_guard,
+                    drag_rate: p.drag_rate,
+                    max_impact_speed: crate::world::DEFAULT_MAX_IMPACT_SPEED,
+                },
+                time: s.time,
+                step: s.step,
+                forces_valid: s.forces_valid,
+                max_overlap_ratio_seen: s.max_overlap_ratio_seen,
+            },
+        }
+    }
+}
+
 fn err(path: &Path, reason: impl Into<String>) -> DemError {
     DemError::Snapshot {
         path: path.display().to_string(),
@@ -86,11 +164,12 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
             return Err(err(path, "not a dem snapshot (bad magic bytes)"));
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != FORMAT_VERSION {
+        if !(OLDEST_FORMAT_VERSION..=FORMAT_VERSION).contains(&version) {
             return Err(err(
                 path,
                 format!(
-                    "format version {version} is not supported (this build reads {FORMAT_VERSION})"
+                    "format version {version} is not supported (this build reads \
+                     {OLDEST_FORMAT_VERSION} to {FORMAT_VERSION})"
                 ),
             ));
         }
@@ -110,8 +189,14 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
             return Err(err(path, "checksum mismatch: the file is corrupted"));
         }
         let config = bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>();
-        let (payload, used): (Payload<L>, usize) = bincode::serde::decode_from_slice(body, config)
-            .map_err(|e| err(path, format!("cannot decode payload: {e}")))?;
+        let decode_error = |e| err(path, format!("cannot decode payload: {e}"));
+        let (payload, used): (Payload<L>, usize) = if version == 1 {
+            let (old, used): (PayloadV1<L>, usize) =
+                bincode::serde::decode_from_slice(body, config).map_err(decode_error)?;
+            (old.upgrade(), used)
+        } else {
+            bincode::serde::decode_from_slice(body, config).map_err(decode_error)?
+        };
         if used != body.len() {
             return Err(err(path, "trailing bytes after the payload"));
         }

@@ -1,21 +1,29 @@
-//! Rigid flat walls as half-planes of infinite mass.
+//! Rigid flat walls as half-planes of infinite mass, at rest or moving at a prescribed
+//! velocity (kinematic walls: a piston, a shear plate).
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::error::DemError;
 
-/// A rigid, infinite, immobile half-plane wall `{ r : (r − point)·normal ≥ 0 }` is the allowed side.
+/// Largest accepted component of a wall's velocity, m/s.
+pub const MAX_WALL_SPEED: f64 = 1e3;
+
+/// A rigid, infinite half-plane wall `{ r : (r − point)·normal ≥ 0 }` is the allowed side.
 ///
 /// A disk of radius R whose centre lies at signed distance `s = (r − point)·normal` from the
 /// wall overlaps it by δ = R − s when δ > 0. The contact normal is `normal` (pointing into the
-/// allowed region), the lever arm R − δ/2, the reduced mass the particle's mass.
+/// allowed region), the lever arm R − δ/2, the reduced mass the particle's mass, and the
+/// relative velocity the particle's minus the wall's. A wall with a non-zero `velocity`
+/// translates rigidly (no rotation) by `velocity`·Δt every step, whatever the forces on it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Wall {
     /// A point on the wall surface, m.
     pub point: Vector2<f64>,
     /// Unit normal pointing into the region where particles live.
     pub normal: Vector2<f64>,
+    /// Prescribed translation velocity, m/s (zero: at rest).
+    pub velocity: Vector2<f64>,
 }
 
 impl Wall {
@@ -32,12 +40,34 @@ impl Wall {
         Ok(Self {
             point,
             normal: normal / len,
+            velocity: Vector2::zeros(),
         })
     }
 
+    /// The same wall moving at `velocity` (m/s); see [`Wall::validate`] for the range.
+    pub fn with_velocity(mut self, velocity: Vector2<f64>) -> Self {
+        self.velocity = velocity;
+        self
+    }
+
+    /// Whether the wall moves.
+    pub fn is_moving(&self) -> bool {
+        self.velocity != Vector2::zeros()
+    }
+
     /// Checks a wall that did not come through [`Wall::new`] (a snapshot, a struct literal):
-    /// a point within ±1e6 m and a finite unit normal (|n| within 1e-9 of 1).
+    /// a point within ±1e6 m, a finite unit normal (|n| within 1e-9 of 1) and a velocity
+    /// within ±[`MAX_WALL_SPEED`] per component.
     pub fn validate(&self) -> Result<(), DemError> {
+        for v in [self.velocity.x, self.velocity.y] {
+            if !(v.is_finite() && v.abs() <= MAX_WALL_SPEED) {
+                return Err(DemError::InvalidParameter {
+                    field: "wall.velocity",
+                    value: v,
+                    allowed: "components within ±1e3 m/s",
+                });
+            }
+        }
         for v in [self.point.x, self.point.y] {
             if !(v.is_finite() && v.abs() <= 1e6) {
                 return Err(DemError::InvalidParameter {
@@ -63,6 +93,7 @@ impl Wall {
         Self {
             point: Vector2::new(0.0, y),
             normal: Vector2::new(0.0, 1.0),
+            velocity: Vector2::zeros(),
         }
     }
 
@@ -71,6 +102,7 @@ impl Wall {
         Self {
             point: Vector2::new(x, 0.0),
             normal: Vector2::new(1.0, 0.0),
+            velocity: Vector2::zeros(),
         }
     }
 
@@ -79,6 +111,7 @@ impl Wall {
         Self {
             point: Vector2::new(x, 0.0),
             normal: Vector2::new(-1.0, 0.0),
+            velocity: Vector2::zeros(),
         }
     }
 

@@ -18,7 +18,7 @@ use crate::law::ContactLaw;
 use crate::neighbors::{BroadPhase, CellList, VerletList, WallCandidate};
 use crate::observe::{Body, ContactObserver, ContactRecord, NoObserver};
 use crate::parallel::{for_each_range, Partition, SplitAt, MIN_PARTICLES_PER_THREAD, TILE};
-use crate::particles::Particles;
+use crate::particles::{ParticleSpec, Particles};
 use crate::simd::{self, SimdPath};
 use crate::sleep::{Sleep, SleepParams};
 use crate::snapshot::Snapshot;
@@ -49,6 +49,23 @@ pub struct SimParams {
     /// Global viscous drag rate, 1/s: every particle feels −rate·m·v (0 = off, the paper's
     /// physics). Used only to speed up bed preparation.
     pub drag_rate: f64,
+    /// Largest normal approach speed of two bodies the scene expects, m/s: the speed at
+    /// which the time-step guard evaluates each pair's contact (a Hertz contact is shorter
+    /// and stiffer the faster the impact; a linear law ignores it). Default
+    /// [`DEFAULT_MAX_IMPACT_SPEED`].
+    #[serde(default = "default_max_impact_speed")]
+    pub max_impact_speed: f64,
+}
+
+/// Default [`SimParams::max_impact_speed`], m/s: twice PC04's fastest projectile (≈ 4 m/s
+/// at impact).
+pub const DEFAULT_MAX_IMPACT_SPEED: f64 = 10.0;
+
+/// Largest accepted [`SimParams::max_impact_speed`], m/s.
+pub const MAX_IMPACT_SPEED: f64 = 1e4;
+
+fn default_max_impact_speed() -> f64 {
+    DEFAULT_MAX_IMPACT_SPEED
 }
 
 impl Default for SimParams {
@@ -61,6 +78,7 @@ impl Default for SimParams {
             max_overlap_ratio: 0.8,
             time_step_guard: TimeStepGuard::Enforce,
             drag_rate: 0.0,
+            max_impact_speed: DEFAULT_MAX_IMPACT_SPEED,
         }
     }
 }
@@ -92,6 +110,10 @@ impl SimParams {
         if !(self.max_overlap_ratio > 0.0 && self.max_overlap_ratio <= 1.0) {
             return bad("max_overlap_ratio", self.max_overlap_ratio, "(0, 1]");
         }
+        let v = self.max_impact_speed;
+        if !(v.is_finite() && v > 0.0 && v <= MAX_IMPACT_SPEED) {
+            return bad("max_impact_speed", v, "> 0 and <= 1e4 (m/s)");
+        }
         Ok(())
     }
 }
@@ -115,6 +137,10 @@ pub struct StepStats {
 /// world.run(1000).unwrap();
 /// assert!(world.time() > 0.999e-3);
 /// ```
+///
+/// A world is `Clone` (with a `Clone` broad phase, as all the shipped ones are): a clone is
+/// an in-memory checkpoint, contact history included, that continues bit-identically.
+#[derive(Clone)]
 pub struct World<L: ContactLaw, B: BroadPhase = CellList> {
     particles: Particles,
     walls: Vec<Wall>,
@@ -144,6 +170,10 @@ pub struct World<L: ContactLaw, B: BroadPhase = CellList> {
     /// Scratch copy of the history for evaluations that must not advance it.
     history_scratch: ContactHistory<L::History>,
     report: TimeStepReport,
+    /// Per-particle body acceleration (x, y), m/s², added to gravity; empty when off.
+    body_acceleration: [Vec<f64>; 2],
+    /// Wall points when the neighbour list was last rebuilt, and that rebuild's count.
+    wall_reference: (Vec<Vector2<f64>>, u64),
     warnings: Vec<String>,
     overlap_warned: bool,
     max_overlap_ratio_seen: f64,
@@ -179,7 +209,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             wall.validate()?;
         }
         check_skin(params.skin, &particles)?;
-        let report = TimeStepReport::new(&law, &particles, &walls);
+        let report = TimeStepReport::new(&law, &particles, &walls, params.max_impact_speed);
         let mut warnings = report.check(params.dt, params.time_step_guard)?;
         warnings.extend(integrator_warning(&params, &report));
         Ok(Self {
@@ -201,6 +231,8 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             history_scratch: ContactHistory::default(),
             sleep: None,
             report,
+            body_acceleration: Default::default(),
+            wall_reference: (Vec::new(), 0),
             warnings,
             overlap_warned: false,
             max_overlap_ratio_seen: 0.0,
@@ -274,16 +306,197 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         edit: impl FnOnce(&mut Particles) -> R,
     ) -> Result<R, DemError> {
         let r = edit(&mut self.particles);
+        // indices may have moved: springs restart from zero, and so does the body field
+        self.history.clear();
+        self.body_acceleration = Default::default();
+        self.forces_valid = false;
+        self.particles_changed()?;
+        Ok(r)
+    }
+
+    /// Appends a particle (validated as [`Particles::push`] does) and returns its index. The
+    /// others keep their indices, their forces and their contacts' history
+    /// ([`ContactLaw::History`]): the new particle acts from the next force evaluation, and
+    /// starts with its weight as its force. A body-acceleration field gives it zero.
+    pub fn add_particle(&mut self, spec: ParticleSpec) -> Result<usize, DemError> {
+        let i = self.particles.push(spec)?;
+        let g = self.params.gravity;
+        let m = self.particles.mass[i];
+        (self.particles.fx[i], self.particles.fy[i]) = (m * g.x, m * g.y);
+        for a in &mut self.body_acceleration {
+            if !a.is_empty() {
+                a.push(0.0);
+            }
+        }
+        if let Err(e) = self.particles_changed() {
+            // leave the world as it was
+            self.particles.retain(|k| k != i);
+            for a in &mut self.body_acceleration {
+                a.truncate(i);
+            }
+            self.particles_changed()?;
+            return Err(e);
+        }
+        Ok(i)
+    }
+
+    /// Removes the particles for which `remove(index, particles)` is true and returns how
+    /// many. The others keep their order (indices shift down), their forces and their
+    /// contacts' history; so does a body-acceleration field. A removed particle's last
+    /// contact forces on its neighbours still complete their current step (as in a
+    /// velocity-Verlet step) and are gone from the next force evaluation.
+    pub fn remove_particles(
+        &mut self,
+        mut remove: impl FnMut(usize, &Particles) -> bool,
+    ) -> Result<usize, DemError> {
+        let doomed: Vec<bool> = (0..self.particles.len())
+            .map(|i| remove(i, &self.particles))
+            .collect();
+        let removed = doomed.iter().filter(|&&d| d).count();
+        if removed == 0 {
+            return Ok(0);
+        }
+        let map = self.particles.retain(|i| !doomed[i]);
+        for a in &mut self.body_acceleration {
+            if !a.is_empty() {
+                let mut k = 0;
+                a.retain(|_| {
+                    k += 1;
+                    !doomed[k - 1]
+                });
+            }
+        }
+        self.history.renumber(&map);
+        self.particles_changed()?;
+        Ok(removed)
+    }
+
+    /// What every change of the particle set needs: neighbour list, sleep state and the
+    /// time-step guard recomputed.
+    fn particles_changed(&mut self) -> Result<(), DemError> {
         if let Some(sleep) = &mut self.sleep {
             sleep.stale = true;
         }
-        // indices may have moved: springs restart from zero
-        self.history.clear();
-        self.forces_valid = false;
         self.next_rebuild = None;
         self.neighbors.invalidate();
-        self.refresh_report()?;
-        Ok(r)
+        self.refresh_report()
+    }
+
+    /// Sets a per-particle body acceleration (m/s², added to gravity; e.g. a centrifugal or
+    /// electric field per unit mass): `ax[i]`, `ay[i]` act on particle i from the next step
+    /// until changed or cleared. A uniform field is gravity changed by it, bit for bit.
+    /// Each component must be finite with |a| ≤ [`MAX_GRAVITY`], and both slices one entry
+    /// per particle.
+    pub fn set_body_acceleration(&mut self, ax: &[f64], ay: &[f64]) -> Result<(), DemError> {
+        let n = self.particles.len();
+        for (field, a) in [("body_acceleration.x", ax), ("body_acceleration.y", ay)] {
+            if a.len() != n {
+                return Err(DemError::InvalidParameter {
+                    field,
+                    value: a.len() as f64,
+                    allowed: "one entry per particle",
+                });
+            }
+            if let Some(&bad) = a
+                .iter()
+                .find(|v| !(v.is_finite() && v.abs() <= MAX_GRAVITY))
+            {
+                return Err(DemError::InvalidParameter {
+                    field,
+                    value: bad,
+                    allowed: "finite, |a| <= 1e6 (m/s^2)",
+                });
+            }
+        }
+        for (dst, src) in self.body_acceleration.iter_mut().zip([ax, ay]) {
+            dst.clear();
+            dst.extend_from_slice(src);
+        }
+        self.forces_valid = false;
+        self.next_rebuild = None;
+        Ok(())
+    }
+
+    /// Sets the body acceleration from a field evaluated at every particle's current state:
+    /// `field(i, particles)` in m/s². Call it before each step for a field that follows the
+    /// particles (a force callback per step).
+    pub fn set_body_acceleration_with(
+        &mut self,
+        mut field: impl FnMut(usize, &Particles) -> Vector2<f64>,
+    ) -> Result<(), DemError> {
+        let n = self.particles.len();
+        let (mut ax, mut ay) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for i in 0..n {
+            let a = field(i, &self.particles);
+            ax.push(a.x);
+            ay.push(a.y);
+        }
+        self.set_body_acceleration(&ax, &ay)
+    }
+
+    /// Turns the body acceleration off.
+    pub fn clear_body_acceleration(&mut self) {
+        self.body_acceleration = Default::default();
+        self.forces_valid = false;
+        self.next_rebuild = None;
+    }
+
+    /// The body acceleration (x, y) per particle, m/s²; empty slices when off.
+    pub fn body_acceleration(&self) -> (&[f64], &[f64]) {
+        (&self.body_acceleration[0], &self.body_acceleration[1])
+    }
+
+    /// Sets the velocity (m/s) of wall `wall` (index into [`World::walls`]): from the next
+    /// step it translates by `velocity`·Δt per step. Not with far-field sleeping.
+    pub fn set_wall_velocity(
+        &mut self,
+        wall: usize,
+        velocity: Vector2<f64>,
+    ) -> Result<(), DemError> {
+        let count = self.walls.len();
+        let Some(w) = self.walls.get(wall) else {
+            return Err(DemError::InvalidParameter {
+                field: "wall index",
+                value: wall as f64,
+                allowed: if count == 0 {
+                    "none: the world has no walls"
+                } else {
+                    "an index below the number of walls"
+                },
+            });
+        };
+        let moved = w.with_velocity(velocity);
+        moved.validate()?;
+        if moved.is_moving() && self.sleep.is_some() {
+            return Err(DemError::Unsupported(
+                "a moving wall with far-field sleeping (a sleeping grain would not feel it)",
+            ));
+        }
+        self.walls[wall] = moved;
+        Ok(())
+    }
+
+    /// Moves the walls that have a velocity by one step; true when one has moved more than
+    /// half the skin since the neighbour list was built (the list must then be rebuilt: a
+    /// grain and a wall may each close half the skin).
+    fn move_walls(&mut self, dt: f64) -> bool {
+        if !self.walls.iter().any(Wall::is_moving) {
+            return false;
+        }
+        let rebuilds = self.neighbors.rebuilds();
+        let (reference, built) = &mut self.wall_reference;
+        if *built != rebuilds || reference.len() != self.walls.len() {
+            reference.clear();
+            reference.extend(self.walls.iter().map(|w| w.point));
+            *built = rebuilds;
+        }
+        let limit = self.neighbors.rebuild_displacement_sq();
+        let mut beyond = false;
+        for (w, r) in self.walls.iter_mut().zip(reference.iter()) {
+            w.point += w.velocity * dt;
+            beyond |= (w.point - r).norm_squared() > limit;
+        }
+        beyond
     }
 
     /// Turns far-field sleeping on (`Some`) or off (`None`); see [`crate::sleep`]. A model
@@ -430,7 +643,12 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     }
 
     fn refresh_report(&mut self) -> Result<(), DemError> {
-        self.report = TimeStepReport::new(&self.law, &self.particles, &self.walls);
+        self.report = TimeStepReport::new(
+            &self.law,
+            &self.particles,
+            &self.walls,
+            self.params.max_impact_speed,
+        );
         let mut warnings = self
             .report
             .check(self.params.dt, self.params.time_step_guard)?;
@@ -474,6 +692,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             self.next_rebuild = None;
         }
         self.refresh_sleep();
+        let walls_beyond_skin = self.move_walls(dt);
         let wanted = if O::ENABLED {
             observer.only_particle()
         } else {
@@ -495,6 +714,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         // The last kick predicted this drift exactly: if no particle leaves the list's limit,
         // drift, forces and kick go tile by tile in one pass.
         let fused = !O::ENABLED
+            && !walls_beyond_skin
             && !L::HAS_HISTORY
             && self.next_rebuild == Some(false)
             && self.partition.threads == ranges
@@ -503,7 +723,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         let (kernel, report) = if fused {
             self.pass(Pass::Fused, &mut NoObserver)
         } else {
-            if self.drift_all(ranges) {
+            if self.drift_all(ranges) || walls_beyond_skin {
                 self.neighbors.rebuild(&self.particles, &self.walls);
                 rebuilt = true;
             }
@@ -593,6 +813,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             &mut self.predicted,
             &self.neighbors,
             &self.params,
+            &self.body_acceleration,
         );
         let inp = kernel_input(
             0,
@@ -637,6 +858,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             &mut self.predicted,
             &self.neighbors,
             &self.params,
+            &self.body_acceleration,
         );
         if let Some(sleep) = &self.sleep {
             consts.fixed = &sleep.frozen;
@@ -701,6 +923,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             &mut self.predicted,
             &self.neighbors,
             &self.params,
+            &self.body_acceleration,
         );
         if let Some(sleep) = &self.sleep {
             consts.fixed = &sleep.frozen;
@@ -943,6 +1166,7 @@ fn split_particles<'a, B: BroadPhase>(
     predicted: &'a mut [Vec<f64>; 3],
     neighbors: &'a VerletList<B>,
     params: &SimParams,
+    body_acceleration: &'a [Vec<f64>; 2],
 ) -> (RangeState<'a>, RangeConst<'a>, FixedData<'a>) {
     let Particles {
         x,
@@ -989,6 +1213,8 @@ fn split_particles<'a, B: BroadPhase>(
         limit_sq: neighbors.rebuild_displacement_sq(),
         dt: params.dt,
         gravity: params.gravity,
+        body_acceleration_x: &body_acceleration[0],
+        body_acceleration_y: &body_acceleration[1],
         drag: params.drag_rate,
     };
     let fixed_data = FixedData {

@@ -407,6 +407,11 @@ impl<L: ContactLaw> DropRun<L> {
             integrator: config.integrator,
             drag_rate: 0.0,
             time_step_guard: config.time_step_guard,
+            // the guard plans for the projectile's impact (a linear law ignores it)
+            max_impact_speed: bed
+                .params()
+                .max_impact_speed
+                .max(config.v0_m_per_s.min(dem_core::world::MAX_IMPACT_SPEED)),
             ..*bed.params()
         })?;
         // the drop's own largest overlap: not the bed preparation's, which a snapshot carries
@@ -568,6 +573,13 @@ impl<L: ContactLaw> DropRun<L> {
     /// The world (bed + projectile).
     pub fn world(&self) -> &World<L> {
         &self.world
+    }
+
+    /// Ends the run and gives back its world (bed + projectile) as it is now, e.g. to go on
+    /// stepping it or to save a snapshot. Open output streams are flushed first.
+    pub fn into_world(mut self) -> World<L> {
+        self.flush_stream();
+        self.world
     }
 
     /// What has been recorded so far (complete after [`DropRun::run`] returns Ok).

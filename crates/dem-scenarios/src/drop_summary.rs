@@ -169,7 +169,7 @@ pub fn summarize_with_spectrum<L: ContactLaw>(
     };
     let (kinematics, kinematics_error) = match kin {
         Ok(k) => (Some(k), None),
-        Err(e) => (None, Some(e.to_string())),
+        Err(e) => (None, Some(dem_core::error::report(&e))),
     };
     let w = cfg.contact_window_s;
     let in_window: Vec<f64> = rec

@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// Errors of bed preparation, import, drops and analysis.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ScenarioError {
     /// Engine error (time step, blow-up, snapshot...).
     #[error(transparent)]
@@ -28,8 +29,9 @@ pub enum ScenarioError {
         /// What is wrong.
         reason: String,
     },
-    /// An I/O error with its path.
-    #[error("{path}: {source}")]
+    /// An I/O error with its path. Its message names the path; the I/O error is its
+    /// [`source`](std::error::Error::source) (shown by `{:#}` in `anyhow`).
+    #[error("{path}")]
     Io {
         /// File.
         path: String,
@@ -47,7 +49,7 @@ pub enum ScenarioError {
     },
     /// An engine error during a drop, with the time since first contact (the engine's own
     /// times run on the bed's clock, which started with its preparation).
-    #[error("{phase} failed at t = {} s {}: {source}", dem_core::error::readable(*.time_s), if *.after_impact { "after impact" } else { "into the approach" })]
+    #[error("{phase} failed at t = {} s {}", dem_core::error::readable(*.time_s), if *.after_impact { "after impact" } else { "into the approach" })]
     Drop {
         /// "approach" or "drop".
         phase: String,

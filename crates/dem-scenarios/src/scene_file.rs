@@ -48,6 +48,9 @@ fn default_skin() -> f64 {
 fn default_max_overlap() -> f64 {
     0.8
 }
+fn default_max_impact_speed() -> f64 {
+    dem_core::world::DEFAULT_MAX_IMPACT_SPEED
+}
 
 /// A whole scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -72,6 +75,9 @@ pub struct SceneFile {
     /// Accept a dt above the stability limit.
     #[serde(default)]
     pub override_dt_guard: bool,
+    /// Largest normal approach speed the time-step guard plans for, m/s (default 10).
+    #[serde(default = "default_max_impact_speed")]
+    pub max_impact_speed_m_per_s: f64,
     /// Contact law (PC04 by default).
     #[serde(default)]
     pub law: Pc04Law,
@@ -298,6 +304,7 @@ impl SceneFile {
                 TimeStepGuard::Enforce
             },
             drag_rate: 0.0,
+            max_impact_speed: self.max_impact_speed_m_per_s,
         };
         Ok(World::new(p, walls, self.law, params)?)
     }

@@ -121,7 +121,7 @@ pub fn binary_point(
         let out = match run {
             Ok(out) => out,
             Err(e) => {
-                point.failed = Some(e.to_string());
+                point.failed = Some(dem_core::error::report(&e));
                 return point;
             }
         };
@@ -225,7 +225,7 @@ pub fn gas_point(dt: f64, integrator: Integrator, duration: f64) -> GasPoint {
     let mut world = match gas_world(dt, integrator) {
         Ok(w) => w,
         Err(e) => {
-            point.failed = Some(e.to_string());
+            point.failed = Some(dem_core::error::report(&e));
             return point;
         }
     };
@@ -235,7 +235,7 @@ pub fn gas_point(dt: f64, integrator: Integrator, duration: f64) -> GasPoint {
     let mut worst = 0.0f64;
     for s in 1..=steps {
         if let Err(e) = world.step() {
-            point.failed = Some(e.to_string());
+            point.failed = Some(dem_core::error::report(&e));
             return point;
         }
         if s % every == 0 || s == steps {
@@ -325,7 +325,7 @@ pub fn drop_point(
     let mut run = match DropRun::new(bed, config) {
         Ok(r) => r,
         Err(e) => {
-            point.failed = Some(e.to_string());
+            point.failed = Some(dem_core::error::report(&e));
             return point;
         }
     };
@@ -333,7 +333,7 @@ pub fn drop_point(
     point.simulated_s = run.world().time() - t0;
     point.wall_s = run.wall_time_s();
     if let Err(e) = result {
-        point.failed = Some(e.to_string());
+        point.failed = Some(dem_core::error::report(&e));
         return point;
     }
     let s = summarize(&run, "completed");

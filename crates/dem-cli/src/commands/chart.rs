@@ -418,7 +418,7 @@ fn reductions(a: ReductionArgs) -> Result<()> {
                     )
                 }
                 Err(e) => DropPoint {
-                    failed: Some(e.to_string()),
+                    failed: Some(dem_core::error::report(&e)),
                     ..drop_point_stub(name, *dt, *integrator, f64::NAN)
                 },
             })?;

@@ -143,7 +143,7 @@ pub fn run(a: DropArgs) -> Result<()> {
         Err(ScenarioError::Interrupted { .. }) => {
             format!("interrupted: {}", result.as_ref().unwrap_err())
         }
-        Err(e) => format!("failed: {e}"),
+        Err(e) => format!("failed: {}", dem_core::error::report(e)),
     };
     let analysis = DropAnalysis::new(&drop, &status);
     let summary = &analysis.summary;

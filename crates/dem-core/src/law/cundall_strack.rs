@@ -122,8 +122,8 @@ impl ContactLaw for CundallStrackLaw {
         }
     }
 
-    fn pair_scales(&self, pair: &PairInertia) -> PairScales {
-        let mut scales = self.base.pair_scales(pair);
+    fn pair_scales(&self, pair: &PairInertia, impact_speed: f64) -> PairScales {
+        let mut scales = self.base.pair_scales(pair, impact_speed);
         // the tangential mode: spring k_t and dashpot m_r γ_s on the slip, whose mobility is
         // raised by rotation (factor 3 for two disks); same stability bound as the normal
         // oscillator, 2/ω (√(1 + ζ²) − ζ)
@@ -159,6 +159,8 @@ mod tests {
             reduced_mass: 2.45e-5,
             species_i: 0,
             species_j: 0,
+            radius_i: 2.28e-3,
+            radius_j: 2.28e-3,
         }
     }
 

@@ -14,10 +14,12 @@
 //! kernel; a law with history runs on one thread, pair by pair.
 
 mod cundall_strack;
+mod hertz_mindlin;
 mod pc04;
 mod wall_split;
 
 pub use cundall_strack::{CundallStrackLaw, TangentialSpring, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
+pub use hertz_mindlin::HertzMindlinLaw;
 pub use pc04::{NormalDamping, Pc04Law, MAX_LAW_PARAMETER};
 pub use wall_split::WallSplitLaw;
 
@@ -44,6 +46,28 @@ pub struct ContactKinematics {
     pub species_i: u16,
     /// Species tag of j ([`WALL_SPECIES`] for a wall).
     pub species_j: u16,
+    /// Radius of i, m.
+    pub radius_i: f64,
+    /// Radius of j, m (`f64::INFINITY` for a wall).
+    pub radius_j: f64,
+}
+
+impl ContactKinematics {
+    /// Effective radius R* = RᵢRⱼ/(Rᵢ + Rⱼ), m (Rᵢ for a wall), the curvature a Hertz law uses.
+    #[inline(always)]
+    pub fn effective_radius(&self) -> f64 {
+        effective_radius(self.radius_i, self.radius_j)
+    }
+}
+
+/// R* = RᵢRⱼ/(Rᵢ + Rⱼ), m; Rᵢ when Rⱼ is infinite (a wall).
+#[inline(always)]
+fn effective_radius(ri: f64, rj: f64) -> f64 {
+    if rj.is_infinite() {
+        ri
+    } else {
+        ri * rj / (ri + rj)
+    }
 }
 
 /// The force a law returns: components along n̂ and t̂ of the force on i (j gets the opposite).
@@ -55,6 +79,19 @@ pub struct ContactForce {
     pub normal_elastic: f64,
     /// Tangential component F_t along t̂ (N).
     pub tangential: f64,
+}
+
+impl ContactForce {
+    /// A force from its normal component F_n (N, positive repulsive), the elastic part of it
+    /// that observers report (N), and its tangential component F_t along t̂ (N).
+    #[inline(always)]
+    pub fn new(normal: f64, normal_elastic: f64, tangential: f64) -> Self {
+        Self {
+            normal,
+            normal_elastic,
+            tangential,
+        }
+    }
 }
 
 /// Mass properties of a pair, used to derive time scales. A wall has infinite mass, radius and
@@ -83,6 +120,11 @@ impl PairInertia {
         } else {
             self.mass_i * self.mass_j / (self.mass_i + self.mass_j)
         }
+    }
+
+    /// Effective radius R* = RᵢRⱼ/(Rᵢ + Rⱼ), m (Rᵢ for a wall).
+    pub fn effective_radius(&self) -> f64 {
+        effective_radius(self.radius_i, self.radius_j)
     }
 
     /// Factor m_r (1/mᵢ + 1/mⱼ + Rᵢ²/Iᵢ + Rⱼ²/Iⱼ) by which rotation speeds up slip relaxation
@@ -145,9 +187,12 @@ pub trait ContactLaw: Clone + Send + Sync + 'static {
         self.force(contact)
     }
 
-    /// Binary-collision time scales for a pair with the given mass properties, used by the
-    /// time-step guard.
-    fn pair_scales(&self, pair: &PairInertia) -> PairScales;
+    /// Binary-collision time scales for a pair with the given mass properties, meeting
+    /// head-on at `impact_speed` (m/s, > 0): the largest normal approach speed the scene
+    /// states ([`SimParams::max_impact_speed`](crate::world::SimParams::max_impact_speed)).
+    /// A linear law ignores it; a law that stiffens with overlap (Hertz) has shorter
+    /// contacts and a smaller stable step the faster the impact. Used by the time-step guard.
+    fn pair_scales(&self, pair: &PairInertia, impact_speed: f64) -> PairScales;
 
     /// Checks the law's parameters, naming the field and its allowed range. A world checks
     /// its law whenever it is built (from code, a scene file or a snapshot). The default

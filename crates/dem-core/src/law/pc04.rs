@@ -137,7 +137,7 @@ impl ContactLaw for Pc04Law {
         }
     }
 
-    fn pair_scales(&self, pair: &PairInertia) -> PairScales {
+    fn pair_scales(&self, pair: &PairInertia, _impact_speed: f64) -> PairScales {
         let m_r = pair.reduced_mass();
         let omega0 = (self.stiffness / m_r).sqrt();
         let zeta = self.normal_damping_rate / (2.0 * omega0);
@@ -228,21 +228,21 @@ mod tests {
 
     #[test]
     fn spec_table_small_small() {
-        let s = Pc04Law::paper().pair_scales(&pair(4.9e-5, 2.28e-3, 4.9e-5, 2.28e-3));
+        let s = Pc04Law::paper().pair_scales(&pair(4.9e-5, 2.28e-3, 4.9e-5, 2.28e-3), 1.0);
         assert!((s.restitution.unwrap() - 0.58046).abs() < 2e-5);
         assert!((s.contact_duration_s - 246.2e-6).abs() < 0.1e-6);
         // tangential limit 2/(3 γ_s) = 83.3 µs is below the normal one (114 µs)
         assert!((s.critical_time_step_s - 2.0 / (3.0 * 8.0e3)).abs() < 1e-9);
         let two = Pc04Law::paper()
             .with_normal_damping(NormalDamping::TwoSided)
-            .pair_scales(&pair(4.9e-5, 2.28e-3, 4.9e-5, 2.28e-3));
+            .pair_scales(&pair(4.9e-5, 2.28e-3, 4.9e-5, 2.28e-3), 1.0);
         assert!((two.restitution.unwrap() - 0.2169).abs() < 1e-4);
     }
 
     #[test]
     fn spec_table_large_projectile_and_wall() {
         let law = Pc04Law::paper();
-        let lp = law.pair_scales(&pair(9.7e-5, 3.175e-3, 3.22e-2, 22.3e-3));
+        let lp = law.pair_scales(&pair(9.7e-5, 3.175e-3, 3.22e-2, 22.3e-3), 1.0);
         assert!((lp.restitution.unwrap() - 0.4028).abs() < 1e-4);
         assert!((lp.contact_duration_s - 454.9e-6).abs() < 0.2e-6);
         let wall = PairInertia {
@@ -251,7 +251,7 @@ mod tests {
             inertia_j: f64::INFINITY,
             ..pair(4.9e-5, 2.28e-3, 1.0, 1.0)
         };
-        let sw = law.pair_scales(&wall);
+        let sw = law.pair_scales(&wall, 1.0);
         assert!((sw.restitution.unwrap() - 0.4908).abs() < 1e-4);
         // projectile–wall is overdamped (ζ = 15.9): e = 0.031
         let pw = PairInertia {
@@ -260,7 +260,7 @@ mod tests {
             inertia_j: f64::INFINITY,
             ..pair(3.22e-2, 22.3e-3, 1.0, 1.0)
         };
-        assert!((law.pair_scales(&pw).restitution.unwrap() - 0.031).abs() < 1e-3);
+        assert!((law.pair_scales(&pw, 1.0).restitution.unwrap() - 0.031).abs() < 1e-3);
     }
 
     /// Eq. (1)–(2) with the paper's constants, against numbers worked by hand:
@@ -277,6 +277,8 @@ mod tests {
             reduced_mass: 2.45e-5,
             species_i: 0,
             species_j: 0,
+            radius_i: 2.28e-3,
+            radius_j: 2.28e-3,
         };
         // approaching, viscous slip: F_t opposes v_t
         let f = law.force(&c);

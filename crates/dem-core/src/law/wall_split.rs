@@ -48,9 +48,9 @@ impl<L: ContactLaw> ContactLaw for WallSplitLaw<L> {
 
     /// The particle law's scales, with the smaller critical step of the two (the guard does
     /// not know which kind of contact a pair's inertia belongs to).
-    fn pair_scales(&self, pair: &PairInertia) -> PairScales {
-        let p = self.particles.pair_scales(pair);
-        let w = self.walls.pair_scales(pair);
+    fn pair_scales(&self, pair: &PairInertia, impact_speed: f64) -> PairScales {
+        let p = self.particles.pair_scales(pair, impact_speed);
+        let w = self.walls.pair_scales(pair, impact_speed);
         PairScales {
             critical_time_step_s: p.critical_time_step_s.min(w.critical_time_step_s),
             ..p
@@ -88,6 +88,8 @@ mod tests {
             reduced_mass: 2.45e-5,
             species_i: 0,
             species_j: 1,
+            radius_i: 2.28e-3,
+            radius_j: 2.28e-3,
         };
         let grain = law.force(&c);
         assert!((grain.tangential.abs() - 0.28 * grain.normal).abs() < 1e-15);

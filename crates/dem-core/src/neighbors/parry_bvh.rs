@@ -16,6 +16,13 @@ pub struct ParryBvh {
     workspace: BvhWorkspace,
 }
 
+/// A clone starts with empty scratch buffers (they hold nothing between calls).
+impl Clone for ParryBvh {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
 impl ParryBvh {
     /// A new, empty BVH broad phase.
     pub fn new() -> Self {

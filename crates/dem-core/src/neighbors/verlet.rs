@@ -17,6 +17,7 @@ pub struct WallCandidate {
 /// Candidate pairs found by a broad phase with a skin, reused until some particle has moved
 /// more than half the skin since the last rebuild (then no pair can have come into contact
 /// unseen).
+#[derive(Clone)]
 pub struct VerletList<B> {
     broad_phase: B,
     skin: f64,

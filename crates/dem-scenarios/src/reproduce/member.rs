@@ -152,7 +152,7 @@ impl CampaignDir {
         let plan: Plan = serde_json::from_str(&text).map_err(|e| ScenarioError::Parse {
             path: path.display().to_string(),
             line: e.line(),
-            reason: e.to_string(),
+            reason: dem_core::error::report(&e),
         })?;
         // every use of a plan may count on a first and a last member
         if plan.members.is_empty() {
