@@ -54,7 +54,7 @@ fn main() -> Result<()> {
     bar.finish();
     let status = match &result {
         Ok(()) => "completed".to_string(),
-        Err(e) => format!("failed: {e}"),
+        Err(e) => format!("failed: {}", pc04_dem::engine::error::report(e)),
     };
     // summary and force spectrum, computed once for every writer
     let analysis = dem_cli::output::DropAnalysis::new(&run, &status);

@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
+use dem_core::law::ContactLaw;
 use dem_scenarios::analysis::fits::polyfit;
 use dem_scenarios::analysis::force_pdf::force_histogram;
 use dem_scenarios::analysis::psd::Spectrum;
@@ -19,9 +20,9 @@ use crate::plots::{force_chain_picture, xy_plot, Scale, Series};
 use crate::vtk::{write_series, Frame};
 
 /// Writes every figure of the run (and, if `vtk`, the VTK frames). Returns the files written.
-pub fn write_figures(
+pub fn write_figures<L: ContactLaw>(
     dir: &Path,
-    run: &DropRun,
+    run: &DropRun<L>,
     analysis: &DropAnalysis,
     vtk: bool,
 ) -> Result<Vec<PathBuf>> {
@@ -48,7 +49,10 @@ pub fn write_figures(
 }
 
 /// (t, f(sample)) over the run's samples.
-fn sample_series(run: &DropRun, f: impl Fn(&DropSample) -> f64) -> Vec<(f64, f64)> {
+fn sample_series<L: ContactLaw>(
+    run: &DropRun<L>,
+    f: impl Fn(&DropSample) -> f64,
+) -> Vec<(f64, f64)> {
     run.record().samples.iter().map(|s| (s.t_s, f(s))).collect()
 }
 
@@ -69,7 +73,11 @@ fn window_fit(window: Option<[f64; 2]>, values: &[(f64, f64)], degree: usize) ->
 }
 
 /// PC04 Fig. 2: z(t) with the parabola fit and v(t) with the linear fit over the window.
-fn fig2_trajectories(dir: &Path, run: &DropRun, summary: &DropSummary) -> Result<Vec<PathBuf>> {
+fn fig2_trajectories<L: ContactLaw>(
+    dir: &Path,
+    run: &DropRun<L>,
+    summary: &DropSummary,
+) -> Result<Vec<PathBuf>> {
     let v0_cm = summary.v0_m_per_s * 100.0;
     let window = summary.kinematics.as_ref().map(|k| k.window_s);
     // (file, title, y label, values, fit degree, fit label)
@@ -120,7 +128,7 @@ fn fig2_trajectories(dir: &Path, run: &DropRun, summary: &DropSummary) -> Result
 }
 
 /// PC04 Fig. 3: the grains' force on the projectile, F_y(t).
-fn fig3_drag_force(dir: &Path, run: &DropRun) -> Result<PathBuf> {
+fn fig3_drag_force<L: ContactLaw>(dir: &Path, run: &DropRun<L>) -> Result<PathBuf> {
     let path = dir.join(FORCE_PNG);
     xy_plot(
         &path,
@@ -189,7 +197,7 @@ fn fig3_spectrum(dir: &Path, spec: &Spectrum, summary: &DropSummary) -> Result<P
 }
 
 /// PC04 Fig. 4: the y force of each grain touching the projectile, one series per grain.
-fn fig4_contact_forces(dir: &Path, run: &DropRun) -> Result<PathBuf> {
+fn fig4_contact_forces<L: ContactLaw>(dir: &Path, run: &DropRun<L>) -> Result<PathBuf> {
     let contacts = &run.record().projectile_contacts;
     let mut ids: Vec<u32> = contacts.iter().map(|c| c.grain_id).collect();
     ids.sort_unstable();
@@ -222,7 +230,11 @@ fn fig4_contact_forces(dir: &Path, run: &DropRun) -> Result<PathBuf> {
 
 /// PC04 Fig. 5: ln P(F) of the normal forces in the half-disk at each sampling time (bins
 /// with at least 3 counts in a single run).
-fn fig5_force_pdf(dir: &Path, run: &DropRun, summary: &DropSummary) -> Result<PathBuf> {
+fn fig5_force_pdf<L: ContactLaw>(
+    dir: &Path,
+    run: &DropRun<L>,
+    summary: &DropSummary,
+) -> Result<PathBuf> {
     let rec = run.record();
     let labels: Vec<String> = summary
         .force_pdfs
@@ -256,7 +268,7 @@ fn fig5_force_pdf(dir: &Path, run: &DropRun, summary: &DropSummary) -> Result<Pa
 }
 
 /// PC04 Fig. 1: grains shaded by their summed normal force at each picture time.
-fn fig1_force_chains(dir: &Path, run: &DropRun) -> Result<Vec<PathBuf>> {
+fn fig1_force_chains<L: ContactLaw>(dir: &Path, run: &DropRun<L>) -> Result<Vec<PathBuf>> {
     let proj = run.projectile_index();
     let mut files = Vec::new();
     for pic in &run.record().pictures {
@@ -279,7 +291,7 @@ fn fig1_force_chains(dir: &Path, run: &DropRun) -> Result<Vec<PathBuf>> {
 }
 
 /// The picture frames as a VTK series (`vtk/drop.pvd` and one file a frame) for ParaView.
-fn vtk_frames(dir: &Path, run: &DropRun) -> Result<PathBuf> {
+fn vtk_frames<L: ContactLaw>(dir: &Path, run: &DropRun<L>) -> Result<PathBuf> {
     let pictures = &run.record().pictures;
     let vdir = dir.join("vtk");
     std::fs::create_dir_all(&vdir)?;

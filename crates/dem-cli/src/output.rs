@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use dem_core::law::ContactLaw;
 use dem_scenarios::analysis::psd::Spectrum;
 use dem_scenarios::drop::{
     DropRun, FORCE_SAMPLE_CSV_HEADER, PROJECTILE_CONTACT_CSV_HEADER, SAMPLE_CSV_HEADER,
@@ -64,7 +65,7 @@ pub struct DropAnalysis {
 
 impl DropAnalysis {
     /// Analyses `run` once.
-    pub fn new(run: &DropRun, status: &str) -> Self {
+    pub fn new<L: ContactLaw>(run: &DropRun<L>, status: &str) -> Self {
         let spectrum = force_spectrum(run);
         let summary = summarize_with_spectrum(run, status, spectrum.as_ref());
         Self { summary, spectrum }
@@ -77,7 +78,11 @@ fn write(path: &Path, text: &str) -> Result<()> {
 
 /// Writes the CSV and JSON outputs (cheap, always done first so a plotting failure loses
 /// nothing). Returns the files written.
-pub fn write_data(dir: &Path, run: &DropRun, analysis: &DropAnalysis) -> Result<Vec<PathBuf>> {
+pub fn write_data<L: ContactLaw>(
+    dir: &Path,
+    run: &DropRun<L>,
+    analysis: &DropAnalysis,
+) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let rec = run.record();
     let mut files = Vec::new();

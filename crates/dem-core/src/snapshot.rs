@@ -140,6 +140,51 @@ fn err(path: &Path, reason: impl Into<String>) -> DemError {
     }
 }
 
+/// The header checked (magic, version, length, checksum): the format version and the payload.
+fn checked_payload<'b>(bytes: &'b [u8], path: &Path) -> Result<(u32, &'b [u8]), DemError> {
+    if bytes.len() < HEADER_LEN || &bytes[..8] != MAGIC {
+        return Err(err(path, "not a dem snapshot (bad magic bytes)"));
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    if !(OLDEST_FORMAT_VERSION..=FORMAT_VERSION).contains(&version) {
+        return Err(err(
+            path,
+            format!(
+                "format version {version} is not supported (this build reads \
+                 {OLDEST_FORMAT_VERSION} to {FORMAT_VERSION})"
+            ),
+        ));
+    }
+    let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+    let crc = u32::from_le_bytes(bytes[20..24].try_into().expect("4 bytes"));
+    let body = &bytes[HEADER_LEN..];
+    if len > MAX_PAYLOAD || len != body.len() as u64 {
+        return Err(err(
+            path,
+            format!(
+                "truncated or corrupted: header says {len} payload bytes, file has {}",
+                body.len()
+            ),
+        ));
+    }
+    if crc32fast::hash(body) != crc {
+        return Err(err(path, "checksum mismatch: the file is corrupted"));
+    }
+    Ok((version, body))
+}
+
+/// The type name of the contact law a snapshot was written with (as
+/// `std::any::type_name` spells it), from a checked file's bytes: which
+/// `Snapshot::<L>::from_bytes` can read it.
+pub fn law_type_of(bytes: &[u8], path: &Path) -> Result<String, DemError> {
+    let (_, body) = checked_payload(bytes, path)?;
+    let config = bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>();
+    // the payload's first field, in every format version
+    let (name, _): (String, usize) = bincode::serde::decode_from_slice(body, config)
+        .map_err(|e| err(path, format!("cannot decode payload: {e}")))?;
+    Ok(name)
+}
+
 impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
     /// Encodes the snapshot into the file format above.
     pub fn to_bytes(&self) -> Result<Vec<u8>, DemError> {
@@ -160,34 +205,7 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
 
     /// Decodes bytes written by [`Snapshot::to_bytes`]; `path` is only used in messages.
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, DemError> {
-        if bytes.len() < HEADER_LEN || &bytes[..8] != MAGIC {
-            return Err(err(path, "not a dem snapshot (bad magic bytes)"));
-        }
-        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if !(OLDEST_FORMAT_VERSION..=FORMAT_VERSION).contains(&version) {
-            return Err(err(
-                path,
-                format!(
-                    "format version {version} is not supported (this build reads \
-                     {OLDEST_FORMAT_VERSION} to {FORMAT_VERSION})"
-                ),
-            ));
-        }
-        let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
-        let crc = u32::from_le_bytes(bytes[20..24].try_into().expect("4 bytes"));
-        let body = &bytes[HEADER_LEN..];
-        if len > MAX_PAYLOAD || len != body.len() as u64 {
-            return Err(err(
-                path,
-                format!(
-                    "truncated or corrupted: header says {len} payload bytes, file has {}",
-                    body.len()
-                ),
-            ));
-        }
-        if crc32fast::hash(body) != crc {
-            return Err(err(path, "checksum mismatch: the file is corrupted"));
-        }
+        let (version, body) = checked_payload(bytes, path)?;
         let config = bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>();
         let decode_error = |e| err(path, format!("cannot decode payload: {e}"));
         let (payload, used): (Payload<L>, usize) = if version == 1 {

@@ -12,6 +12,10 @@
 //! With `settle_tangential_stiffness_ratio` > 0, collapse and drag add a Cundall–Strack
 //! tangential spring to the law ([`CundallStrackLaw`]): static friction holds the arches of
 //! the fill, which gives a looser bed; the relaxation is the paper's law as always.
+//!
+//! The law is a type parameter (`BedConfig<L>`, PC04's by default): any [`ContactLaw`] runs
+//! the same four phases ([`BedConfig::with_law`]). The two settling knobs that modify PC04's
+//! law (`settle_tangential_stiffness_ratio`, `settle_friction`) apply to it only.
 
 use dem_core::law::{ContactLaw, CundallStrackLaw, Pc04Law};
 use dem_core::nalgebra::Vector2;
@@ -36,7 +40,7 @@ use dem_core::integrate::Integrator;
 /// Everything that defines a prepared bed. Same config (seed included) ⇒ same bed, bit for bit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct BedConfig {
+pub struct BedConfig<L = Pc04Law> {
     /// RNG seed of the fill (species order, jitter, initial velocities).
     pub seed: u64,
     /// Number of small grains (PC04: 12 600).
@@ -54,7 +58,7 @@ pub struct BedConfig {
     /// Random initial speed scale, m/s.
     pub initial_speed_m_per_s: f64,
     /// Contact law used throughout.
-    pub law: Pc04Law,
+    pub law: L,
     /// Time step of collapse and drag phases, s.
     pub settle_dt_s: f64,
     /// Collapse ends once KE/N falls below this multiple of m₁gd₁.
@@ -76,11 +80,11 @@ pub struct BedConfig {
     /// Maximum duration of the final relaxation, s.
     pub relax_max_s: f64,
     /// k_t / k of a Cundall–Strack tangential spring during collapse and drag (0: the paper's
-    /// law throughout, the default; LAMMPS's usual ratio is 2/7).
+    /// law throughout, the default; LAMMPS's usual ratio is 2/7). PC04's law only.
     pub settle_tangential_stiffness_ratio: f64,
     /// Coulomb coefficient μ during collapse and drag (`None`, the default: the law's μ
     /// throughout). With the tangential spring, a higher μ holds looser arches (a looser
-    /// bed); the relaxation and everything after it use the law's μ.
+    /// bed); the relaxation and everything after it use the law's μ. PC04's law only.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub settle_friction: Option<f64>,
     /// Whether the final relaxation also runs under the collapse's law (tangential spring,
@@ -94,13 +98,14 @@ pub struct BedConfig {
     pub integrator: Integrator,
 }
 
-impl Default for BedConfig {
+impl<L: ContactLaw + Default> Default for BedConfig<L> {
+    /// PC04's bed of seed 1 ([`BedConfig::pc04`]) under `L::default()`.
     fn default() -> Self {
-        Self::pc04(1)
+        BedConfig::pc04(1).with_law(L::default())
     }
 }
 
-impl BedConfig {
+impl BedConfig<Pc04Law> {
     /// PC04's bed: 12 600 + 2 400 grains, W = 225 d₁, with `seed`.
     pub fn pc04(seed: u64) -> Self {
         Self {
@@ -130,23 +135,6 @@ impl BedConfig {
         }
     }
 
-    /// The same preparation with every phase (collapse, drag, relaxation) at time step
-    /// `dt_s` (s) and with `integrator`; durations and rest criteria unchanged.
-    pub fn with_step(self, dt_s: f64, integrator: Integrator) -> Self {
-        Self {
-            settle_dt_s: dt_s,
-            relax_dt_s: dt_s,
-            integrator,
-            ..self
-        }
-    }
-
-    /// The same preparation at a named preset's step and integrator (`--fast`), see
-    /// [`Self::with_step`].
-    pub fn with_preset(self, preset: &StepPreset) -> Self {
-        self.with_step(preset.dt_s, preset.integrator)
-    }
-
     /// A smaller bed with the same composition (84 % small by number) and grain sizes:
     /// `width_d1` small diameters wide, about `height_d1` small diameters high at φ ≈ 0.84.
     pub fn scaled(seed: u64, width_d1: f64, height_d1: f64) -> Self {
@@ -165,6 +153,98 @@ impl BedConfig {
             width_m: width_d1 * d1,
             ..base
         }
+    }
+
+    /// PC04's four phases, with its settling knobs (the code every committed PC04 bed was
+    /// made by).
+    fn prepare_pc04(
+        &self,
+        progress: &mut dyn ProgressSink,
+    ) -> Result<(World<Pc04Law>, Vec<PhaseLog>), ScenarioError> {
+        let particles = self.fill()?;
+        let params = SimParams {
+            dt: self.settle_dt_s,
+            integrator: self.integrator,
+            ..SimParams::default()
+        };
+        let mut log = Vec::new();
+        let settle_law = Pc04Law {
+            friction: self.settle_friction.unwrap_or(self.law.friction),
+            ..self.law
+        };
+        let in_settle_law = self.relax_under_settle_law;
+        let mut world = if self.settle_tangential_stiffness_ratio > 0.0 {
+            let law = CundallStrackLaw {
+                base: settle_law,
+                tangential_stiffness_ratio: self.settle_tangential_stiffness_ratio,
+            };
+            let world = World::new(particles, open_box(self.width_m), law, params)?;
+            let mut world = self.settle(world, &mut log, progress)?;
+            if in_settle_law {
+                self.relax(&mut world, &mut log, progress)?;
+            }
+            world.with_law(self.law)?
+        } else {
+            let world = World::new(particles, open_box(self.width_m), settle_law, params)?;
+            let mut world = self.settle(world, &mut log, progress)?;
+            if in_settle_law {
+                self.relax(&mut world, &mut log, progress)?;
+            }
+            world.set_law(self.law)?;
+            world
+        };
+        if !in_settle_law {
+            self.relax(&mut world, &mut log, progress)?;
+        }
+        Ok((world, log))
+    }
+}
+
+impl<L: ContactLaw> BedConfig<L> {
+    /// The same bed under another contact law (every other field unchanged).
+    pub fn with_law<M: ContactLaw>(self, law: M) -> BedConfig<M> {
+        BedConfig {
+            seed: self.seed,
+            n_small: self.n_small,
+            n_large: self.n_large,
+            small: self.small,
+            large: self.large,
+            width_m: self.width_m,
+            pitch_factor: self.pitch_factor,
+            initial_speed_m_per_s: self.initial_speed_m_per_s,
+            law,
+            settle_dt_s: self.settle_dt_s,
+            collapse_ke_over_m1gd1: self.collapse_ke_over_m1gd1,
+            collapse_min_s: self.collapse_min_s,
+            collapse_max_s: self.collapse_max_s,
+            drag_rate: self.drag_rate,
+            drag_s: self.drag_s,
+            relax_dt_s: self.relax_dt_s,
+            relax_s: self.relax_s,
+            relax_ke_over_m1gd1: self.relax_ke_over_m1gd1,
+            relax_max_s: self.relax_max_s,
+            settle_tangential_stiffness_ratio: self.settle_tangential_stiffness_ratio,
+            settle_friction: self.settle_friction,
+            relax_under_settle_law: self.relax_under_settle_law,
+            integrator: self.integrator,
+        }
+    }
+
+    /// The same preparation with every phase (collapse, drag, relaxation) at time step
+    /// `dt_s` (s) and with `integrator`; durations and rest criteria unchanged.
+    pub fn with_step(self, dt_s: f64, integrator: Integrator) -> Self {
+        Self {
+            settle_dt_s: dt_s,
+            relax_dt_s: dt_s,
+            integrator,
+            ..self
+        }
+    }
+
+    /// The same preparation at a named preset's step and integrator (`--fast`), see
+    /// [`Self::with_step`].
+    pub fn with_preset(self, preset: &StepPreset) -> Self {
+        self.with_step(preset.dt_s, preset.integrator)
     }
 
     /// Checks every field; errors name the field and the allowed range.
@@ -266,11 +346,9 @@ impl BedConfig {
         Ok(particles)
     }
 
-    /// Runs all four phases and returns the relaxed world (paper law, dt = `relax_dt_s`).
-    pub fn prepare(
-        &self,
-        progress: &mut dyn ProgressSink,
-    ) -> Result<World<Pc04Law>, ScenarioError> {
+    /// Runs all four phases and returns the relaxed world (the config's law, dt =
+    /// `relax_dt_s`).
+    pub fn prepare(&self, progress: &mut dyn ProgressSink) -> Result<World<L>, ScenarioError> {
         self.prepare_logged(progress).map(|(world, _)| world)
     }
 
@@ -278,49 +356,54 @@ impl BedConfig {
     pub fn prepare_logged(
         &self,
         progress: &mut dyn ProgressSink,
-    ) -> Result<(World<Pc04Law>, Vec<PhaseLog>), ScenarioError> {
+    ) -> Result<(World<L>, Vec<PhaseLog>), ScenarioError> {
+        let any: &dyn std::any::Any = self;
+        if let Some(pc04) = any.downcast_ref::<BedConfig<Pc04Law>>() {
+            let (world, log) = pc04.prepare_pc04(progress)?;
+            let world: Box<dyn std::any::Any> = Box::new(world);
+            return match world.downcast::<World<L>>() {
+                Ok(world) => Ok((*world, log)),
+                Err(_) => Err(ScenarioError::Core(dem_core::error::DemError::Internal(
+                    "a PC04 bed config did not give a PC04 world".into(),
+                ))),
+            };
+        }
+        if self.settle_tangential_stiffness_ratio > 0.0 {
+            return Err(ScenarioError::invalid(
+                "bed.settle_tangential_stiffness_ratio",
+                self.settle_tangential_stiffness_ratio,
+                "0 with a law other than PC04's (the knob adds a spring to PC04's law)",
+            ));
+        }
+        if let Some(mu) = self.settle_friction {
+            return Err(ScenarioError::invalid(
+                "bed.settle_friction",
+                mu,
+                "unset with a law other than PC04's (the knob changes PC04's μ)",
+            ));
+        }
         let particles = self.fill()?;
+        // the fastest impact of the preparation: a grain falling from the top of the fill
+        let top = particles.y.iter().copied().fold(0.0, f64::max);
+        let fall = (2.0 * SimParams::default().gravity.norm() * top).sqrt();
         let params = SimParams {
             dt: self.settle_dt_s,
             integrator: self.integrator,
+            max_impact_speed: (fall + 2.0 * self.initial_speed_m_per_s)
+                .clamp(0.1, dem_core::world::MAX_IMPACT_SPEED),
             ..SimParams::default()
         };
         let mut log = Vec::new();
-        let settle_law = Pc04Law {
-            friction: self.settle_friction.unwrap_or(self.law.friction),
-            ..self.law
-        };
-        let in_settle_law = self.relax_under_settle_law;
-        let mut world = if self.settle_tangential_stiffness_ratio > 0.0 {
-            let law = CundallStrackLaw {
-                base: settle_law,
-                tangential_stiffness_ratio: self.settle_tangential_stiffness_ratio,
-            };
-            let world = World::new(particles, open_box(self.width_m), law, params)?;
-            let mut world = self.settle(world, &mut log, progress)?;
-            if in_settle_law {
-                self.relax(&mut world, &mut log, progress)?;
-            }
-            world.with_law(self.law)?
-        } else {
-            let world = World::new(particles, open_box(self.width_m), settle_law, params)?;
-            let mut world = self.settle(world, &mut log, progress)?;
-            if in_settle_law {
-                self.relax(&mut world, &mut log, progress)?;
-            }
-            world.set_law(self.law)?;
-            world
-        };
-        if !in_settle_law {
-            self.relax(&mut world, &mut log, progress)?;
-        }
+        let world = World::new(particles, open_box(self.width_m), self.law.clone(), params)?;
+        let mut world = self.settle(world, &mut log, progress)?;
+        self.relax(&mut world, &mut log, progress)?;
         Ok((world, log))
     }
 
     /// The final relaxation (phase 4) at `relax_dt_s` under the law of `world`.
-    fn relax<L: ContactLaw>(
+    fn relax<W: ContactLaw>(
         &self,
-        world: &mut World<L>,
+        world: &mut World<W>,
         log: &mut Vec<PhaseLog>,
         progress: &mut dyn ProgressSink,
     ) -> Result<(), ScenarioError> {
@@ -339,12 +422,12 @@ impl BedConfig {
     }
 
     /// Collapse and drag (phases 2–3) under the law of `world`.
-    fn settle<L: ContactLaw>(
+    fn settle<W: ContactLaw>(
         &self,
-        mut world: World<L>,
+        mut world: World<W>,
         log: &mut Vec<PhaseLog>,
         progress: &mut dyn ProgressSink,
-    ) -> Result<World<L>, ScenarioError> {
+    ) -> Result<World<W>, ScenarioError> {
         let collapse = [
             self.collapse_min_s,
             self.collapse_max_s,

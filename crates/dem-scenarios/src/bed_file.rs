@@ -2,11 +2,13 @@
 
 use std::path::Path;
 
-use dem_core::law::Pc04Law;
+use dem_core::law::{ContactLaw, CundallStrackLaw, HertzMindlinLaw, Pc04Law};
 use dem_core::neighbors::CellList;
-use dem_core::snapshot::{Snapshot, MAGIC};
+use dem_core::snapshot::{law_type_of, Snapshot, MAGIC};
 use dem_core::walls::open_box;
 use dem_core::world::{SimParams, World};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
 
 use crate::error::ScenarioError;
 use crate::grains::PC04_WIDTH;
@@ -24,12 +26,76 @@ pub enum BedSource {
     Csv,
 }
 
+/// A bed under whichever of the shipped laws its snapshot was written with.
+pub enum LoadedBed {
+    /// PC04's law (every CSV bed, and `dem bed` without `--law`).
+    Pc04(World<Pc04Law>),
+    /// PC04's law with a Cundall–Strack spring.
+    CundallStrack(World<CundallStrackLaw>),
+    /// Hertz–Mindlin.
+    HertzMindlin(World<HertzMindlinLaw>),
+}
+
+impl LoadedBed {
+    /// The contact law's report name.
+    pub fn law_name(&self) -> String {
+        match self {
+            Self::Pc04(w) => w.law().name(),
+            Self::CundallStrack(w) => w.law().name(),
+            Self::HertzMindlin(w) => w.law().name(),
+        }
+    }
+
+    /// Grains in the bed.
+    pub fn len(&self) -> usize {
+        match self {
+            Self::Pc04(w) => w.particles().len(),
+            Self::CundallStrack(w) => w.particles().len(),
+            Self::HertzMindlin(w) => w.particles().len(),
+        }
+    }
+
+    /// Whether the bed has no grains.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
 /// Loads a bed from a snapshot or a CSV (`.csv` / `.csv.gz`, detected by content). For a CSV,
 /// `width` is the box width in m; `None` means PC04's 1.026 m, which must contain the grains.
+/// The bed must be under PC04's law (see [`load_any_bed`] for the others).
 pub fn load_bed(
     path: &Path,
     width: Option<f64>,
 ) -> Result<(World<Pc04Law>, BedSource), ScenarioError> {
+    match load_any_bed(path, width)? {
+        (LoadedBed::Pc04(w), source) => Ok((w, source)),
+        (other, _) => Err(ScenarioError::invalid(
+            "bed law",
+            0.0,
+            format!(
+                "PC04's law here, but {} holds a bed under {} (load it with load_any_bed)",
+                path.display(),
+                other.law_name()
+            ),
+        )),
+    }
+}
+
+/// Saves a bed world under any law as a snapshot (atomic write).
+pub fn save_bed<L: ContactLaw + Serialize + DeserializeOwned>(
+    world: &World<L>,
+    path: &Path,
+) -> Result<(), ScenarioError> {
+    world.snapshot().save(path)?;
+    Ok(())
+}
+
+/// As [`load_bed`], for a snapshot under any of the shipped laws (a CSV bed is PC04's).
+pub fn load_any_bed(
+    path: &Path,
+    width: Option<f64>,
+) -> Result<(LoadedBed, BedSource), ScenarioError> {
     // read once (a pipe or process substitution cannot be opened twice), bounded
     let bytes = {
         use std::io::Read;
@@ -48,11 +114,23 @@ pub fn load_bed(
         bytes
     };
     if bytes.starts_with(MAGIC) {
-        let snap = Snapshot::<Pc04Law>::from_bytes(&bytes, path)?;
-        return Ok((
-            World::from_snapshot(snap, CellList::new())?,
-            BedSource::Snapshot,
-        ));
+        fn world<L: ContactLaw + Serialize + DeserializeOwned>(
+            bytes: &[u8],
+            path: &Path,
+        ) -> Result<World<L>, ScenarioError> {
+            let snap = Snapshot::<L>::from_bytes(bytes, path)?;
+            Ok(World::from_snapshot(snap, CellList::new())?)
+        }
+        let law = law_type_of(&bytes, path)?;
+        let bed = if law == std::any::type_name::<CundallStrackLaw>() {
+            LoadedBed::CundallStrack(world(&bytes, path)?)
+        } else if law == std::any::type_name::<HertzMindlinLaw>() {
+            LoadedBed::HertzMindlin(world(&bytes, path)?)
+        } else {
+            // PC04's, or a law this build does not know: PC04's loader names both
+            LoadedBed::Pc04(world(&bytes, path)?)
+        };
+        return Ok((bed, BedSource::Snapshot));
     }
     let mut particles = parse_bed_bytes(&bytes, &path.display().to_string())?;
     let x_min = (0..particles.len())
@@ -79,11 +157,5 @@ pub fn load_bed(
         Pc04Law::paper(),
         SimParams::default(),
     )?;
-    Ok((world, BedSource::Csv))
-}
-
-/// Saves a bed world as a snapshot (atomic write).
-pub fn save_bed(world: &World<Pc04Law>, path: &Path) -> Result<(), ScenarioError> {
-    world.snapshot().save(path)?;
-    Ok(())
+    Ok((LoadedBed::Pc04(world), BedSource::Csv))
 }

@@ -4,11 +4,13 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
+use dem_core::law::ContactLaw;
 use dem_core::observe::{Body, ContactRecord};
 use dem_scenarios::bed::{BedConfig, PhaseLog};
 use dem_scenarios::bed_contacts::{bed_contacts, BedContacts};
 use dem_scenarios::bed_file::save_bed;
 use dem_scenarios::bed_metrics::{bed_metrics, BedMetrics};
+use dem_scenarios::law_file::LawSpec;
 use dem_scenarios::step_preset::{PresetRecord, FAST};
 use serde::Serialize;
 
@@ -55,6 +57,10 @@ pub struct BedArgs {
     /// so that a loose bed comes to rest as prepared; the saved bed carries the paper's law.
     #[arg(long)]
     relax_under_settle_law: bool,
+    /// Contact law of every phase, from a TOML file (`kind` = "pc04", "cundall_strack" or
+    /// "hertz_mindlin" and its parameters; see dem_scenarios::law_file). Default: PC04's.
+    #[arg(long, value_name = "FILE.toml")]
+    law: Option<PathBuf>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -63,7 +69,7 @@ pub struct BedArgs {
 }
 
 #[derive(Serialize)]
-struct BedReport {
+struct BedReport<L> {
     file: String,
     seed: u64,
     /// KE/N < 1e-4 m1 g d1 (physics-spec I1).
@@ -79,7 +85,7 @@ struct BedReport {
     /// The step preset the bed was prepared at (`--fast`), if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     preset: Option<PresetRecord>,
-    config: BedConfig,
+    config: BedConfig<L>,
 }
 
 #[derive(Serialize)]
@@ -95,7 +101,7 @@ const PC04_NOTE: &str =
 or H = 74 d1 and cannot all hold (physics-spec section 4).";
 
 /// The spec §4 statement for this bed: what PC04 says, what we used, what we measured.
-fn discrepancy_note(config: &BedConfig, m: &BedMetrics) -> String {
+fn discrepancy_note<L>(config: &BedConfig<L>, m: &BedMetrics) -> String {
     let d1 = config.small.diameter;
     format!(
         "{PC04_NOTE} We used N = {} ({} + {}), W = {:.1} d1{}; measured H = {:.1} d1, phi = {:.3}.",
@@ -137,6 +143,19 @@ pub fn run(a: BedArgs) -> Result<()> {
     } else {
         config
     };
+    match a.law.as_deref().map(LawSpec::load).transpose()? {
+        None => prepare(&a, config),
+        Some(LawSpec::Pc04(law)) => prepare(&a, config.with_law(law)),
+        Some(LawSpec::CundallStrack(law)) => prepare(&a, config.with_law(law)),
+        Some(LawSpec::HertzMindlin(law)) => prepare(&a, config.with_law(law)),
+    }
+}
+
+/// Prepares, saves and reports the bed under the config's law.
+fn prepare<L>(a: &BedArgs, config: BedConfig<L>) -> Result<()>
+where
+    L: ContactLaw + Serialize + serde::de::DeserializeOwned,
+{
     config.validate()?;
     if a.fast && !a.json {
         println!("{}", FAST.describe());

@@ -3,8 +3,10 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use dem_scenarios::bed_file::{load_bed, BedSource};
+use dem_core::law::ContactLaw;
+use dem_scenarios::bed_file::{load_any_bed, BedSource, LoadedBed};
 use dem_scenarios::drop::{DropConfig, DropRun};
+use dem_scenarios::law_file::LawSpec;
 use dem_scenarios::step_preset::FAST;
 use dem_scenarios::ScenarioError;
 
@@ -33,9 +35,14 @@ pub struct DropArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// Normal damping of the drop (default: the bed's, i.e. PC04's loading-only).
+    /// Normal damping of the drop (default: the bed's, i.e. PC04's loading-only). PC04's law
+    /// only.
     #[arg(long, value_enum)]
     normal_damping: Option<DampingArg>,
+    /// Contact law of the drop, from a TOML file (`kind` = "pc04", "cundall_strack" or
+    /// "hertz_mindlin" and its parameters; see dem_scenarios::law_file). Default: the bed's.
+    #[arg(long, value_name = "FILE.toml")]
+    law: Option<PathBuf>,
     /// Simulated time after first contact, s.
     #[arg(long, value_parser = positive, default_value_t = 0.25, value_name = "S")]
     duration: f64,
@@ -82,8 +89,9 @@ pub fn run(a: DropArgs) -> Result<()> {
         .map(|p| (p.as_path(), "an output of dem drop"))
         .collect();
     check_outputs(&named, &[&a.bed])?;
-    let (world, source) =
-        load_bed(&a.bed, a.width).with_context(|| format!("loading bed {}", a.bed.display()))?;
+    let law = a.law.as_deref().map(LawSpec::load).transpose()?;
+    let (bed, source) = load_any_bed(&a.bed, a.width)
+        .with_context(|| format!("loading bed {}", a.bed.display()))?;
     if source == BedSource::Snapshot && a.width.is_some() {
         eprintln!(
             "warning: --width is ignored: {} is a snapshot, which carries its own walls",
@@ -108,7 +116,60 @@ pub fn run(a: DropArgs) -> Result<()> {
         sleep: a.sleep.params(),
         ..DropConfig::default()
     };
-    let mut drop = DropRun::new(world, config)?;
+    let damping = config.normal_damping;
+    let pc04_only = |law: &str| -> Result<()> {
+        match damping {
+            Some(_) => anyhow::bail!(
+                "--normal-damping applies to PC04's law only, and the drop's law is {law}"
+            ),
+            None => Ok(()),
+        }
+    };
+    match (bed, law) {
+        // the bed's own law (PC04's with --normal-damping if given)
+        (LoadedBed::Pc04(bed), None) => execute(&a, DropRun::new(bed, config)?),
+        (LoadedBed::CundallStrack(bed), None) => {
+            pc04_only(&bed.law().name())?;
+            let law = *bed.law();
+            execute(&a, DropRun::with_law(bed, law, config)?)
+        }
+        (LoadedBed::HertzMindlin(bed), None) => {
+            pc04_only(&bed.law().name())?;
+            let law = *bed.law();
+            execute(&a, DropRun::with_law(bed, law, config)?)
+        }
+        (bed, Some(LawSpec::Pc04(mut law))) => {
+            if let Some(d) = damping {
+                law.normal_damping = d;
+            }
+            execute(&a, drop_with(bed, law, config)?)
+        }
+        (bed, Some(LawSpec::CundallStrack(law))) => {
+            pc04_only(&law.name())?;
+            execute(&a, drop_with(bed, law, config)?)
+        }
+        (bed, Some(LawSpec::HertzMindlin(law))) => {
+            pc04_only(&law.name())?;
+            execute(&a, drop_with(bed, law, config)?)
+        }
+    }
+}
+
+/// A drop under `law` on a bed under any law.
+fn drop_with<L: ContactLaw>(
+    bed: LoadedBed,
+    law: L,
+    config: DropConfig,
+) -> Result<DropRun<L>, ScenarioError> {
+    match bed {
+        LoadedBed::Pc04(w) => DropRun::with_law(w, law, config),
+        LoadedBed::CundallStrack(w) => DropRun::with_law(w, law, config),
+        LoadedBed::HertzMindlin(w) => DropRun::with_law(w, law, config),
+    }
+}
+
+/// Streams, runs and reports a launched drop.
+fn execute<L: ContactLaw>(a: &DropArgs, mut drop: DropRun<L>) -> Result<()> {
     // stream the time series, and leave a summary that says "interrupted" until the run
     // replaces it: a run killed without warning (SIGKILL) keeps both
     let create = |name: &str| -> Result<Box<dyn std::io::Write + Send>> {
@@ -195,7 +256,11 @@ pub fn print_summary(s: &dem_scenarios::drop_summary::DropSummary) {
         s.accel_over_g_parabola, s.pc04_accel_over_g
     );
     println!("A/g linear v fit    {:.3}", s.accel_over_g_linear);
-    println!("mean v0/(t_stop g)  {:.3}", s.mean_accel_over_g);
+    if s.mean_accel_over_g.is_finite() {
+        println!("mean v0/(t_stop g)  {:.3}", s.mean_accel_over_g);
+    } else {
+        println!("mean v0/(t_stop g)  - (no t_stop)");
+    }
     match s.t_stop_s {
         Some(t) => println!(
             "t_stop              {t:.4} s    PC04: 1/(alpha g) = 0.159 s (\"about 0.15 s\")"

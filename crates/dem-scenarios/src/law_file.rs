@@ -1,0 +1,151 @@
+//! Contact laws named in a TOML file (`dem bed|drop|bench --law FILE.toml`): a `kind` and the
+//! law's parameters, SI units; a missing parameter takes the law's default.
+//!
+//! ```toml
+//! kind = "hertz_mindlin"     # or "pc04", "cundall_strack"
+//! youngs_modulus = 63e9      # Pa
+//! poisson_ratio = 0.23
+//! restitution = 0.9
+//! friction = 0.28
+//! ```
+//!
+//! `kind = "pc04"` takes [`Pc04Law`]'s fields (`stiffness`, `normal_damping_rate`,
+//! `tangential_damping_rate`, `friction`, `normal_damping = "Loading" | "TwoSided"`);
+//! `kind = "cundall_strack"` takes `tangential_stiffness_ratio` and a `[base]` table of PC04's
+//! fields; `kind = "hertz_mindlin"` takes [`HertzMindlinLaw`]'s.
+
+use std::path::Path;
+
+use dem_core::law::{ContactLaw, CundallStrackLaw, HertzMindlinLaw, Pc04Law};
+use serde::{Deserialize, Serialize};
+
+use crate::error::ScenarioError;
+
+/// Largest law file read, bytes.
+pub const MAX_LAW_FILE_BYTES: u64 = 1 << 16;
+
+/// A contact law and its parameters, as a law file names it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum LawSpec {
+    /// PC04's law ([`Pc04Law`]).
+    Pc04(Pc04Law),
+    /// PC04's law with a Cundall–Strack tangential spring ([`CundallStrackLaw`]).
+    CundallStrack(CundallStrackLaw),
+    /// Hertz–Mindlin ([`HertzMindlinLaw`]).
+    HertzMindlin(HertzMindlinLaw),
+}
+
+impl LawSpec {
+    /// Parses a law file's text (`name` in messages) and validates the law.
+    pub fn from_toml(text: &str, name: &str) -> Result<Self, ScenarioError> {
+        let spec: Self = toml::from_str(text).map_err(|e| {
+            let line = e.span().map_or(0, |s| {
+                text[..s.start.min(text.len())].lines().count().max(1)
+            });
+            ScenarioError::Parse {
+                path: name.into(),
+                line,
+                reason: format!(
+                    "{} (a law file needs kind = \"pc04\", \"cundall_strack\" or \"hertz_mindlin\" and that law's parameters)",
+                    e.message()
+                ),
+            }
+        })?;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// Reads and parses a law file (at most [`MAX_LAW_FILE_BYTES`]).
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        use std::io::Read;
+        let file = std::fs::File::open(path).map_err(|e| ScenarioError::io(path, e))?;
+        let mut text = String::new();
+        file.take(MAX_LAW_FILE_BYTES + 1)
+            .read_to_string(&mut text)
+            .map_err(|e| ScenarioError::io(path, e))?;
+        if text.len() as u64 > MAX_LAW_FILE_BYTES {
+            return Err(ScenarioError::invalid(
+                "law file size",
+                text.len() as f64,
+                format!("at most {MAX_LAW_FILE_BYTES} bytes"),
+            ));
+        }
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Checks the law's parameters (the field is named).
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        match self {
+            Self::Pc04(l) => l.validate()?,
+            Self::CundallStrack(l) => l.validate()?,
+            Self::HertzMindlin(l) => l.validate()?,
+        }
+        Ok(())
+    }
+
+    /// The law's report name.
+    pub fn name(&self) -> String {
+        match self {
+            Self::Pc04(l) => l.name(),
+            Self::CundallStrack(l) => l.name(),
+            Self::HertzMindlin(l) => l.name(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_kind_parses_and_missing_fields_take_defaults() {
+        let hm =
+            LawSpec::from_toml("kind = \"hertz_mindlin\"\nyoungs_modulus = 5e9\n", "x").unwrap();
+        assert_eq!(
+            hm,
+            LawSpec::HertzMindlin(HertzMindlinLaw {
+                youngs_modulus: 5e9,
+                ..HertzMindlinLaw::glass()
+            })
+        );
+        let pc =
+            LawSpec::from_toml("kind = \"pc04\"\nnormal_damping = \"TwoSided\"\n", "x").unwrap();
+        assert_eq!(
+            pc,
+            LawSpec::Pc04(
+                Pc04Law::paper().with_normal_damping(dem_core::law::NormalDamping::TwoSided)
+            )
+        );
+        let cs = LawSpec::from_toml(
+            "kind = \"cundall_strack\"\ntangential_stiffness_ratio = 0.5\n[base]\nfriction = 0.5\n",
+            "x",
+        )
+        .unwrap();
+        let LawSpec::CundallStrack(cs) = cs else {
+            panic!("{cs:?}")
+        };
+        assert_eq!(cs.tangential_stiffness_ratio, 0.5);
+        assert_eq!(cs.base.friction, 0.5);
+        assert_eq!(cs.base.stiffness, 3.2e3);
+    }
+
+    #[test]
+    fn bad_files_name_what_is_wrong() {
+        for (text, needle) in [
+            ("youngs_modulus = 5e9\n", "kind"),
+            ("kind = \"hooke\"\n", "kind"),
+            ("kind = \"hertz_mindlin\"\nyoung = 5e9\n", "young"),
+            (
+                "kind = \"hertz_mindlin\"\npoisson_ratio = 0.7\n",
+                "law.poisson_ratio",
+            ),
+            ("kind = \"pc04\"\nstiffness = -5.0\n", "law.stiffness"),
+        ] {
+            let e = LawSpec::from_toml(text, "law.toml")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(needle), "{text:?}: {e}");
+        }
+    }
+}
