@@ -147,3 +147,41 @@ fn bad_law_files_are_refused_before_any_work() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.toml"));
 }
+
+#[test]
+fn bench_steps_a_pc04_bed_under_a_law_file() {
+    let dir = tmp("bench");
+    let law = dir.join("soft.toml");
+    std::fs::write(&law, SOFT).unwrap();
+    let bed =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/bed_w75_h60_seed1.snap");
+    let (law_s, bed_s) = (law.to_str().unwrap(), bed.to_str().unwrap());
+    let out = dem(&[
+        "bench", "--bed", bed_s, "--steps", "20", "--law", law_s, "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        v["law"].as_str().unwrap().starts_with("Hertz-Mindlin"),
+        "{v}"
+    );
+    assert_eq!(v["normal_damping"], "-");
+    assert_eq!(v["steps_taken"], 120);
+    let out = dem(&[
+        "bench",
+        "--bed",
+        bed_s,
+        "--steps",
+        "20",
+        "--law",
+        law_s,
+        "--normal-damping",
+        "two-sided",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--normal-damping"));
+}

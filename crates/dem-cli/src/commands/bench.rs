@@ -4,8 +4,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use dem_core::law::NormalDamping;
-use dem_scenarios::bed_file::load_bed;
+use dem_core::law::{ContactLaw, NormalDamping};
+use dem_core::world::World;
+use dem_scenarios::bed_file::{load_any_bed, LoadedBed};
+use dem_scenarios::law_file::LawSpec;
 use serde::Serialize;
 
 use crate::args::{non_negative, positive, DampingArg, ThreadArgs};
@@ -25,9 +27,15 @@ pub struct BenchArgs {
     steps: u64,
     #[command(flatten)]
     threads: ThreadArgs,
-    /// Normal damping (default: the bed's; a CSV bed gets PC04's loading-only).
+    /// Normal damping (default: the bed's; a CSV bed gets PC04's loading-only). PC04's law
+    /// only.
     #[arg(long, value_enum)]
     normal_damping: Option<DampingArg>,
+    /// Contact law to step the bed under, from a TOML file (`kind` = "pc04",
+    /// "cundall_strack" or "hertz_mindlin" and its parameters; see dem_scenarios::law_file).
+    /// Default: the bed's.
+    #[arg(long, value_name = "FILE.toml")]
+    law: Option<PathBuf>,
     /// Box width of a CSV bed, m (default PC04's 1.026 m).
     #[arg(long, value_parser = positive, value_name = "M")]
     width: Option<f64>,
@@ -55,8 +63,11 @@ pub struct BenchReport {
     pub steps: u64,
     /// Worker threads.
     pub threads: usize,
-    /// Normal damping used, as `--normal-damping` spells it ("loading" or "two-sided").
+    /// Normal damping used, as `--normal-damping` spells it ("loading" or "two-sided"; "-"
+    /// for a law other than PC04's).
     pub normal_damping: String,
+    /// The contact law's name.
+    pub law: String,
     /// Time step, s.
     pub dt_s: f64,
     /// Neighbour-list rebuilds during the timed steps.
@@ -88,11 +99,56 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(path) = &a.simd {
         crate::machine::set_simd(path).map_err(|e| anyhow::anyhow!("--simd: {e}"))?;
     }
-    let (mut world, _) =
-        load_bed(&a.bed, a.width).with_context(|| format!("loading bed {}", a.bed.display()))?;
-    if let Some(d) = a.normal_damping {
-        world.set_law(world.law().with_normal_damping(d.into()))?;
+    let law = a.law.as_deref().map(LawSpec::load).transpose()?;
+    let (bed, _) = load_any_bed(&a.bed, a.width)
+        .with_context(|| format!("loading bed {}", a.bed.display()))?;
+    let spelled = |d: NormalDamping| match d {
+        NormalDamping::Loading => "loading".to_string(),
+        NormalDamping::TwoSided => "two-sided".to_string(),
+    };
+    fn converted<L: ContactLaw>(bed: LoadedBed, law: L) -> Result<World<L>> {
+        Ok(match bed {
+            LoadedBed::Pc04(w) => w.with_law(law)?,
+            LoadedBed::CundallStrack(w) => w.with_law(law)?,
+            LoadedBed::HertzMindlin(w) => w.with_law(law)?,
+        })
     }
+    match (bed, law, a.normal_damping) {
+        (LoadedBed::Pc04(mut world), None, damping) => {
+            if let Some(d) = damping {
+                world.set_law(world.law().with_normal_damping(d.into()))?;
+            }
+            let d = spelled(world.law().normal_damping);
+            time(world, &a, threads, d)
+        }
+        (bed, Some(LawSpec::Pc04(mut law)), damping) => {
+            if let Some(d) = damping {
+                law.normal_damping = d.into();
+            }
+            let d = spelled(law.normal_damping);
+            time(converted(bed, law)?, &a, threads, d)
+        }
+        (_, _, Some(_)) => {
+            anyhow::bail!(
+                "--normal-damping applies to PC04's law only (a bed or --law under another)"
+            )
+        }
+        (LoadedBed::CundallStrack(w), None, None) => time(w, &a, threads, "-".into()),
+        (LoadedBed::HertzMindlin(w), None, None) => time(w, &a, threads, "-".into()),
+        (bed, Some(LawSpec::CundallStrack(law)), None) => {
+            time(converted(bed, law)?, &a, threads, "-".into())
+        }
+        (bed, Some(LawSpec::HertzMindlin(law)), None) => {
+            time(converted(bed, law)?, &a, threads, "-".into())
+        }
+    }
+}
+
+/// Times `a.steps` steps of `world` after the warm-up, and reports them.
+fn time<L>(mut world: World<L>, a: &BenchArgs, threads: usize, damping: String) -> Result<()>
+where
+    L: ContactLaw + Serialize + serde::de::DeserializeOwned,
+{
     if let Some(skin) = a.skin {
         let params = dem_core::world::SimParams {
             skin,
@@ -113,11 +169,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
         steps: a.steps,
         threads,
         // spelled as the --normal-damping flag takes it
-        normal_damping: match world.law().normal_damping {
-            NormalDamping::Loading => "loading",
-            NormalDamping::TwoSided => "two-sided",
-        }
-        .to_string(),
+        normal_damping: damping,
+        law: world.law().name(),
         dt_s: world.params().dt,
         rebuilds: world.neighbors().rebuilds() - rebuilds0,
         wall_time_s: wall,
