@@ -1,4 +1,4 @@
-//! Shared constants for the physics tests (PC04 parameters, spec §1.1).
+//! Shared constants for the physics tests (PC04 parameters, physics §1.1).
 #![allow(dead_code)]
 
 use dem_core::prelude::*;

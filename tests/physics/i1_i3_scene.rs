@@ -1,4 +1,4 @@
-//! I1 (bed preparation), I2 (null run), I3 (launch check) of physics-spec §6 on a small bed
+//! I1 (bed preparation), I2 (null run), I3 (launch check) of physics §6 on a small bed
 //! (30 d₁ × 24 d₁, ~560 grains, PC04 grains and law) so that CI stays fast; the full
 //! 15 000-grain bed is a documented CLI run (docs/results/pc04_full).
 

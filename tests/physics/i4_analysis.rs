@@ -1,4 +1,4 @@
-//! I4 of physics-spec §6: the analysis code on synthetic data with a known answer.
+//! I4 of physics §6: the analysis code on synthetic data with a known answer.
 
 use dem_scenarios::analysis::force_pdf::{
     crossover, crossover_breakpoint, force_counts, force_histogram, ks_two_sample,

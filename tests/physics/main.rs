@@ -1,4 +1,4 @@
-//! The engine's physics, determinism and robustness tests (spec §7's ladder and more) in one
+//! The engine's physics, determinism and robustness tests (physics §7's ladder and more) in one
 //! test binary: one link and one copy of the monomorphised engine instead of one per file,
 //! which is most of the suite's compile time. Each module is one concept, named as before
 //! (`cargo test --test physics t05_single_grain::` runs one of them).

@@ -1,10 +1,10 @@
-//! T1, T2, T12 of physics-spec §6: head-on binary collisions against the analytic values of
-//! spec §2 (the table values are typed in here, independently of the library's own formulas).
+//! T1, T2, T12 of physics §6: head-on binary collisions against the analytic values of
+//! physics §2 (the table values are typed in here, independently of the library's own formulas).
 
 use crate::common::*;
 use dem_core::prelude::*;
 
-/// (name, a, b, e, t_c in s, δ_max/v in s) from the spec §2 table.
+/// (name, a, b, e, t_c in s, δ_max/v in s) from the physics §2 table.
 type PairCase = (&'static str, Disk, Option<Disk>, f64, f64, f64);
 const PAIRS: [PairCase; 6] = [
     ("s-s", SMALL, Some(SMALL), 0.5805, 246.2e-6, 50.8e-6),
@@ -60,7 +60,7 @@ fn t1_restitution_duration_overlap_at_1us() {
 
 #[test]
 fn t1_half_step_bias_matches_spec() {
-    // spec §3: HS mean error −0.36 %/µs for s–s; PV removes it (−0.004 %).
+    // physics §3: HS mean error −0.36 %/µs for s–s; PV removes it (−0.004 %).
     let law = Pc04Law::paper();
     let (hs, _, _) = restitution_errors(
         &law,

@@ -78,7 +78,7 @@ fn t8_oblique_collision_arrests_slip() {
 
 /// T6 on what the kernel *applies*: one contact, forces and torques read back from the two
 /// bodies after a step of 1e-12 s (so the state the forces were computed from is the state
-/// read here to 1e-9 m/s), against spec §1.2–1.4 computed from the particles' own state:
+/// read here to 1e-9 m/s), against physics §1.2–1.4 computed from the particles' own state:
 /// F on i = F_n n̂ + F_t t̂, on j the opposite, τ = −ℓ F_t on both, with
 /// F_t = −sgn(v_t) min(m_r γ_s |v_t|, μ F_n). One viscous and one Coulomb-capped contact.
 #[test]

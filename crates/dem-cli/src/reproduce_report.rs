@@ -100,7 +100,7 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
              test the pipeline, not the physics, and most rows fail for want of an ensemble.\n\n",
         );
     }
-    t.push_str("## P1–P8 (physics-spec §6)\n\n");
+    t.push_str("## P1–P8 (physics §6)\n\n");
     t.push_str(&table(s));
     let a = &s.alpha;
     let _ = writeln!(

@@ -354,7 +354,7 @@ fn quick_speed_accuracy_chart_regenerates_from_its_cache() {
         .iter()
         .filter_map(|s| s["accel_error"].as_f64())
         .any(|e| e.abs() > 1e-6));
-    // the binary errors behave as physics-spec §3 says: half-step Verlet loses restitution
+    // the binary errors behave as physics §3 says: half-step Verlet loses restitution
     // (−0.36 % at 1 µs over 32 phases; the quick chart samples 4) and is first order
     let hs_mean = |dt: f64| {
         v["binary"]

@@ -68,6 +68,7 @@ impl KernelInput<'_> {
     }
 
     /// True when the input holds no particle.
+    #[cfg_attr(not(feature = "internals"), allow(dead_code))]
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -158,7 +159,7 @@ pub struct KernelStats {
     /// Touching particle–wall contacts.
     pub wall_contacts: usize,
     /// Largest relative overlap. The kernels fill in only `ratio`; the bodies are looked up
-    /// (with [`locate_extreme`]) when they are needed.
+    /// when they are needed (a step that stops on the overlap limit names them).
     pub max_overlap: OverlapExtreme,
     /// Cross pairs met without a precomputed force left to take (always 0 unless the caller's
     /// cross-pair buffer is short: a step reports it as an internal error, never drops the
@@ -192,7 +193,7 @@ impl KernelStats {
     }
 }
 
-/// Geometry and force of one candidate pair (spec §1.2 conventions).
+/// Geometry and force of one candidate pair ([physics §1.2 conventions](crate::physics)).
 #[derive(Clone, Copy)]
 struct PairContact {
     touching: bool,
@@ -368,7 +369,7 @@ fn relative_contact(
 /// Adds the forces of all touching candidate pairs to `out`, reporting each to `observer`.
 ///
 /// Every pair must have both particles in the input range (the observed path runs on one
-/// range holding every particle). Geometry and sign conventions of `physics-spec.md` §1.2:
+/// range holding every particle). Geometry and sign conventions of [physics §1.2](crate::physics):
 /// n̂ from j to i, t̂ = ẑ × n̂, lever arms ℓ = R − δ/2, slip v_t = (vᵢ − vⱼ)·t̂ − (ℓᵢωᵢ + ℓⱼωⱼ);
 /// torques −ℓF_t on both bodies.
 pub fn pair_forces<L: ContactLaw, O: ContactObserver>(

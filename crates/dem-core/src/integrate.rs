@@ -16,7 +16,7 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-/// Integration scheme (`physics-spec.md` §1.6).
+/// Integration scheme ([physics §3](crate::physics)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Integrator {
     /// Velocity Verlet with forces evaluated from the half-step velocities (as LAMMPS

@@ -13,7 +13,13 @@
 #![warn(missing_docs)]
 
 pub mod collision;
+/// The contact kernel's building blocks: internal (the `internals` feature exposes them to
+/// the workspace's benchmarks and tests); [`World`](world::World) is the interface.
+#[cfg(feature = "internals")]
+#[doc(hidden)]
 pub mod contact_kernel;
+#[cfg(not(feature = "internals"))]
+mod contact_kernel;
 pub mod error;
 pub mod guard;
 mod history;
@@ -23,6 +29,8 @@ pub mod neighbors;
 pub mod observe;
 pub mod parallel;
 pub mod particles;
+#[doc = include_str!("physics.md")]
+pub mod physics {}
 pub mod simd;
 pub mod sleep;
 pub mod snapshot;

@@ -8,7 +8,7 @@
 //! with sleeping is still deterministic and independent of the thread count.
 //!
 //! This changes the physics: in PC04's bed the far field is not static (the whole bed heaves
-//! as the projectile intrudes, `physics-spec.md` §7), so sleeping must be shown equivalent
+//! as the projectile intrudes), so sleeping must be shown equivalent
 //! before it is used; `docs/performance.md` gives its measured speed-up and accuracy cost.
 
 use serde::{Deserialize, Serialize};

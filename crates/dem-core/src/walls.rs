@@ -45,6 +45,18 @@ impl Wall {
     }
 
     /// The same wall moving at `velocity` (m/s); see [`Wall::validate`] for the range.
+    ///
+    /// ```
+    /// use dem_core::prelude::*;
+    /// // a piston closing a 1 cm gap at 0.5 m/s: after 1 000 steps of 1 µs it has moved 0.5 mm
+    /// let piston = Wall::right(0.01).with_velocity(Vector2::new(-0.5, 0.0));
+    /// let mut p = Particles::new();
+    /// p.push(ParticleSpec::at_rest([0.003, 0.0].into(), 2.28e-3, 4.9e-5, 0)).unwrap();
+    /// let params = SimParams { gravity: Vector2::zeros(), ..SimParams::default() };
+    /// let mut world = World::new(p, vec![piston], Pc04Law::paper(), params).unwrap();
+    /// world.run(1000).unwrap();
+    /// assert!((world.walls()[0].point.x - 0.0095).abs() < 1e-12);
+    /// ```
     pub fn with_velocity(mut self, velocity: Vector2<f64>) -> Self {
         self.velocity = velocity;
         self

@@ -6,9 +6,11 @@ use serde::{Deserialize, Serialize};
 use crate::contact_kernel::{
     add_j_sides, locate_extreme, observe_pairs, observe_walls, pair_forces, pair_forces_blocked,
     pair_forces_selected, pair_forces_with_history, wall_forces, wall_forces_with_history,
-    KernelInput, KernelOutput, KernelStats, PairForce, PairInput,
+    KernelInput, KernelOutput, PairForce, PairInput,
 };
 use crate::error::DemError;
+
+pub use crate::contact_kernel::{KernelStats, OverlapExtreme};
 use crate::guard::{TimeStepGuard, TimeStepReport};
 use crate::history::ContactHistory;
 use crate::integrate::{
@@ -24,7 +26,7 @@ use crate::sleep::{Sleep, SleepParams};
 use crate::snapshot::Snapshot;
 use crate::walls::Wall;
 
-/// Overlap ratio above which a warning is logged once per world (spec §2: "warn above 0.5").
+/// Overlap ratio above which a warning is logged once per world ([physics §2](crate::physics): "warn above 0.5").
 pub const OVERLAP_WARNING_RATIO: f64 = 0.5;
 
 /// Largest accepted gravity component, m/s² (1e5 g: beyond it no granular time step is
@@ -755,6 +757,27 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             sleep.update(&mut self.particles, &self.neighbors.pair_input(), dt);
         }
         Ok(stats)
+    }
+
+    /// [`World::step_observed`] with a closure, whose argument type is inferred (passed to
+    /// `step_observed`, a closure needs `|c: &ContactRecord|`).
+    ///
+    /// ```
+    /// use dem_core::prelude::*;
+    /// let mut p = Particles::new();
+    /// // a disk resting on the floor at its static overlap m g / k
+    /// let y = 2.28e-3 - 4.9e-5 * 9.81 / 3.2e3;
+    /// p.push(ParticleSpec::at_rest([0.01, y].into(), 2.28e-3, 4.9e-5, 0)).unwrap();
+    /// let mut world = World::new(p, open_box(0.02), Pc04Law::paper(), SimParams::default()).unwrap();
+    /// let mut load = 0.0;
+    /// world.step_with_contacts(|c| load += c.force.normal).unwrap();
+    /// assert!((load / (4.9e-5 * 9.81) - 1.0).abs() < 1e-3, "{load}");
+    /// ```
+    pub fn step_with_contacts(
+        &mut self,
+        mut on_contact: impl FnMut(&ContactRecord),
+    ) -> Result<StepStats, DemError> {
+        self.step_observed(&mut on_contact)
     }
 
     /// Evaluates the contacts of the current state (positions and velocities as they are) and

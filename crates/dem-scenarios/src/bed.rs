@@ -1,4 +1,4 @@
-//! Bed preparation: a seeded loose lattice fill that settles under gravity (spec §7 recipe).
+//! Bed preparation: a seeded loose lattice fill that settles under gravity ([physics §7 recipe](dem_core::physics)).
 //!
 //! Protocol (each phase configurable):
 //! 1. **fill**: N₁ small + N₂ large grains in random (seeded) order on a square lattice of

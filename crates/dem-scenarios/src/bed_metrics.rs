@@ -1,4 +1,4 @@
-//! Geometry of a bed: surface height, area fraction, layering (physics-spec §4, §5.1, I1).
+//! Geometry of a bed: surface height, area fraction, layering ([physics §4, §5.1, I1](dem_core::physics)).
 
 use dem_core::particles::Particles;
 use serde::{Deserialize, Serialize};
@@ -37,7 +37,7 @@ pub fn area_fraction_profile(p: &Particles, x_lo: f64, x_hi: f64, bin: f64) -> V
     area.iter().map(|a| a / slab).collect()
 }
 
-/// Surface height by both definitions of spec §5.1, m.
+/// Surface height by both definitions of [physics §5.1](dem_core::physics), m.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SurfaceHeights {
     /// (a) where φ(y) (bins of 0.1 d₁) drops to half its bulk value.
@@ -92,7 +92,7 @@ pub fn surface_heights(p: &Particles, x_lo: f64, x_hi: f64, d1: f64) -> SurfaceH
     }
 }
 
-/// Summary of a prepared bed (spec I1), SI.
+/// Summary of a prepared bed ([physics §6, I1](dem_core::physics)), SI.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BedMetrics {
     /// Small grains.

@@ -1,4 +1,4 @@
-//! The projectile drop of PC04 (physics-spec §5): launch just above the surface with speed v₀
+//! The projectile drop of PC04 ([physics §5](dem_core::physics)): launch just above the surface with speed v₀
 //! at first contact, t = 0 at the first step with a projectile–grain overlap, and recording.
 
 use std::time::Instant;
@@ -24,7 +24,7 @@ use crate::progress::{Control, ProgressInfo, ProgressSink};
 /// Most bins the drop's surface profile (bins of 0.1 d1 up to the bed's top) may have.
 pub const MAX_PROFILE_BINS: f64 = 1e7;
 
-/// How a drop is launched and what is recorded. Defaults follow spec §5.
+/// How a drop is launched and what is recorded. Defaults follow [physics §5.](dem_core::physics)
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DropConfig {
@@ -328,7 +328,7 @@ pub struct DropRun<L: ContactLaw = Pc04Law> {
 }
 
 impl DropRun<Pc04Law> {
-    /// Adds the projectile above `bed` (a relaxed bed world) at the launch point of spec §5.1;
+    /// Adds the projectile above `bed` (a relaxed bed world) at the launch point of [physics §5.1](dem_core::physics);
     /// the drop keeps the bed's law, with `config.normal_damping` if given.
     pub fn new(bed: World<Pc04Law>, config: DropConfig) -> Result<Self, ScenarioError> {
         let mut law = *bed.law();
@@ -400,7 +400,7 @@ impl<L: ContactLaw> DropRun<L> {
         self.force_stream.flush(w);
     }
 
-    /// Sets the drop's step and launches the projectile (spec §5.1) on a checked bed.
+    /// Sets the drop's step and launches the projectile ([physics §5.1](dem_core::physics)) on a checked bed.
     fn launch(mut bed: World<L>, config: DropConfig) -> Result<Self, ScenarioError> {
         bed.set_params(SimParams {
             dt: config.dt_s,

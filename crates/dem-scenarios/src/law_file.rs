@@ -38,6 +38,15 @@ pub enum LawSpec {
 
 impl LawSpec {
     /// Parses a law file's text (`name` in messages) and validates the law.
+    ///
+    /// ```
+    /// use dem_scenarios::law_file::LawSpec;
+    /// let spec = LawSpec::from_toml("kind = \"hertz_mindlin\"\nyoungs_modulus = 2e8\n", "soft.toml").unwrap();
+    /// let LawSpec::HertzMindlin(law) = spec else { unreachable!() };
+    /// assert_eq!((law.youngs_modulus, law.poisson_ratio), (2e8, 0.23));
+    /// let bad = LawSpec::from_toml("kind = \"pc04\"\nstiffness = -5.0\n", "bad.toml").unwrap_err();
+    /// assert!(bad.to_string().contains("law.stiffness"));
+    /// ```
     pub fn from_toml(text: &str, name: &str) -> Result<Self, ScenarioError> {
         let spec: Self = toml::from_str(text).map_err(|e| {
             let line = e.span().map_or(0, |s| {

@@ -1,4 +1,4 @@
-//! The speed–accuracy chart (`physics-spec.md` §3): for each time step and integrator (and
+//! The speed–accuracy chart ([physics §3](dem_core::physics)): for each time step and integrator (and
 //! each model reduction), how wrong the model gets and what it costs.
 //!
 //! * **binary** — restitution of a head-on collision, mean and worst of evenly spaced onset
@@ -38,7 +38,7 @@ fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> 
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
-/// The time steps of the chart, µs (spec §3).
+/// The time steps of the chart, µs ([physics §3](dem_core::physics)).
 pub const CHART_DTS_US: [f64; 10] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 96.0];
 
 fn disk(kind: crate::grains::DiskKind) -> Disk {

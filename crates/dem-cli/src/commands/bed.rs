@@ -72,7 +72,7 @@ pub struct BedArgs {
 struct BedReport<L> {
     file: String,
     seed: u64,
-    /// KE/N < 1e-4 m1 g d1 (physics-spec I1).
+    /// KE/N < 1e-4 m1 g d1 (dem_core::physics §6, I1).
     rest_criterion_met: bool,
     metrics: BedMetrics,
     pc04_stated: Pc04Stated,
@@ -98,9 +98,9 @@ struct Pc04Stated {
 
 const PC04_NOTE: &str =
     "PC04 gives N = 15 000, H = 65 d1, phi = 0.81, W = 225 d1; these imply phi = 0.93 \
-or H = 74 d1 and cannot all hold (physics-spec section 4).";
+or H = 74 d1 and cannot all hold (dem_core::physics §4).";
 
-/// The spec §4 statement for this bed: what PC04 says, what we used, what we measured.
+/// The physics §4 statement for this bed: what PC04 says, what we used, what we measured.
 fn discrepancy_note<L>(config: &BedConfig<L>, m: &BedMetrics) -> String {
     let d1 = config.small.diameter;
     format!(
@@ -231,7 +231,7 @@ where
         .with_context(|| format!("writing {}", json_path.display()))?;
     if !report.rest_criterion_met {
         eprintln!(
-            "warning: KE/N = {:.2e} m1 g d1 is above the rest criterion 1e-4 (physics-spec I1) after the \
+            "warning: KE/N = {:.2e} m1 g d1 is above the rest criterion 1e-4 (dem_core::physics §6, I1) after the \
              longest final relaxation ({} s); the viscous tangential law never lets a bed come fully to rest",
             report.metrics.kinetic_energy_per_grain_over_m1gd1, report.config.relax_max_s
         );

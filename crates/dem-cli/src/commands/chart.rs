@@ -1,4 +1,4 @@
-//! `dem chart speed-accuracy`: the speed–accuracy chart of `physics-spec.md` §3.
+//! `dem chart speed-accuracy`: the speed–accuracy chart of physics §3.
 //!
 //! Every drop run is cached as `DIR/runs/*.json` (written atomically), so an interrupted
 //! campaign resumes where it stopped and a rerun only redraws.

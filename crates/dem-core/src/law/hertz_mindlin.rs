@@ -33,6 +33,21 @@ use crate::law::{TangentialSpring, MAX_LAW_PARAMETER};
 
 /// Hertz–Mindlin with no-slip tangential spring and Tsuji-type damping, one material.
 /// Missing fields in a serialized form take the values of [`HertzMindlinLaw::glass`].
+///
+/// ```
+/// use dem_core::prelude::*;
+/// let law = HertzMindlinLaw::glass();
+/// let m = 4.9e-5; // kg, a 4.56 mm disk
+/// let pair = PairInertia {
+///     mass_i: m, mass_j: m, radius_i: 2.28e-3, radius_j: 2.28e-3,
+///     inertia_i: solid_disk_inertia(m, 2.28e-3), inertia_j: solid_disk_inertia(m, 2.28e-3),
+/// };
+/// // a glass contact is short and stiffens with speed: t_c ∝ v^(-1/5)
+/// let slow = law.pair_scales(&pair, 0.1);
+/// let fast = law.pair_scales(&pair, 3.2);
+/// assert!((slow.contact_duration_s / fast.contact_duration_s - 2.0).abs() < 1e-9);
+/// assert!(fast.contact_duration_s < 1e-5 && fast.critical_time_step_s < 5e-6);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct HertzMindlinLaw {

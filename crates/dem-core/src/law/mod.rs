@@ -7,6 +7,47 @@
 //! inlined: there is no per-contact dynamic dispatch. A user defines a new law by implementing
 //! this trait in their own crate (see `tests/physics/custom_law.rs`).
 //!
+//! A frictionless linear spring, as a user would write one, through a head-on collision:
+//!
+//! ```
+//! use dem_core::prelude::*;
+//!
+//! #[derive(Clone, Copy)]
+//! struct Spring { k: f64 } // N/m
+//!
+//! impl ContactLaw for Spring {
+//!     type History = ();
+//!     fn force(&self, c: &ContactKinematics) -> ContactForce {
+//!         let f = self.k * c.overlap;
+//!         ContactForce::new(f, f, 0.0)
+//!     }
+//!     fn pair_scales(&self, pair: &PairInertia, _impact_speed: f64) -> PairScales {
+//!         let omega = (self.k / pair.reduced_mass()).sqrt();
+//!         PairScales {
+//!             contact_duration_s: std::f64::consts::PI / omega,
+//!             critical_time_step_s: 2.0 / omega,
+//!             restitution: Some(1.0),
+//!             max_overlap_per_speed_s: Some(1.0 / omega),
+//!         }
+//!     }
+//! }
+//!
+//! let disk = Disk { mass: 4.9e-5, radius: 2.28e-3 };
+//! let out = HeadOnCollision {
+//!     a: disk,
+//!     b: Some(disk),
+//!     speed: 1.0,
+//!     dt: 1e-6,
+//!     integrator: Integrator::HalfStepVelocity,
+//!     onset_phase: 0.5,
+//!     time_step_guard: TimeStepGuard::Enforce,
+//! }
+//! .run(&Spring { k: 3.2e3 })
+//! .unwrap();
+//! assert!((out.restitution - 1.0).abs() < 1e-3);
+//! assert!((out.contact_duration_s / out.predicted_contact_duration_s - 1.0).abs() < 1e-2);
+//! ```
+//!
 //! A law may keep state per contact ([`ContactLaw::History`], e.g. the stretch of a
 //! tangential spring): the world then stores one value per candidate pair and wall contact,
 //! carries it across neighbour-list rebuilds, and resets it when the contact opens. A
@@ -30,7 +71,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::DemError;
 
-/// What a law sees of one contact. Sign conventions of `physics-spec.md` §1.2: the normal n̂
+/// What a law sees of one contact. Sign conventions of [physics §1.2](crate::physics): the normal n̂
 /// points from j to i, t̂ = ẑ × n̂, and the force is the one *on i*.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactKinematics {

@@ -1,5 +1,5 @@
 //! The contact law of Pica Ciamarra et al., PRL 92, 194301 (2004), Eqs. (1)–(2), with the
-//! sign conventions of `physics-spec.md` §1:
+//! sign conventions of [physics §1](crate::physics):
 //!
 //! ```text
 //! F_n = k δ + m_r γ_n u θ(u),            u = −v_n (approach speed), θ(u) = [u > 0]
@@ -7,7 +7,7 @@
 //! ```
 //!
 //! The normal dashpot acts only while the disks approach (loading); that is the reading of
-//! PC04's Heaviside function that dissipates energy (spec §1.3). [`NormalDamping::TwoSided`]
+//! PC04's Heaviside function that dissipates energy ([physics §1.3](crate::physics)). [`NormalDamping::TwoSided`]
 //! gives the ordinary linear dashpot of LAMMPS `gran/hooke` (no clipping of the tensile end of
 //! the contact) for comparison.
 
@@ -169,7 +169,7 @@ impl ContactLaw for Pc04Law {
 }
 
 /// (e, t_c, δ_max/v) of a head-on collision with the dashpot active only during loading
-/// (spec §2): loading is a damped oscillator until δ̇ = 0, unloading is undamped.
+/// ([physics §2](crate::physics)): loading is a damped oscillator until δ̇ = 0, unloading is undamped.
 fn loading_damped_collision(omega0: f64, zeta: f64) -> (f64, f64, f64) {
     let unloading = std::f64::consts::FRAC_PI_2 / omega0;
     let (loading, overlap_per_speed) = if zeta < 1.0 {

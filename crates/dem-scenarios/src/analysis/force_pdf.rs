@@ -1,5 +1,5 @@
 //! Normal-force distribution P(F) and its crossover F* to an exponential tail
-//! (physics-spec §5.4).
+//! ([physics §5.4](dem_core::physics)).
 
 use serde::{Deserialize, Serialize};
 

@@ -1,4 +1,4 @@
-//! F* by maximum likelihood (issue 16, item 4): the breakpoint model of physics-spec §5.4
+//! F* by maximum likelihood (issue 16, item 4): the breakpoint model of [physics §5.4](dem_core::physics)
 //! fitted to the histogram's counts as Poisson variables, over a range that ends at a fixed
 //! quantile of the pooled forces instead of at the last bin with ten counts, so that the
 //! range, and with it F*, does not move with the number of forces pooled. Empty bins inside

@@ -1,4 +1,4 @@
-//! Deceleration, stopping time and depth of the projectile (physics-spec §5.1–5.2).
+//! Deceleration, stopping time and depth of the projectile ([physics §5.1–5.2](dem_core::physics)).
 
 use serde::{Deserialize, Serialize};
 
@@ -48,7 +48,7 @@ pub struct DropKinematics {
     pub depth_at_0p1s_m: Option<f64>,
 }
 
-/// End of the penetration-window fit (spec §5.2): min(0.15 s, t_stop − 5 ms), or 0.15 s when
+/// End of the penetration-window fit ([physics §5.2](dem_core::physics)): min(0.15 s, t_stop − 5 ms), or 0.15 s when
 /// the projectile did not stop (`None`).
 pub fn penetration_window_end(t_stop_s: Option<f64>) -> f64 {
     t_stop_s.map_or(PENETRATION_END_S, |s| {

@@ -1,4 +1,4 @@
-//! The paper's observables (physics-spec §5) as pure functions of recorded data.
+//! The paper's observables ([physics §5](dem_core::physics)) as pure functions of recorded data.
 
 pub mod fits;
 pub mod force_pdf;

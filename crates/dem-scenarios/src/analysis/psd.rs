@@ -1,4 +1,4 @@
-//! Power spectrum of the force on the projectile (physics-spec §5.3): Welch's method with a
+//! Power spectrum of the force on the projectile ([physics §5.3](dem_core::physics)): Welch's method with a
 //! Hann window and a power-law fit on log-spaced bins.
 
 use realfft::RealFftPlanner;
@@ -151,4 +151,45 @@ pub fn fit_power_law(
         f_max_hz: f_max,
         bins_used: pts.len(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A straight line detrends to zero, whatever its offset and slope (the centre index and
+    /// the fitted slope both enter).
+    #[test]
+    fn a_line_detrends_to_zero() {
+        for n in [2usize, 7, 64] {
+            let mut x: Vec<f64> = (0..n).map(|k| 3.0 - 0.25 * k as f64).collect();
+            detrend_linear(&mut x);
+            assert!(x.iter().all(|v| v.abs() < 1e-12), "n = {n}: {x:?}");
+        }
+        // a parabola keeps its curvature: k² − (mean line) at k = 0, 1, 2 is 1/3, −2/3, 1/3
+        let mut x = vec![0.0, 1.0, 4.0];
+        detrend_linear(&mut x);
+        for (v, want) in x.iter().zip([1.0 / 3.0, -2.0 / 3.0, 1.0 / 3.0]) {
+            assert!((v - want).abs() < 1e-12, "{x:?}");
+        }
+    }
+
+    /// Density scaling: ∫P df is the mean square. A tone at the Nyquist frequency puts its
+    /// Hann-windowed power in the last bin (counted once, not twice: it has no mirror) and
+    /// half as much again in the one before it, which together give 1 for ±1 (to the
+    /// 7e-7 that the whole-signal detrend takes off this finite record).
+    #[test]
+    fn nyquist_tone_integrates_to_its_mean_square() {
+        let (fs, segment) = (1000.0, 64);
+        let x: Vec<f64> = (0..4 * segment)
+            .map(|k| if k % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let s = welch(&x, fs, segment).unwrap();
+        let df = fs / segment as f64;
+        let integral: f64 = s.power.iter().sum::<f64>() * df;
+        assert!((integral - 1.0).abs() < 1e-5, "∫P df = {integral}");
+        let last = s.power.len() - 1;
+        let ratio = s.power[last] / s.power[last - 1];
+        assert!((ratio - 2.0).abs() < 1e-5, "{ratio}");
+    }
 }

@@ -168,7 +168,7 @@ pub fn origin_r_squared(x: &[f64], y: &[f64]) -> Option<f64> {
     (sst > 0.0).then(|| 1.0 - sse / sst)
 }
 
-/// The line through the origin y = slope·x (spec §5.2: α = Σ v₀ (A/g) / Σ v₀²) and its error:
+/// The line through the origin y = slope·x ([physics §5.2](dem_core::physics): α = Σ v₀ (A/g) / Σ v₀²) and its error:
 /// the larger of the propagated standard errors `sem` of the points and the residual scatter.
 pub fn origin_fit(x: &[f64], y: &[f64], sem: &[f64]) -> (f64, f64) {
     let sxx: f64 = x.iter().map(|v| v * v).sum();

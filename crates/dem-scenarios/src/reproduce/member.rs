@@ -39,7 +39,7 @@ pub struct CoarseSeries {
 }
 
 /// Counts of grain–grain normal forces in the P(F) region, pooled around one time, in bins of
-/// [`BIN_MN`](crate::analysis::force_pdf::BIN_MN) from 0 (spec §5.4), so that members add up exactly.
+/// [`BIN_MN`](crate::analysis::force_pdf::BIN_MN) from 0 ([physics §5.4](dem_core::physics)), so that members add up exactly.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ForceCounts {
     /// Target time, s.
@@ -48,7 +48,7 @@ pub struct ForceCounts {
     pub counts: Vec<u64>,
 }
 
-/// Bed measurements a member saw (spec I1; PC04 states H = 65 d₁, φ = 0.81).
+/// Bed measurements a member saw ([physics §6, I1](dem_core::physics); PC04 states H = 65 d₁, φ = 0.81).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BedNumbers {
     /// Height (half-bulk definition), d₁.

@@ -1,4 +1,4 @@
-//! The reproduction's table (`summary.json`): P1–P8 of spec §6 with PC04's value, ours, its
+//! The reproduction's table (`summary.json`): P1–P8 of [physics §6](dem_core::physics) with PC04's value, ours, its
 //! uncertainty, the band and the verdict; α both ways; the variant study; the bed beside
 //! PC04's. Everything that may differ between two runs of one campaign sits in `provenance`.
 
@@ -33,7 +33,7 @@ pub struct Row {
     pub ours: Option<f64>,
     /// Its uncertainty (ensemble σ, standard error or fit error, see `note`).
     pub uncertainty: Option<f64>,
-    /// Pass band [low, high] of spec §6.
+    /// Pass band [low, high] of [physics §6.](dem_core::physics)
     pub band: [f64; 2],
     /// In the band, with the ensemble the spec asks for.
     pub pass: bool,
@@ -46,7 +46,7 @@ pub struct Row {
 /// α (s/cm) both ways, each through the origin over the v₀ scan, with its error.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AlphaTable {
-    /// From A/g of the penetration-window parabola (spec §5.2).
+    /// From A/g of the penetration-window parabola ([physics §5.2](dem_core::physics)).
     pub penetration_window_s_per_cm: f64,
     /// Its error.
     pub penetration_window_s_per_cm_err: f64,
