@@ -157,7 +157,8 @@ fn sleeping_past_its_validity_stops_the_run_instead_of_passing_through() {
     // a wake speed nothing reaches: the bed is a frozen solid the projectile cannot enter
     let (run, result) = sleepy_drop(100.0);
     let err = result.expect_err("the run must stop");
-    let msg = err.to_string();
+    // the message with its cause (the drop's error names the phase, its source the overlap)
+    let msg = dem_core::error::report(&err);
     assert!(
         msg.contains("overlap") && msg.contains("particle id"),
         "{msg}"

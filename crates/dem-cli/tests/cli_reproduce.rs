@@ -390,3 +390,61 @@ fn jobs_are_bit_identical_and_compare_pairs_members() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// `--law FILE.toml`: every member carries the law, PC04's own variants (two-sided, loose-cs)
+/// are left out, and a member prepares its bed and drops under the law.
+#[test]
+fn a_campaign_under_a_law_file() {
+    let dir = tmp("law");
+    std::fs::create_dir_all(&dir).unwrap();
+    let law = dir.join("soft.toml");
+    std::fs::write(
+        &law,
+        "kind = \"hertz_mindlin\"\nyoungs_modulus = 2e8\npoisson_ratio = 0.3\nrestitution = 0.6\n",
+    )
+    .unwrap();
+    let out = dir.join("campaign");
+    let (d, l) = (out.to_str().unwrap(), law.to_str().unwrap());
+    ok(&dem(
+        &["reproduce", "plan", "--out", d, "--quick", "--law", l],
+        &[],
+    ));
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    let members = plan["members"].as_array().unwrap();
+    assert!(
+        !members.is_empty() && members.len() < 16,
+        "{}",
+        members.len()
+    );
+    for m in members {
+        assert_eq!(m["law"]["kind"], "hertz_mindlin", "{m}");
+        assert!(!["two-sided", "loose-cs"].contains(&m["variant"].as_str().unwrap()));
+    }
+    ok(&dem(
+        &[
+            "reproduce",
+            "member",
+            "--out",
+            d,
+            "--index",
+            "0",
+            "--threads",
+            "1",
+        ],
+        &[],
+    ));
+    let beds: Vec<String> = std::fs::read_dir(out.join("beds"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".snap"))
+        .collect();
+    assert!(beds.iter().any(|n| n.contains("_law-")), "{beds:?}");
+    assert_eq!(member_files(&out).len(), 1);
+    // PC04's sensitivity study is PC04's knobs: refused with a law file
+    let e = dem(
+        &["reproduce", "plan", "--out", d, "--sensitivity", "--law", l],
+        &[],
+    );
+    assert!(!e.status.success());
+}

@@ -62,11 +62,17 @@ pub struct StepArgs {
     /// campaign that is only compared with another (`dem reproduce compare`).
     #[arg(long)]
     no_figures: bool,
+    /// Contact law of every bed and drop, from a TOML file (`kind` = "pc04",
+    /// "cundall_strack" or "hertz_mindlin" and its parameters; see dem_scenarios::law_file).
+    /// The plan then has no two-sided or loose-cs members (PC04's own variants); beds are
+    /// prepared under the law (bed files KEY_law-CRC.snap). Default: PC04's law.
+    #[arg(long, conflicts_with = "sensitivity", value_name = "FILE.toml")]
+    law: Option<PathBuf>,
 }
 
 impl StepArgs {
-    /// The plan sizes of the chosen mode at this step.
-    fn sizes(&self, quick: bool) -> PlanSizes {
+    /// The plan sizes of the chosen mode at this step (and law).
+    fn sizes(&self, quick: bool) -> Result<PlanSizes> {
         let base = if quick {
             PlanSizes::quick()
         } else if self.strength {
@@ -85,10 +91,16 @@ impl StepArgs {
         } else {
             base.with_step(dt, self.integrator.into())
         };
-        PlanSizes {
+        let law = self
+            .law
+            .as_deref()
+            .map(dem_scenarios::law_file::LawSpec::load)
+            .transpose()?;
+        Ok(PlanSizes {
             figures: !self.no_figures,
+            law,
             ..stepped
-        }
+        })
     }
 
     /// The flags that reproduce this choice on a command line.
@@ -115,6 +127,9 @@ impl StepArgs {
         }
         if self.no_figures {
             f.push_str(" --no-figures");
+        }
+        if let Some(law) = &self.law {
+            f.push_str(&format!(" --law {}", law.display()));
         }
         f
     }
@@ -262,7 +277,7 @@ pub struct CollectArgs {
 pub fn run(a: ReproduceArgs) -> Result<()> {
     match a.step {
         Some(Step::Plan(p)) => {
-            plan(&p.out, p.step.sizes(p.quick), p.cpus_per_task, p.mem_mb).map(|_| ())
+            plan(&p.out, p.step.sizes(p.quick)?, p.cpus_per_task, p.mem_mb).map(|_| ())
         }
         Some(Step::Member(m)) => member(m),
         Some(Step::Collect(c)) => collect(&c.out, &["dem reproduce collect".into()]).map(|_| ()),
@@ -491,7 +506,7 @@ fn local(
     jobs: usize,
     selection: Option<&str>,
 ) -> Result<()> {
-    let plan = plan(out, step.sizes(quick), None, None)?;
+    let plan = plan(out, step.sizes(quick)?, None, None)?;
     let chosen: Vec<&dem_scenarios::reproduce::plan::Member> = match selection {
         None => plan.members.iter().collect(),
         Some(text) => crate::member_pool::parse_selection(text, plan.members.len())

@@ -8,12 +8,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::force_pdf::force_counts;
 use crate::analysis::psd::Spectrum;
-use crate::bed_file::load_bed;
+use crate::bed_file::{load_any_bed, load_bed, LoadedBed};
 use crate::bed_metrics::bed_metrics;
 use crate::drop::{DropConfig, DropRun, ForcePicture, ProjectileContact};
 use crate::drop_summary::{force_spectrum, summarize_with_spectrum, DropSummary};
 use crate::error::ScenarioError;
 use crate::grains::{DiskKind, PROJECTILE, SMALL_GRAIN};
+use crate::law_file::LawSpec;
 use crate::progress::ProgressSink;
 use crate::reproduce::plan::{Member, Plan};
 use crate::reproduce::sensitivity::{DropLaw, Knob, STIFFNESS_RELAX_S};
@@ -375,6 +376,9 @@ pub fn run_member(
     member: &Member,
     progress: &mut dyn ProgressSink,
 ) -> Result<MemberResult, ScenarioError> {
+    if let Some(spec) = member.law {
+        return run_member_under(dir, member, spec, progress);
+    }
     let bed = member_bed(dir, member, progress)?;
     let width = member.bed.width_d1 * SMALL_GRAIN.diameter;
     let metrics = bed_metrics(bed.particles(), width, 0.0);
@@ -409,6 +413,85 @@ pub fn run_member(
             DropRun::with_law(bed, l, config)?,
             progress,
         ),
+    }
+}
+
+/// [`run_member`] for a member under a law file's law: its own bed (`KEY_law-CRC.snap`,
+/// prepared under that law) and its drop under it.
+fn run_member_under(
+    dir: &CampaignDir,
+    member: &Member,
+    spec: LawSpec,
+    progress: &mut dyn ProgressSink,
+) -> Result<MemberResult, ScenarioError> {
+    let json = serde_json::to_vec(&spec)
+        .map_err(|e| ScenarioError::Analysis(format!("serialising the law: {e}")))?;
+    let path = dir.beds().join(format!(
+        "{}_law-{:08x}.snap",
+        member.bed.key(),
+        crc32fast::hash(&json)
+    ));
+    if !path.exists() || load_any_bed(&path, None).is_err() {
+        let config = member.bed.config();
+        let bytes = match spec {
+            LawSpec::Pc04(l) => config
+                .with_law(l)
+                .prepare(progress)?
+                .snapshot()
+                .to_bytes()?,
+            LawSpec::CundallStrack(l) => config
+                .with_law(l)
+                .prepare(progress)?
+                .snapshot()
+                .to_bytes()?,
+            LawSpec::HertzMindlin(l) => config
+                .with_law(l)
+                .prepare(progress)?
+                .snapshot()
+                .to_bytes()?,
+        };
+        write_atomic(&path, &bytes)?;
+    }
+    // every member starts from the saved bed, also the one that prepared it
+    let (bed, _) = load_any_bed(&path, None)?;
+    let particles = match &bed {
+        LoadedBed::Pc04(w) => w.particles().clone(),
+        LoadedBed::CundallStrack(w) => w.particles().clone(),
+        LoadedBed::HertzMindlin(w) => w.particles().clone(),
+    };
+    let width = member.bed.width_d1 * SMALL_GRAIN.diameter;
+    let metrics = bed_metrics(&particles, width, 0.0);
+    let bed_numbers = BedNumbers {
+        height_over_d1: metrics.height_over_d1_half_bulk,
+        area_fraction_bulk: metrics.area_fraction_bulk,
+        grains: particles.len(),
+    };
+    let config = drop_config(member, width);
+    config.validate()?;
+    fn launched<L: ContactLaw>(
+        bed: LoadedBed,
+        law: L,
+        config: DropConfig,
+    ) -> Result<DropRun<L>, ScenarioError> {
+        match bed {
+            LoadedBed::Pc04(w) => DropRun::with_law(w, law, config),
+            LoadedBed::CundallStrack(w) => DropRun::with_law(w, law, config),
+            LoadedBed::HertzMindlin(w) => DropRun::with_law(w, law, config),
+        }
+    }
+    match spec {
+        LawSpec::Pc04(l) => {
+            let run = launched(bed, l, config)?;
+            finish_member(member, bed_numbers, run, progress)
+        }
+        LawSpec::CundallStrack(l) => {
+            let run = launched(bed, l, config)?;
+            finish_member(member, bed_numbers, run, progress)
+        }
+        LawSpec::HertzMindlin(l) => {
+            let run = launched(bed, l, config)?;
+            finish_member(member, bed_numbers, run, progress)
+        }
     }
 }
 

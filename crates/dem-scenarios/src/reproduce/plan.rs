@@ -182,6 +182,9 @@ pub struct Member {
     /// nothing, the spec's model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub change: Option<ModelChange>,
+    /// The contact law of the member's bed and drop (absent: PC04's, with `normal_damping`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law: Option<crate::law_file::LawSpec>,
 }
 
 impl Member {
@@ -262,6 +265,10 @@ pub struct PlanSizes {
     /// `sensitivity`: the largest effects at 238 cm/s, chosen after them); absent: none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sensitivity_speed_knobs: Vec<Knob>,
+    /// The contact law of every bed and drop (`--law FILE.toml`; absent: PC04's). A campaign
+    /// under another law has no `two-sided` or `loose-cs` members (both change PC04's law).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law: Option<crate::law_file::LawSpec>,
 }
 
 /// The order of the variants' seed blocks when each has its own baseline runs
@@ -304,6 +311,7 @@ impl PlanSizes {
             bed_preset: None,
             own_variant_baselines: false,
             sensitivity_speed_knobs: Vec::new(),
+            law: None,
         }
     }
 
@@ -405,6 +413,7 @@ impl PlanSizes {
             bed_preset: None,
             own_variant_baselines: false,
             sensitivity_speed_knobs: Vec::new(),
+            law: None,
         }
     }
 
@@ -580,6 +589,10 @@ impl Plan {
         for r in 0..own_rounds {
             order.extend(own.iter().filter_map(|e| e.get(r)));
         }
+        if sizes.law.is_some() {
+            // PC04's damping switch and its spring-settled bed have no meaning for another law
+            order.retain(|d| !matches!(d.variant, Variant::TwoSided | Variant::LooseCs));
+        }
         let mut members = Vec::new();
         for d in order {
             let index = members.len();
@@ -611,6 +624,7 @@ impl Plan {
                 },
                 figure_run: d.figure_run,
                 change: None,
+                law: sizes.law,
             });
         }
         Plan { sizes, members }

@@ -269,6 +269,7 @@ pub fn plan(sizes: PlanSizes) -> Plan {
             normal_damping: NormalDamping::Loading,
             figure_run: false,
             change: Some(change),
+            law: None,
         })
         .collect();
     Plan { sizes, members }
