@@ -80,6 +80,12 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         s.provenance.commands.join("`, `")
     );
     let p = &s.provenance;
+    if let Some(law) = &p.law {
+        let _ = writeln!(
+            t,
+            "**Contact law: {law}, not PC04's** (`--law`): the table scores this law's runs against PC04's numbers; PC04's own variants (two-sided damping, the spring-settled bed) are not in this campaign.\n"
+        );
+    }
     if !p.runs.is_empty() {
         let _ = writeln!(
             t,

@@ -441,6 +441,21 @@ fn a_campaign_under_a_law_file() {
         .collect();
     assert!(beds.iter().any(|n| n.contains("_law-")), "{beds:?}");
     assert_eq!(member_files(&out).len(), 1);
+    // the collection says which law it scored against PC04's numbers
+    let c = dem(&["reproduce", "collect", "--out", d], &[]);
+    let _ = c; // with members missing it may exit non-zero; it still writes its summary
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        summary["provenance"]["law"]
+            .as_str()
+            .unwrap()
+            .starts_with("Hertz-Mindlin"),
+        "{}",
+        summary["provenance"]
+    );
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(readme.contains("Contact law: Hertz-Mindlin"), "{readme}");
     // PC04's sensitivity study is PC04's knobs: refused with a law file
     let e = dem(
         &["reproduce", "plan", "--out", d, "--sensitivity", "--law", l],

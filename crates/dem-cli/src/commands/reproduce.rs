@@ -717,6 +717,7 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<()> {
         date: iso_date(SystemTime::now()),
         step: Some((plan.sizes.dt_s, plan.sizes.integrator)),
         preset: plan.sizes.preset.clone(),
+        law: plan.sizes.law.map(|l| l.name()),
         cpu_model: crate::machine::cpu_model(),
         runs_wall_time_s: runs.iter().map(|r| r.wall_s).sum(),
         runs,

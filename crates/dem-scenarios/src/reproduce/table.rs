@@ -239,6 +239,9 @@ pub struct Provenance {
     /// The named step preset of the campaign (`--fast`), if any.
     #[serde(default)]
     pub preset: Option<crate::step_preset::PresetRecord>,
+    /// The contact law of a campaign run under a law file (`--law`; absent: PC04's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law: Option<String>,
     /// CPU model (`model name` of /proc/cpuinfo) of the machine that collected it.
     #[serde(default)]
     pub cpu_model: String,
