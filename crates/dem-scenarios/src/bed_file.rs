@@ -59,6 +59,24 @@ impl LoadedBed {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// The bed's particles.
+    pub fn particles(&self) -> &dem_core::particles::Particles {
+        match self {
+            Self::Pc04(w) => w.particles(),
+            Self::CundallStrack(w) => w.particles(),
+            Self::HertzMindlin(w) => w.particles(),
+        }
+    }
+
+    /// The same scene under `law` ([`World::with_law`]).
+    pub fn with_law<L: ContactLaw>(self, law: L) -> Result<World<L>, ScenarioError> {
+        Ok(match self {
+            Self::Pc04(w) => w.with_law(law)?,
+            Self::CundallStrack(w) => w.with_law(law)?,
+            Self::HertzMindlin(w) => w.with_law(law)?,
+        })
+    }
 }
 
 /// Loads a bed from a snapshot or a CSV (`.csv` / `.csv.gz`, detected by content). For a CSV,

@@ -360,6 +360,20 @@ impl<L: ContactLaw> DropRun<L> {
         Self::launch(bed.with_law(law)?, config)
     }
 
+    /// [`DropRun::with_law`] on a bed under any of the shipped laws.
+    pub fn on_loaded_bed(
+        bed: crate::bed_file::LoadedBed,
+        law: L,
+        config: DropConfig,
+    ) -> Result<Self, ScenarioError> {
+        use crate::bed_file::LoadedBed;
+        match bed {
+            LoadedBed::Pc04(w) => Self::with_law(w, law, config),
+            LoadedBed::CundallStrack(w) => Self::with_law(w, law, config),
+            LoadedBed::HertzMindlin(w) => Self::with_law(w, law, config),
+        }
+    }
+
     /// Also writes every sample, as it is taken, as a CSV row to `out` (header first),
     /// flushed every simulated millisecond: a run killed without warning (SIGKILL, power
     /// loss) keeps its time series up to the last flush. A write error stops the stream and

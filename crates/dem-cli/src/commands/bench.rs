@@ -106,13 +106,6 @@ pub fn run(a: BenchArgs) -> Result<()> {
         NormalDamping::Loading => "loading".to_string(),
         NormalDamping::TwoSided => "two-sided".to_string(),
     };
-    fn converted<L: ContactLaw>(bed: LoadedBed, law: L) -> Result<World<L>> {
-        Ok(match bed {
-            LoadedBed::Pc04(w) => w.with_law(law)?,
-            LoadedBed::CundallStrack(w) => w.with_law(law)?,
-            LoadedBed::HertzMindlin(w) => w.with_law(law)?,
-        })
-    }
     match (bed, law, a.normal_damping) {
         (LoadedBed::Pc04(mut world), None, damping) => {
             if let Some(d) = damping {
@@ -126,7 +119,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 law.normal_damping = d.into();
             }
             let d = spelled(law.normal_damping);
-            time(converted(bed, law)?, &a, threads, d)
+            time(bed.with_law(law)?, &a, threads, d)
         }
         (_, _, Some(_)) => {
             anyhow::bail!(
@@ -136,10 +129,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
         (LoadedBed::CundallStrack(w), None, None) => time(w, &a, threads, "-".into()),
         (LoadedBed::HertzMindlin(w), None, None) => time(w, &a, threads, "-".into()),
         (bed, Some(LawSpec::CundallStrack(law)), None) => {
-            time(converted(bed, law)?, &a, threads, "-".into())
+            time(bed.with_law(law)?, &a, threads, "-".into())
         }
         (bed, Some(LawSpec::HertzMindlin(law)), None) => {
-            time(converted(bed, law)?, &a, threads, "-".into())
+            time(bed.with_law(law)?, &a, threads, "-".into())
         }
     }
 }

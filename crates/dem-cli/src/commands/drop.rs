@@ -142,29 +142,16 @@ pub fn run(a: DropArgs) -> Result<()> {
             if let Some(d) = damping {
                 law.normal_damping = d;
             }
-            execute(&a, drop_with(bed, law, config)?)
+            execute(&a, DropRun::on_loaded_bed(bed, law, config)?)
         }
         (bed, Some(LawSpec::CundallStrack(law))) => {
             pc04_only(&law.name())?;
-            execute(&a, drop_with(bed, law, config)?)
+            execute(&a, DropRun::on_loaded_bed(bed, law, config)?)
         }
         (bed, Some(LawSpec::HertzMindlin(law))) => {
             pc04_only(&law.name())?;
-            execute(&a, drop_with(bed, law, config)?)
+            execute(&a, DropRun::on_loaded_bed(bed, law, config)?)
         }
-    }
-}
-
-/// A drop under `law` on a bed under any law.
-fn drop_with<L: ContactLaw>(
-    bed: LoadedBed,
-    law: L,
-    config: DropConfig,
-) -> Result<DropRun<L>, ScenarioError> {
-    match bed {
-        LoadedBed::Pc04(w) => DropRun::with_law(w, law, config),
-        LoadedBed::CundallStrack(w) => DropRun::with_law(w, law, config),
-        LoadedBed::HertzMindlin(w) => DropRun::with_law(w, law, config),
     }
 }
 

@@ -30,6 +30,27 @@ pub struct TangentialSpring {
     pub stretch_m: f64,
 }
 
+impl TangentialSpring {
+    /// The tangential force of a trial force `trial` (N) under the Coulomb cap `cap` (N,
+    /// ≥ 0) for a spring of stiffness `stiffness` (N/m): the trial force while it is within
+    /// the cap; else the cap with the trial's sign, the spring sliding to the stretch that
+    /// carries it (ξ = −F_t/k; 0 for a spring of no stiffness).
+    #[inline(always)]
+    pub fn cap(&mut self, trial: f64, cap: f64, stiffness: f64) -> f64 {
+        if trial.abs() <= cap {
+            trial
+        } else {
+            let capped = cap.copysign(trial);
+            self.stretch_m = if stiffness > 0.0 {
+                -capped / stiffness
+            } else {
+                0.0
+            };
+            capped
+        }
+    }
+}
+
 /// PC04's law plus a tangential spring k_t = `tangential_stiffness_ratio` × k (N/m).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -107,14 +128,7 @@ impl ContactLaw for CundallStrackLaw {
         spring.stretch_m += c.tangential_velocity * dt;
         let trial = -k_t * spring.stretch_m
             - c.reduced_mass * b.tangential_damping_rate * c.tangential_velocity;
-        let tangential = if trial.abs() <= cap {
-            trial
-        } else {
-            let capped = cap.copysign(trial);
-            // the spring slides: it keeps the stretch that carries the Coulomb force
-            spring.stretch_m = if k_t > 0.0 { -capped / k_t } else { 0.0 };
-            capped
-        };
+        let tangential = spring.cap(trial, cap, k_t);
         ContactForce {
             normal,
             normal_elastic: elastic,

@@ -159,13 +159,7 @@ impl ContactLaw for HertzMindlinLaw {
         spring.stretch_m += c.tangential_velocity * dt;
         let trial = -s_t * spring.stretch_m
             - damping * (s_t * c.reduced_mass).sqrt() * c.tangential_velocity;
-        let tangential = if trial.abs() <= cap {
-            trial
-        } else {
-            let capped = cap.copysign(trial);
-            spring.stretch_m = if s_t > 0.0 { -capped / s_t } else { 0.0 };
-            capped
-        };
+        let tangential = spring.cap(trial, cap, s_t);
         ContactForce::new(normal, elastic, tangential)
     }
 

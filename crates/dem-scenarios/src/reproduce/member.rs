@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::force_pdf::force_counts;
 use crate::analysis::psd::Spectrum;
-use crate::bed_file::{load_any_bed, load_bed, LoadedBed};
+use crate::bed_file::{load_any_bed, load_bed};
 use crate::bed_metrics::bed_metrics;
 use crate::drop::{DropConfig, DropRun, ForcePicture, ProjectileContact};
 use crate::drop_summary::{force_spectrum, summarize_with_spectrum, DropSummary};
@@ -454,42 +454,26 @@ fn run_member_under(
     }
     // every member starts from the saved bed, also the one that prepared it
     let (bed, _) = load_any_bed(&path, None)?;
-    let particles = match &bed {
-        LoadedBed::Pc04(w) => w.particles().clone(),
-        LoadedBed::CundallStrack(w) => w.particles().clone(),
-        LoadedBed::HertzMindlin(w) => w.particles().clone(),
-    };
     let width = member.bed.width_d1 * SMALL_GRAIN.diameter;
-    let metrics = bed_metrics(&particles, width, 0.0);
+    let metrics = bed_metrics(bed.particles(), width, 0.0);
     let bed_numbers = BedNumbers {
         height_over_d1: metrics.height_over_d1_half_bulk,
         area_fraction_bulk: metrics.area_fraction_bulk,
-        grains: particles.len(),
+        grains: bed.len(),
     };
     let config = drop_config(member, width);
     config.validate()?;
-    fn launched<L: ContactLaw>(
-        bed: LoadedBed,
-        law: L,
-        config: DropConfig,
-    ) -> Result<DropRun<L>, ScenarioError> {
-        match bed {
-            LoadedBed::Pc04(w) => DropRun::with_law(w, law, config),
-            LoadedBed::CundallStrack(w) => DropRun::with_law(w, law, config),
-            LoadedBed::HertzMindlin(w) => DropRun::with_law(w, law, config),
-        }
-    }
     match spec {
         LawSpec::Pc04(l) => {
-            let run = launched(bed, l, config)?;
+            let run = DropRun::on_loaded_bed(bed, l, config)?;
             finish_member(member, bed_numbers, run, progress)
         }
         LawSpec::CundallStrack(l) => {
-            let run = launched(bed, l, config)?;
+            let run = DropRun::on_loaded_bed(bed, l, config)?;
             finish_member(member, bed_numbers, run, progress)
         }
         LawSpec::HertzMindlin(l) => {
-            let run = launched(bed, l, config)?;
+            let run = DropRun::on_loaded_bed(bed, l, config)?;
             finish_member(member, bed_numbers, run, progress)
         }
     }
