@@ -140,6 +140,14 @@ fn uniform_body_acceleration_is_changed_gravity_bit_for_bit() {
     changed.run(5000).unwrap();
     field.run(5000).unwrap();
     assert!(same_state(&changed, &field));
+    // set before every step (a callback field), it is the same run: setting costs no
+    // re-evaluation
+    let mut every_step = small_bed(Pc04Law::paper(), g);
+    for _ in 0..5000 {
+        every_step.set_body_acceleration_with(|_, _| extra).unwrap();
+        every_step.step().unwrap();
+    }
+    assert!(same_state(&changed, &every_step));
     // and the field does act: without it the bed differs
     let mut plain = small_bed(Pc04Law::paper(), g);
     plain.run(5000).unwrap();

@@ -86,9 +86,9 @@ fn damped_restitution_is_the_reported_one_at_every_speed() {
         spread < 3e-3,
         "restitution depends on speed or mass: {seen:?}"
     );
-    // the parametrisation's 2√(5/6) was fitted so that the nominal e nearly holds
+    // the parametrisation's 2√(5/6) makes the nominal e hold (to 1e-5 in the integration)
     let reported = collide(&law, 1.0, false).predicted_restitution.unwrap();
-    assert!((reported - 0.6).abs() < 5e-3, "reported {reported}");
+    assert!((reported - 0.6).abs() < 1e-5, "reported {reported}");
 }
 
 #[test]

@@ -385,8 +385,9 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     }
 
     /// Sets a per-particle body acceleration (m/s², added to gravity; e.g. a centrifugal or
-    /// electric field per unit mass): `ax[i]`, `ay[i]` act on particle i from the next step
-    /// until changed or cleared. A uniform field is gravity changed by it, bit for bit.
+    /// electric field per unit mass): `ax[i]`, `ay[i]` act on particle i from the next force
+    /// evaluation (the next step's) until changed or cleared; setting it costs no extra
+    /// evaluation, so a field may be set before every step. A uniform field is gravity changed by it, bit for bit.
     /// Each component must be finite with |a| ≤ [`MAX_GRAVITY`], and both slices one entry
     /// per particle.
     pub fn set_body_acceleration(&mut self, ax: &[f64], ay: &[f64]) -> Result<(), DemError> {
@@ -410,12 +411,11 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
                 });
             }
         }
+        // from the next force evaluation on: the stored forces still complete this step
         for (dst, src) in self.body_acceleration.iter_mut().zip([ax, ay]) {
             dst.clear();
             dst.extend_from_slice(src);
         }
-        self.forces_valid = false;
-        self.next_rebuild = None;
         Ok(())
     }
 
@@ -436,11 +436,9 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         self.set_body_acceleration(&ax, &ay)
     }
 
-    /// Turns the body acceleration off.
+    /// Turns the body acceleration off (from the next force evaluation).
     pub fn clear_body_acceleration(&mut self) {
         self.body_acceleration = Default::default();
-        self.forces_valid = false;
-        self.next_rebuild = None;
     }
 
     /// The body acceleration (x, y) per particle, m/s²; empty slices when off.

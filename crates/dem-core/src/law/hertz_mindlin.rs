@@ -20,8 +20,9 @@
 //! (scale δ by δ₀ = (15 m* v² / (16 E* √R*))^{2/5} and t by δ₀/v: the dimensionless equation
 //! x'' = −(5/4) x^{3/2} − D x^{1/4} x', D = −2√(5/6) β √(15/8), holds no speed, mass or
 //! radius). [`ContactLaw::pair_scales`] reports the restitution of that equation, integrated
-//! numerically: close to the nominal `e` of the parametrisation but not equal to it (0.5998
-//! for e = 0.6). The contact duration is 2.9432 δ₀/v when undamped and scales as v^{-1/5}.
+//! numerically: it is the nominal `e` of the parametrisation to within 1e-5 (checked at
+//! e = 0.1, 0.3, 0.6 and 0.9). The contact duration is 2.9432 δ₀/v when undamped and scales
+//! as v^{-1/5}.
 
 use std::cell::Cell;
 
@@ -55,8 +56,8 @@ pub struct HertzMindlinLaw {
     pub youngs_modulus: f64,
     /// Poisson's ratio ν, in [0, 0.5).
     pub poisson_ratio: f64,
-    /// Nominal coefficient of restitution e of the damping's parametrisation, in (0, 1]; the
-    /// head-on restitution it gives is [`PairScales::restitution`].
+    /// Coefficient of restitution e of a head-on collision, in (0, 1] (the damping's
+    /// parametrisation; [`PairScales::restitution`] reports the integrated value).
     pub restitution: f64,
     /// Coulomb friction coefficient μ, ≥ 0.
     pub friction: f64,
@@ -374,6 +375,20 @@ mod tests {
             assert!((a.restitution - b.restitution).abs() < 1e-6, "{a:?} {b:?}");
             assert!((a.duration / b.duration - 1.0).abs() < 1e-5, "{a:?} {b:?}");
             assert!(a.restitution > 0.0 && a.restitution < 1.0);
+        }
+    }
+
+    /// The head-on restitution of the damping model is its nominal e, to within 1e-5.
+    #[test]
+    fn integrated_restitution_is_the_nominal_one() {
+        for e in [0.1, 0.3, 0.6, 0.9] {
+            let law = HertzMindlinLaw {
+                restitution: e,
+                ..HertzMindlinLaw::glass()
+            };
+            let d = DAMPING_FACTOR * law.damping_beta() * (15.0f64 / 8.0).sqrt();
+            let h = integrate_head_on(d, HEAD_ON_STEPS);
+            assert!((h.restitution - e).abs() < 1e-5, "e = {e}: {h:?}");
         }
     }
 
