@@ -48,11 +48,7 @@ impl LoadedBed {
 
     /// Grains in the bed.
     pub fn len(&self) -> usize {
-        match self {
-            Self::Pc04(w) => w.particles().len(),
-            Self::CundallStrack(w) => w.particles().len(),
-            Self::HertzMindlin(w) => w.particles().len(),
-        }
+        self.particles().len()
     }
 
     /// Whether the bed has no grains.
