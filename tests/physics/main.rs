@@ -4,6 +4,7 @@
 //! (`cargo test --test physics t05_single_grain::` runs one of them).
 
 mod committed_campaign;
+mod committed_studies;
 mod common;
 mod cundall_strack;
 mod custom_law;
