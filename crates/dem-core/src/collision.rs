@@ -8,9 +8,10 @@ use crate::guard::{TimeStepGuard, SUGGESTED_STEPS_PER_CONTACT};
 use crate::integrate::Integrator;
 use crate::law::{ContactLaw, PairInertia, PairScales};
 use crate::neighbors::BruteForce;
+use crate::params::SimParams;
 use crate::particles::{solid_disk_inertia, ParticleSpec, Particles};
 use crate::walls::Wall;
-use crate::world::{SimParams, World};
+use crate::world::World;
 
 /// One body of a calibration collision.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -139,7 +140,7 @@ impl HeadOnCollision {
             // checked above against this pair's own limit
             time_step_guard: TimeStepGuard::Override,
             drag_rate: 0.0,
-            max_impact_speed: self.speed.min(crate::world::MAX_IMPACT_SPEED),
+            max_impact_speed: self.speed.min(crate::params::MAX_IMPACT_SPEED),
         };
         let scales = self.scales(law);
         if self.dt > scales.critical_time_step_s && self.time_step_guard == TimeStepGuard::Enforce {

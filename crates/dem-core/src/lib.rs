@@ -4,7 +4,7 @@
 //! experiment of Pica Ciamarra et al., PRL 92, 194301 (2004).
 //!
 //! A scene is built ([`Particles`](particles::Particles), [`Wall`](walls::Wall)s, a
-//! [`ContactLaw`](law::ContactLaw) and [`SimParams`](world::SimParams)), stepped
+//! [`ContactLaw`](law::ContactLaw) and [`SimParams`](params::SimParams)), stepped
 //! ([`World::step`](world::World::step)) and observed
 //! ([`ContactObserver`](observe::ContactObserver)). Units are SI throughout.
 //!
@@ -28,6 +28,7 @@ pub mod law;
 pub mod neighbors;
 pub mod observe;
 pub mod parallel;
+pub mod params;
 pub mod particles;
 #[doc = include_str!("physics.md")]
 pub mod physics {}

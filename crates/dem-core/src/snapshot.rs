@@ -14,15 +14,15 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::DemError;
 use crate::law::ContactLaw;
+use crate::params::SimParams;
 use crate::particles::Particles;
 use crate::walls::Wall;
-use crate::world::SimParams;
 
 /// Magic bytes at the start of every snapshot file.
 pub const MAGIC: &[u8; 8] = b"DEMSNAP\0";
 /// Current format version: 2 (walls with a velocity, [`SimParams::max_impact_speed`]).
 /// Version 1 files are still read: their walls are at rest and their impact speed is
-/// [`DEFAULT_MAX_IMPACT_SPEED`](crate::world::DEFAULT_MAX_IMPACT_SPEED).
+/// [`DEFAULT_MAX_IMPACT_SPEED`](crate::params::DEFAULT_MAX_IMPACT_SPEED).
 pub const FORMAT_VERSION: u32 = 2;
 
 /// Oldest format version this build reads.
@@ -122,7 +122,7 @@ impl<L> PayloadV1<L> {
                     max_overlap_ratio: p.max_overlap_ratio,
                     time_step_guard: p.time_step_guard,
                     drag_rate: p.drag_rate,
-                    max_impact_speed: crate::world::DEFAULT_MAX_IMPACT_SPEED,
+                    max_impact_speed: crate::params::DEFAULT_MAX_IMPACT_SPEED,
                 },
                 time: s.time,
                 step: s.step,

@@ -230,7 +230,7 @@ pub trait ContactLaw: Clone + Send + Sync + 'static {
 
     /// Binary-collision time scales for a pair with the given mass properties, meeting
     /// head-on at `impact_speed` (m/s, > 0): the largest normal approach speed the scene
-    /// states ([`SimParams::max_impact_speed`](crate::world::SimParams::max_impact_speed)).
+    /// states ([`SimParams::max_impact_speed`](crate::params::SimParams::max_impact_speed)).
     /// A linear law ignores it; a law that stiffens with overlap (Hertz) has shorter
     /// contacts and a smaller stable step the faster the impact. Used by the time-step guard.
     fn pair_scales(&self, pair: &PairInertia, impact_speed: f64) -> PairScales;
