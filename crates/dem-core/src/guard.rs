@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::DemError;
+use crate::integrate::Integrator;
 use crate::law::{ContactLaw, PairInertia, PairScales};
 use crate::particles::Particles;
 use crate::walls::Wall;
@@ -12,6 +13,10 @@ pub const MIN_STEPS_PER_CONTACT: f64 = 20.0;
 
 /// Steps per contact used for the suggested time step in error messages.
 pub const SUGGESTED_STEPS_PER_CONTACT: f64 = 50.0;
+
+/// Fraction of the binary stability limit above which predicted-velocity Verlet was seen to
+/// fail in a dense bed (a settled PC04 bed; the measurement is in `docs/performance.md`).
+pub const PREDICTED_VELOCITY_DENSE_FRACTION: f64 = 0.7;
 
 /// Most distinct particle classes examined; beyond that the classes are sub-sampled by mass.
 const MAX_CLASSES: usize = 64;
@@ -201,5 +206,20 @@ impl TimeStepReport {
             ));
         }
         Ok(warnings)
+    }
+
+    /// A warning when the predicted-velocity integrator runs at `dt` (s) above
+    /// [`PREDICTED_VELOCITY_DENSE_FRACTION`] of the binary limit: its dense-packing limit is
+    /// lower, and the binary-collision guard does not see it.
+    pub fn integrator_warning(&self, integrator: Integrator, dt: f64) -> Option<String> {
+        let limit = PREDICTED_VELOCITY_DENSE_FRACTION * self.critical_time_step_s;
+        (integrator == Integrator::PredictedVelocity && dt > limit).then(|| {
+            format!(
+                "dt = {:.3e} s: predicted-velocity integration becomes unstable in dense packings \
+                 below the binary limit {:.3e} s (a settled bed failed at 0.84 x that limit); \
+                 stay below {limit:.3e} s",
+                dt, self.critical_time_step_s
+            )
+        })
     }
 }

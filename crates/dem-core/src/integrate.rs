@@ -16,6 +16,8 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
+use crate::parallel::SplitAt;
+
 /// Integration scheme ([physics §3](crate::physics)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Integrator {
@@ -41,6 +43,44 @@ pub(crate) struct RangeState<'a> {
     pub torque: &'a mut [f64],
     /// Predicted velocities (x, y, ω) for [`Integrator::PredictedVelocity`].
     pub predicted: Option<[&'a mut [f64]; 3]>,
+}
+
+impl SplitAt for RangeState<'_> {
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (x0, x1) = self.x.split_at_mut(mid);
+        let (y0, y1) = self.y.split_at_mut(mid);
+        let (vx0, vx1) = self.vx.split_at_mut(mid);
+        let (vy0, vy1) = self.vy.split_at_mut(mid);
+        let (w0, w1) = self.omega.split_at_mut(mid);
+        let (fx0, fx1) = self.fx.split_at_mut(mid);
+        let (fy0, fy1) = self.fy.split_at_mut(mid);
+        let (t0, t1) = self.torque.split_at_mut(mid);
+        let (p0, p1) = self.predicted.split_at(mid);
+        (
+            RangeState {
+                x: x0,
+                y: y0,
+                vx: vx0,
+                vy: vy0,
+                omega: w0,
+                fx: fx0,
+                fy: fy0,
+                torque: t0,
+                predicted: p0,
+            },
+            RangeState {
+                x: x1,
+                y: y1,
+                vx: vx1,
+                vy: vy1,
+                omega: w1,
+                fx: fx1,
+                fy: fy1,
+                torque: t1,
+                predicted: p1,
+            },
+        )
+    }
 }
 
 /// Constant per-particle data and step parameters (slices relative to the range start).

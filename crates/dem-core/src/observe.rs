@@ -93,3 +93,21 @@ impl<F: FnMut(&ContactRecord)> ContactObserver for F {
         self(record)
     }
 }
+
+/// Forwards the contacts of one particle (index) to `inner` (the step's adapter for
+/// [`ContactObserver::only_particle`] under a law with history, which is observed on one
+/// thread and filtered).
+pub(crate) struct OnlyParticle<'a, O> {
+    /// Index of the particle whose contacts pass.
+    pub particle: u32,
+    /// The observer they pass to.
+    pub inner: &'a mut O,
+}
+
+impl<O: ContactObserver> ContactObserver for OnlyParticle<'_, O> {
+    fn contact(&mut self, record: &ContactRecord) {
+        if record.i == self.particle || record.j == Body::Particle(self.particle) {
+            self.inner.contact(record);
+        }
+    }
+}
