@@ -159,6 +159,53 @@ fn uniform_body_acceleration_is_changed_gravity_bit_for_bit() {
     }
 }
 
+/// Far-field sleeping and a moving wall exclude each other whichever is set first (sleeping
+/// after a wall velocity was accepted before, and a sleeping grain would not feel the wall).
+#[test]
+fn sleeping_and_a_moving_wall_are_refused_in_either_order() {
+    let g = Vector2::new(0.0, -9.81);
+    let moving = Vector2::new(-0.01, 0.0);
+    let mut wall_first = small_bed(Pc04Law::paper(), g);
+    wall_first.set_wall_velocity(2, moving).unwrap();
+    let e = wall_first
+        .set_sleep(Some(SleepParams::default()))
+        .unwrap_err();
+    assert!(
+        matches!(e, DemError::Unsupported(m) if m.contains("moving wall")),
+        "{e}"
+    );
+    assert!(wall_first.sleep_params().is_none());
+    let mut sleep_first = small_bed(Pc04Law::paper(), g);
+    sleep_first.set_sleep(Some(SleepParams::default())).unwrap();
+    let e = sleep_first.set_wall_velocity(2, moving).unwrap_err();
+    assert!(
+        matches!(e, DemError::Unsupported(m) if m.contains("moving wall")),
+        "{e}"
+    );
+    assert!(!sleep_first.walls()[2].is_moving());
+    // a wall at rest again lets sleeping on
+    wall_first.set_wall_velocity(2, Vector2::zeros()).unwrap();
+    wall_first.set_sleep(Some(SleepParams::default())).unwrap();
+}
+
+/// `with_law` keeps the body field with the rest of the scene (it used to drop it).
+#[test]
+fn with_law_keeps_the_body_field() {
+    let g = Vector2::new(0.0, -9.81);
+    let mut pc04 = small_bed(Pc04Law::paper(), g);
+    pc04.set_body_acceleration_with(|i, _| Vector2::new(0.1 * i as f64, 0.0))
+        .unwrap();
+    let field: (Vec<f64>, Vec<f64>) = {
+        let (x, y) = pc04.body_acceleration();
+        (x.to_vec(), y.to_vec())
+    };
+    let cs = pc04
+        .with_law(CundallStrackLaw::paper_with_spring())
+        .unwrap();
+    let (x, y) = cs.body_acceleration();
+    assert_eq!((x.to_vec(), y.to_vec()), field);
+}
+
 #[test]
 fn a_clone_is_a_checkpoint_history_included() {
     let mut a = small_bed(

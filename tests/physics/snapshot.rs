@@ -74,9 +74,9 @@ fn damaged_and_foreign_files_are_errors() {
             .unwrap_err()
             .to_string();
     assert!(e.contains("magic"), "{e}");
-    // future version, and a format-2 payload labelled format 1 (the header decides the
-    // decoder: a mislabelled file is an error, not a misread one)
-    for version in [3u32, 1] {
+    // a future version, and a format-3 payload labelled format 1 or 2 (the header decides
+    // the decoder: a mislabelled file is an error, not a misread one)
+    for version in [4u32, 1, 2] {
         let mut other = bytes.clone();
         other[8..12].copy_from_slice(&version.to_le_bytes());
         let e = Snapshot::<Pc04Law>::from_bytes(&other, p)
@@ -106,6 +106,66 @@ fn save_is_atomic_and_leaves_no_temporary() {
     assert!(leftovers.is_empty());
 }
 
+/// A non-uniform body-acceleration field is part of the snapshot (format 3): save, load and
+/// continue equals the uninterrupted run bit for bit, with the field acting after the load.
+/// Before format 3 the field was dropped silently, and the continued run fell freely.
+#[test]
+fn a_body_field_survives_a_snapshot_and_the_continuation_is_bit_identical() {
+    let field = |w: &mut World<Pc04Law>| {
+        w.set_body_acceleration_with(|i, p| Vector2::new(0.5 * (i % 3) as f64, -2.0 * p.y[i]))
+            .unwrap()
+    };
+    let mut straight = world(Integrator::HalfStepVelocity);
+    field(&mut straight);
+    straight.run(4000).unwrap();
+    let mut first = world(Integrator::HalfStepVelocity);
+    field(&mut first);
+    first.run(1500).unwrap();
+    let path = tmp("body_field.snap");
+    first.snapshot().save(&path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 3);
+    let loaded = Snapshot::<Pc04Law>::load(&path).unwrap();
+    assert_eq!(loaded.body_acceleration[0].len(), 100);
+    let mut resumed = World::from_snapshot(loaded, CellList::new()).unwrap();
+    assert_eq!(resumed.body_acceleration(), first.body_acceleration());
+    resumed.run(2500).unwrap();
+    assert_eq!(resumed.particles(), straight.particles());
+    // the field acts: the run without it differs
+    let mut plain = world(Integrator::HalfStepVelocity);
+    plain.run(4000).unwrap();
+    assert_ne!(plain.particles().y, straight.particles().y);
+    // a field of the wrong length in a file is refused by name, not applied
+    let mut bad = first.snapshot();
+    bad.body_acceleration[1].pop();
+    let e = Snapshot::<Pc04Law>::from_bytes(&bad.to_bytes().unwrap(), &path)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("body-acceleration field of 100 and 99 entries"),
+        "{e}"
+    );
+}
+
+/// A bed written in format 2 (by the build before format 3; committed) still loads: its
+/// walls, parameters and particles as written, no body field.
+#[test]
+fn format_two_still_loads() {
+    let committed =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/format2_bed_w12_h8.snap");
+    let bytes = std::fs::read(&committed).unwrap();
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 2);
+    let old = Snapshot::<Pc04Law>::load(&committed).unwrap();
+    assert_eq!(old.particles.len(), 89);
+    assert!(old.body_acceleration.iter().all(Vec::is_empty));
+    assert!(old.walls.iter().all(|w| !w.is_moving()));
+    // re-saved, it is the same snapshot in format 3
+    let again = Snapshot::<Pc04Law>::from_bytes(&old.to_bytes().unwrap(), &committed).unwrap();
+    assert_eq!(again, old);
+    let mut w = World::from_snapshot(old, CellList::new()).unwrap();
+    w.run(100).unwrap();
+}
+
 /// Format 2 keeps a wall's velocity and the stated impact speed; the committed bed, written
 /// in format 1, still loads (walls at rest, the default impact speed).
 #[test]
@@ -120,8 +180,6 @@ fn moving_walls_and_impact_speed_survive_and_format_one_still_loads() {
     w.run(100).unwrap();
     let path = tmp("moving.snap");
     w.snapshot().save(&path).unwrap();
-    let bytes = std::fs::read(&path).unwrap();
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 2);
     let loaded = Snapshot::<Pc04Law>::load(&path).unwrap();
     assert_eq!(loaded.walls[2].velocity, Vector2::new(-0.01, 0.0));
     assert_eq!(loaded.walls[2].point.x, w.walls()[2].point.x);

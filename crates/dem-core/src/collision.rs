@@ -93,6 +93,31 @@ impl HeadOnCollision {
 
     /// Runs the collision without gravity until the bodies separate.
     pub fn run<L: ContactLaw>(&self, law: &L) -> Result<CollisionOutcome, DemError> {
+        self.validate()?;
+        let (particles, walls) = self.bodies()?;
+        let scales = self.scales(law);
+        self.check_time_step(&scales)?;
+        let mut world =
+            World::with_broad_phase(particles, walls, law.clone(), self.params(), BruteForce)?;
+        let contact = self.step_until_separated(&mut world, self.planned_steps(law))?;
+        let p = world.particles();
+        let v_out = match self.b {
+            Some(_) => p.vx[1] - p.vx[0],
+            None => -p.vx[0],
+        };
+        Ok(CollisionOutcome {
+            restitution: v_out / self.speed,
+            contact_duration_s: contact.end - contact.start,
+            max_overlap_m: contact.max_overlap,
+            steps_in_contact: contact.steps,
+            critical_dt_s: scales.critical_time_step_s,
+            predicted_restitution: scales.restitution,
+            predicted_contact_duration_s: scales.contact_duration_s,
+        })
+    }
+
+    /// Speed, step and onset phase in range.
+    fn validate(&self) -> Result<(), DemError> {
         let positive = |field, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -113,6 +138,30 @@ impl HeadOnCollision {
                 allowed: "[0, 1)",
             });
         }
+        Ok(())
+    }
+
+    /// The guard against this pair's own stability limit.
+    fn check_time_step(&self, scales: &PairScales) -> Result<(), DemError> {
+        if self.dt > scales.critical_time_step_s && self.time_step_guard == TimeStepGuard::Enforce {
+            return Err(DemError::TimeStepTooLarge {
+                dt: self.dt,
+                limit: scales.critical_time_step_s,
+                contact_duration: scales.contact_duration_s,
+                suggested: scales.contact_duration_s / SUGGESTED_STEPS_PER_CONTACT,
+                pair: if self.b.is_some() {
+                    "disk a – disk b".into()
+                } else {
+                    "disk a – wall".into()
+                },
+            });
+        }
+        Ok(())
+    }
+
+    /// Disk a moving at the speed towards disk b (or a wall), `(2 + onset_phase)` steps of
+    /// travel apart.
+    fn bodies(&self) -> Result<(Particles, Vec<Wall>), DemError> {
         let gap0 = (2.0 + self.onset_phase) * self.speed * self.dt;
         let mut particles = Particles::new();
         let mut moving = ParticleSpec::at_rest(Vector2::zeros(), self.a.radius, self.a.mass, 0);
@@ -131,32 +180,31 @@ impl HeadOnCollision {
             }
             None => vec![Wall::right(self.a.radius + gap0)],
         };
-        let params = SimParams {
+        Ok((particles, walls))
+    }
+
+    /// The collision's parameters: no gravity, no skin, the guard left to `check_time_step`.
+    fn params(&self) -> SimParams {
+        SimParams {
             dt: self.dt,
             gravity: Vector2::zeros(),
             integrator: self.integrator,
             skin: 0.0,
             max_overlap_ratio: 1.0,
-            // checked above against this pair's own limit
+            // checked by `check_time_step` against this pair's own limit
             time_step_guard: TimeStepGuard::Override,
             drag_rate: 0.0,
             max_impact_speed: self.speed.min(crate::params::MAX_IMPACT_SPEED),
-        };
-        let scales = self.scales(law);
-        if self.dt > scales.critical_time_step_s && self.time_step_guard == TimeStepGuard::Enforce {
-            return Err(DemError::TimeStepTooLarge {
-                dt: self.dt,
-                limit: scales.critical_time_step_s,
-                contact_duration: scales.contact_duration_s,
-                suggested: scales.contact_duration_s / SUGGESTED_STEPS_PER_CONTACT,
-                pair: if self.b.is_some() {
-                    "disk a – disk b".into()
-                } else {
-                    "disk a – wall".into()
-                },
-            });
         }
-        let mut world = World::with_broad_phase(particles, walls, law.clone(), params, BruteForce)?;
+    }
+
+    /// Steps until the gap opens again (at most `max_steps`); the contact's start and end
+    /// interpolated linearly in the gap.
+    fn step_until_separated<L: ContactLaw>(
+        &self,
+        world: &mut World<L, BruteForce>,
+        max_steps: u64,
+    ) -> Result<Contact, DemError> {
         let gap = |w: &World<L, BruteForce>| {
             let p = w.particles();
             match self.b {
@@ -164,51 +212,40 @@ impl HeadOnCollision {
                 None => w.walls()[0].signed_distance(p.x[0], p.y[0]) - p.radius[0],
             }
         };
-        let max_steps = self.planned_steps(law);
-        let (mut prev_gap, mut prev_t) = (gap(&world), world.time());
-        let (mut start, mut end) = (None, None);
-        let mut max_overlap: f64 = 0.0;
-        let mut steps_in_contact = 0;
+        let (mut prev_gap, mut prev_t) = (gap(world), world.time());
+        let (mut start, mut max_overlap, mut steps) = (None, 0.0f64, 0);
         for _ in 0..max_steps {
             world.step()?;
-            let g = gap(&world);
+            let g = gap(world);
             let t = world.time();
+            let crossing = prev_t + (t - prev_t) * prev_gap / (prev_gap - g);
             if g < 0.0 {
-                steps_in_contact += 1;
+                steps += 1;
                 max_overlap = max_overlap.max(-g);
-                if start.is_none() {
-                    start = Some(prev_t + (t - prev_t) * prev_gap / (prev_gap - g));
-                }
-            } else if let Some(_s) = start {
-                end = Some(prev_t + (t - prev_t) * prev_gap / (prev_gap - g));
-                break;
+                start.get_or_insert(crossing);
+            } else if let Some(start) = start {
+                return Ok(Contact {
+                    start,
+                    end: crossing,
+                    max_overlap,
+                    steps,
+                });
             }
             prev_gap = g;
             prev_t = t;
         }
-        let (start, end) = match (start, end) {
-            (Some(s), Some(e)) => (s, e),
-            _ => {
-                return Err(DemError::InvalidParameter {
-                    field: "collision",
-                    value: max_steps as f64,
-                    allowed: "a contact that ends within the step budget (the law may be overdamped or attractive)",
-                })
-            }
-        };
-        let p = world.particles();
-        let v_out = match self.b {
-            Some(_) => p.vx[1] - p.vx[0],
-            None => -p.vx[0],
-        };
-        Ok(CollisionOutcome {
-            restitution: v_out / self.speed,
-            contact_duration_s: end - start,
-            max_overlap_m: max_overlap,
-            steps_in_contact,
-            critical_dt_s: scales.critical_time_step_s,
-            predicted_restitution: scales.restitution,
-            predicted_contact_duration_s: scales.contact_duration_s,
+        Err(DemError::InvalidParameter {
+            field: "collision",
+            value: max_steps as f64,
+            allowed: "a contact that ends within the step budget (the law may be overdamped or attractive)",
         })
     }
+}
+
+/// A contact's start and end (s), its largest overlap (m) and its steps.
+struct Contact {
+    start: f64,
+    end: f64,
+    max_overlap: f64,
+    steps: u64,
 }

@@ -90,7 +90,9 @@ pub(crate) struct RangeConst<'a> {
     pub inv_mass: &'a [f64],
     pub inertia: &'a [f64],
     pub inv_inertia: &'a [f64],
-    pub fixed: &'a [bool],
+    /// Immobile particles: the store's `fixed`, or fixed-or-asleep when far-field sleeping
+    /// is on.
+    pub immobile: &'a [bool],
     /// Neighbour-list reference positions (empty when the list has none for this store).
     pub reference_x: &'a [f64],
     pub reference_y: &'a [f64],
@@ -113,7 +115,7 @@ impl<'a> RangeConst<'a> {
             inv_mass: &self.inv_mass[start..end],
             inertia: &self.inertia[start..end],
             inv_inertia: &self.inv_inertia[start..end],
-            fixed: &self.fixed[start..end],
+            immobile: &self.immobile[start..end],
             reference_x: refs(self.reference_x),
             reference_y: refs(self.reference_y),
             body_acceleration_x: refs(self.body_acceleration_x),
@@ -140,7 +142,7 @@ struct Drifted {
 
 /// Per-particle constants a drift reads.
 #[derive(Clone, Copy)]
-struct Body {
+struct DriftBody {
     fixed: bool,
     mass: f64,
     inv_mass: f64,
@@ -150,11 +152,11 @@ struct Body {
     gravity: Vector2<f64>,
 }
 
-impl Body {
+impl DriftBody {
     #[inline(always)]
     fn of(c: &RangeConst<'_>, k: usize) -> Self {
-        Body {
-            fixed: c.fixed[k],
+        DriftBody {
+            fixed: c.immobile[k],
             mass: c.mass[k],
             inv_mass: c.inv_mass[k],
             inertia: c.inertia[k],
@@ -181,7 +183,7 @@ fn gravity_of(c: &RangeConst<'_>, k: usize) -> Vector2<f64> {
 #[inline(always)]
 fn drifted(
     c: &RangeConst<'_>,
-    body: Body,
+    body: DriftBody,
     x: f64,
     y: f64,
     vx: f64,
@@ -218,7 +220,7 @@ fn drifted(
 /// Adds the global drag to a particle's new force: −drag·m·v, −drag·I·ω, with the velocity
 /// the forces are computed with (predicted or half-step).
 #[inline(always)]
-fn with_drag(c: &RangeConst<'_>, body: Body, d: &mut Drifted, predicted: bool) {
+fn with_drag(c: &RangeConst<'_>, body: DriftBody, d: &mut Drifted, predicted: bool) {
     let v = if predicted {
         [d.px, d.py, d.pw]
     } else {
@@ -336,7 +338,7 @@ fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool, const
         &mut tq[..len],
     );
     let (fixed, mass, inv_mass, inertia, inv_inertia) = (
-        &c.fixed[..len],
+        &c.immobile[..len],
         &c.mass[..len],
         &c.inv_mass[..len],
         &c.inertia[..len],
@@ -344,7 +346,7 @@ fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool, const
     );
     for k in 0..len {
         let keep = MASKED && skip[k];
-        let body = Body {
+        let body = DriftBody {
             fixed: fixed[k],
             mass: mass[k],
             inv_mass: inv_mass[k],
@@ -379,7 +381,7 @@ fn drift_loop<const MASKED: bool, const PREDICTED: bool, const DRAG: bool, const
 /// Drift of one particle `k` of the range (the same arithmetic as [`drift_span`]).
 #[inline(always)]
 pub(crate) fn drift_one(s: &mut RangeState<'_>, c: &RangeConst<'_>, k: usize) {
-    let body = Body::of(c, k);
+    let body = DriftBody::of(c, k);
     let mut d = drifted(
         c,
         body,
@@ -474,8 +476,11 @@ pub(crate) fn kick_span(
         (&x[..len], &y[..len])
     };
     let (rx, ry) = (&rx[..len], &ry[..len]);
-    let (fixed, inv_mass, inv_inertia) =
-        (&c.fixed[..len], &c.inv_mass[..len], &c.inv_inertia[..len]);
+    let (fixed, inv_mass, inv_inertia) = (
+        &c.immobile[..len],
+        &c.inv_mass[..len],
+        &c.inv_inertia[..len],
+    );
     let (vy, w, fx, fy, tq, x, y) = (
         &mut vy[..len],
         &mut w[..len],

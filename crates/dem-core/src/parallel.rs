@@ -31,9 +31,9 @@ pub fn current_threads() -> usize {
 /// A step forks its force pass with `rayon::join`. From outside the pool every fork wakes a
 /// worker and parks the calling thread until the pass is done, a futex round trip per step;
 /// from a worker the fork stays inside the pool. `rayon::scope(|_| ...)` runs its body on a
-/// worker, so a stepping loop wrapped in it avoids the round trips (measured on the 2-thread
-/// bench: 1.17× and 1.04× in two rounds, AMD EPYC). [`crate::world::World::run`]
-/// does this itself; a caller that steps one at a time can do the same.
+/// worker, so a stepping loop wrapped in it avoids the round trips (measured in
+/// `docs/performance.md`, "The ledger"). [`crate::world::World::run`] does this itself; a
+/// caller that steps one at a time can do the same.
 pub fn should_run_on_worker() -> bool {
     rayon::current_thread_index().is_none() && rayon::current_num_threads() > 1
 }

@@ -20,10 +20,11 @@ use crate::walls::Wall;
 
 /// Magic bytes at the start of every snapshot file.
 pub const MAGIC: &[u8; 8] = b"DEMSNAP\0";
-/// Current format version: 2 (walls with a velocity, [`SimParams::max_impact_speed`]).
-/// Version 1 files are still read: their walls are at rest and their impact speed is
+/// Current format version: 3 (the body-acceleration field). Older files are still read:
+/// version 2 (walls with a velocity, [`SimParams::max_impact_speed`]) without a body field,
+/// version 1 also with walls at rest and the impact speed
 /// [`DEFAULT_MAX_IMPACT_SPEED`](crate::params::DEFAULT_MAX_IMPACT_SPEED).
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// Oldest format version this build reads.
 pub const OLDEST_FORMAT_VERSION: u32 = 1;
@@ -33,7 +34,12 @@ const HEADER_LEN: usize = 8 + 4 + 8 + 4;
 /// Largest snapshot file, bytes: the largest payload and its header.
 pub const MAX_FILE_BYTES: u64 = MAX_PAYLOAD + HEADER_LEN as u64;
 
-/// The full state of a world: everything needed to continue a run bit-identically.
+/// The state of a world that a run continues from bit-identically: the scene, its clock and
+/// the body-acceleration field. Not in it: far-field sleeping (a restored world has it off
+/// until [`World::set_sleep`](crate::world::World::set_sleep)) and a contact law's
+/// per-contact history (it restarts from zero;
+/// [`World::from_snapshot`](crate::world::World::from_snapshot) warns for a law that has
+/// one).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot<L> {
     /// Particles (including the last forces, needed by the integrator).
@@ -52,12 +58,54 @@ pub struct Snapshot<L> {
     pub forces_valid: bool,
     /// Largest overlap ratio seen so far.
     pub max_overlap_ratio_seen: f64,
+    /// Body acceleration (x, y) per particle, m/s²: both empty when off, else one entry per
+    /// particle.
+    pub body_acceleration: [Vec<f64>; 2],
 }
 
 #[derive(Serialize, Deserialize)]
 struct Payload<L> {
     law_type: String,
     snapshot: Snapshot<L>,
+}
+
+/// Format 2's payload: no body-acceleration field.
+#[derive(Deserialize)]
+struct PayloadV2<L> {
+    law_type: String,
+    snapshot: SnapshotV2<L>,
+}
+
+#[derive(Deserialize)]
+struct SnapshotV2<L> {
+    particles: Particles,
+    walls: Vec<Wall>,
+    law: L,
+    params: SimParams,
+    time: f64,
+    step: u64,
+    forces_valid: bool,
+    max_overlap_ratio_seen: f64,
+}
+
+impl<L> PayloadV2<L> {
+    fn upgrade(self) -> Payload<L> {
+        let s = self.snapshot;
+        Payload {
+            law_type: self.law_type,
+            snapshot: Snapshot {
+                particles: s.particles,
+                walls: s.walls,
+                law: s.law,
+                params: s.params,
+                time: s.time,
+                step: s.step,
+                forces_valid: s.forces_valid,
+                max_overlap_ratio_seen: s.max_overlap_ratio_seen,
+                body_acceleration: Default::default(),
+            },
+        }
+    }
 }
 
 /// Format 1's payload: walls without a velocity, parameters without an impact speed.
@@ -128,6 +176,7 @@ impl<L> PayloadV1<L> {
                 step: s.step,
                 forces_valid: s.forces_valid,
                 max_overlap_ratio_seen: s.max_overlap_ratio_seen,
+                body_acceleration: Default::default(),
             },
         }
     }
@@ -208,12 +257,18 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
         let (version, body) = checked_payload(bytes, path)?;
         let config = bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>();
         let decode_error = |e| err(path, format!("cannot decode payload: {e}"));
-        let (payload, used): (Payload<L>, usize) = if version == 1 {
-            let (old, used): (PayloadV1<L>, usize) =
-                bincode::serde::decode_from_slice(body, config).map_err(decode_error)?;
-            (old.upgrade(), used)
-        } else {
-            bincode::serde::decode_from_slice(body, config).map_err(decode_error)?
+        let (payload, used): (Payload<L>, usize) = match version {
+            1 => {
+                let (old, used): (PayloadV1<L>, usize) =
+                    bincode::serde::decode_from_slice(body, config).map_err(decode_error)?;
+                (old.upgrade(), used)
+            }
+            2 => {
+                let (old, used): (PayloadV2<L>, usize) =
+                    bincode::serde::decode_from_slice(body, config).map_err(decode_error)?;
+                (old.upgrade(), used)
+            }
+            _ => bincode::serde::decode_from_slice(body, config).map_err(decode_error)?,
         };
         if used != body.len() {
             return Err(err(path, "trailing bytes after the payload"));
@@ -250,6 +305,18 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
         ];
         if lengths.iter().any(|&l| l != n) {
             return Err(err(path, "inconsistent particle arrays"));
+        }
+        let [ax, ay] = &s.body_acceleration;
+        if ax.len() != ay.len() || !(ax.is_empty() || ax.len() == n) {
+            return Err(err(
+                path,
+                format!(
+                    "body-acceleration field of {} and {} entries for {n} particles (both \
+                     empty, or one per particle)",
+                    ax.len(),
+                    ay.len()
+                ),
+            ));
         }
         Ok(s)
     }

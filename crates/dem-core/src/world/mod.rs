@@ -114,9 +114,10 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         })
     }
 
-    /// Restores a world from a snapshot; continuing it is bit-identical to the run that saved it
-    /// (for a memoryless law; a law's per-contact history is not saved, see
-    /// [`ContactLaw::History`]).
+    /// Restores a world from a snapshot, body-acceleration field included; continuing it is
+    /// bit-identical to the run that saved it (for a memoryless law and with sleeping off; a
+    /// law's per-contact history is not saved, see [`ContactLaw::History`], nor is the sleep
+    /// state).
     pub fn from_snapshot(snapshot: Snapshot<L>, broad_phase: B) -> Result<Self, DemError> {
         let mut world = Self::with_broad_phase(
             snapshot.particles,
@@ -139,6 +140,10 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
                 value: ratio,
                 allowed: "finite and >= 0",
             });
+        }
+        let [ax, ay] = &snapshot.body_acceleration;
+        if !ax.is_empty() || !ay.is_empty() {
+            world.set_body_acceleration(ax, ay)?;
         }
         world.clock = Clock {
             time: snapshot.time,
@@ -173,13 +178,14 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             step: self.clock.step,
             forces_valid: self.clock.forces_valid,
             max_overlap_ratio_seen: self.clock.max_overlap_ratio_seen,
+            body_acceleration: self.model.body.xy.clone(),
         }
     }
 
-    /// The same scene (particles, walls, parameters, clock) under another contact law, e.g.
-    /// to drop with the paper's law on a bed settled with a tangential spring. Forces are
-    /// recomputed at the next step; per-contact history is not carried over; the time-step
-    /// guard is applied to the new law.
+    /// The same scene (particles, walls, parameters, clock, body-acceleration field) under
+    /// another contact law, e.g. to drop with the paper's law on a bed settled with a
+    /// tangential spring. Forces are recomputed at the next step; per-contact history and
+    /// the sleep state are not carried over; the time-step guard is applied to the new law.
     pub fn with_law<L2: ContactLaw>(self, law: L2) -> Result<World<L2, B>, DemError> {
         let Scene {
             particles,
@@ -198,6 +204,7 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             forces_valid: false,
             ..self.clock
         };
+        world.model.body = self.model.body;
         world
             .diagnostics
             .warnings

@@ -82,7 +82,7 @@ pub(crate) fn split_particles<'a, B: BroadPhase>(
         inv_mass,
         inertia,
         inv_inertia,
-        fixed: frozen.unwrap_or(fixed),
+        immobile: frozen.unwrap_or(fixed),
         reference_x: if have_reference { rx } else { &[] },
         reference_y: if have_reference { ry } else { &[] },
         limit_sq: neighbors.rebuild_displacement_sq(),
