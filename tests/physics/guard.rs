@@ -36,6 +36,40 @@ fn unstable_dt_is_refused_and_coarse_dt_warns() {
     assert!(warnings.iter().any(|m| m.contains("steps")), "{warnings:?}");
 }
 
+/// `set_params` applies the guard at the impact speed it states: a Hertz contact is shorter
+/// the faster the impact, so a step that is stable at 1 m/s is refused at 1 000 m/s (before,
+/// the report of the old speed was reused and the step accepted).
+#[test]
+fn set_params_applies_the_guard_at_its_impact_speed() {
+    let law = HertzMindlinLaw::glass();
+    let slow = SimParams {
+        max_impact_speed: 1.0,
+        ..params_no_gravity(1e-7)
+    };
+    let mut w = World::new(pair(1.0), vec![], law, slow).unwrap();
+    let limit_slow = w.time_step_report().critical_time_step_s;
+    let dt = 0.9 * limit_slow;
+    w.set_params(SimParams { dt, ..slow }).unwrap();
+    let fast = SimParams {
+        dt,
+        max_impact_speed: 1000.0,
+        ..slow
+    };
+    match w.set_params(fast) {
+        Err(DemError::TimeStepTooLarge { limit, .. }) => {
+            // t_c ∝ v^(-1/5): 1000^(1/5) = 3.98 times shorter
+            assert!(
+                (limit_slow / limit / 1000f64.powf(0.2) - 1.0).abs() < 1e-6,
+                "{limit}"
+            );
+        }
+        other => panic!("accepted a step above the 1000 m/s limit: {other:?}"),
+    }
+    // refused, nothing changed
+    assert_eq!(w.params().max_impact_speed, 1.0);
+    assert_eq!(w.time_step_report().critical_time_step_s, limit_slow);
+}
+
 /// The limiting pair is named by the store's species tag and by the type a bed CSV gave it
 /// (tags start at 0, LAMMPS types at 1: type 3 was reported as "species 2" alone, issue 18
 /// class 9).

@@ -4,6 +4,7 @@
 use nalgebra::Vector2;
 
 use crate::error::DemError;
+use crate::guard::TimeStepReport;
 use crate::law::ContactLaw;
 use crate::neighbors::BroadPhase;
 use crate::params::{check_skin, SimParams};
@@ -212,13 +213,16 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         Ok(())
     }
 
-    /// Replaces the parameters (validated; re-applies the time-step guard).
+    /// Replaces the parameters (validated; re-applies the time-step guard, at the new
+    /// [`SimParams::max_impact_speed`]). Refused, the world is unchanged.
     pub fn set_params(&mut self, params: SimParams) -> Result<(), DemError> {
         params.validate()?;
         check_skin(params.skin, &self.scene.particles)?;
-        let report = &self.diagnostics.report;
+        let s = &self.scene;
+        let report = TimeStepReport::new(&s.law, &s.particles, &s.walls, params.max_impact_speed);
         let mut warnings = report.check(params.dt, params.time_step_guard)?;
         warnings.extend(report.integrator_warning(params.integrator, params.dt));
+        self.diagnostics.report = report;
         self.diagnostics.warnings.append(&mut warnings);
         if params.skin != self.scene.params.skin {
             self.neighbors.set_skin(params.skin);
