@@ -22,6 +22,7 @@ pub mod reproduce;
 pub mod scene_file;
 pub mod serde_nan;
 pub mod speed_accuracy;
+pub mod stats;
 pub mod step_preset;
 
 pub use error::ScenarioError;

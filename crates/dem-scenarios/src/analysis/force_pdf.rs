@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::fits::weighted_least_squares;
 use crate::error::ScenarioError;
+pub use crate::stats::distributions::ks_p_value;
 
 /// Histogram bin width, mN.
 pub const BIN_MN: f64 = 0.5;
@@ -173,22 +174,4 @@ pub fn ks_two_sample(a: &[f64], b: &[f64]) -> Result<(f64, f64), ScenarioError> 
     }
     let p = ks_p_value(d, x.len(), y.len());
     Ok((d, p))
-}
-
-/// Asymptotic two-sample Kolmogorov–Smirnov p-value of the statistic `d` for samples of
-/// `n_a` and `n_b` values (Stephens' small-sample correction of the effective size).
-pub fn ks_p_value(d: f64, n_a: usize, n_b: usize) -> f64 {
-    let ne = (n_a as f64 * n_b as f64) / (n_a + n_b) as f64;
-    let lambda = (ne.sqrt() + 0.12 + 0.11 / ne.sqrt()) * d;
-    // the series does not converge at small λ, where Q_KS(λ) = 1 to 1e-10 (λ < 0.2)
-    if lambda < 0.2 {
-        return 1.0;
-    }
-    (1..=100)
-        .map(|k| {
-            let k = k as f64;
-            2.0 * (-1f64).powf(k - 1.0) * (-2.0 * k * k * lambda * lambda).exp()
-        })
-        .sum::<f64>()
-        .clamp(0.0, 1.0)
 }

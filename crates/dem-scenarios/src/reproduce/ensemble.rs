@@ -1,11 +1,11 @@
 //! Ensemble statistics over finished members: per-(variant, v₀) means with their errors,
-//! pooled P(F) histograms, the α fits, the mean spectrum and the Katsuragi–Durian fit.
+//! pooled P(F) histograms, the mean spectrum and the Katsuragi–Durian fit.
 
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::fits::{polyfit, weighted_least_squares};
 use crate::analysis::force_pdf::{
-    crossover_breakpoint, crossover_inflection, ks_p_value, PdfBin, BIN_MN, MIN_COUNT,
+    crossover_breakpoint, crossover_inflection, PdfBin, BIN_MN, MIN_COUNT,
 };
 use crate::analysis::force_tail::{crossover_likelihood, tail_scale, TailFit};
 use crate::analysis::kinematics::{penetration_window_end, PENETRATION_START_S};
@@ -13,202 +13,10 @@ use crate::grains::PROJECTILE;
 use crate::reproduce::member::MemberResult;
 use crate::reproduce::plan::Variant;
 
-/// Mean, sample standard deviation and count of the finite values of `xs`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Stat {
-    /// Mean (NaN if no finite value).
-    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
-    pub mean: f64,
-    /// Sample standard deviation (NaN below two values).
-    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
-    pub std: f64,
-    /// Finite values counted.
-    pub n: usize,
-}
-
-impl Stat {
-    /// Statistics of the finite values of `xs`.
-    pub fn of(xs: impl IntoIterator<Item = f64>) -> Self {
-        let v: Vec<f64> = xs.into_iter().filter(|x| x.is_finite()).collect();
-        let n = v.len();
-        let mean = v.iter().sum::<f64>() / n as f64;
-        let std = if n >= 2 {
-            (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1) as f64).sqrt()
-        } else {
-            f64::NAN
-        };
-        Self {
-            mean: if n > 0 { mean } else { f64::NAN },
-            std,
-            n,
-        }
-    }
-
-    /// Standard error of the mean, σ/√n.
-    pub fn sem(&self) -> f64 {
-        self.std / (self.n as f64).sqrt()
-    }
-}
-
-/// A straight line y = intercept + slope·x with standard errors from the residuals.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LineFit {
-    /// Slope.
-    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
-    pub slope: f64,
-    /// Its standard error.
-    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
-    pub slope_err: f64,
-    /// Intercept.
-    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
-    pub intercept: f64,
-    /// Its standard error.
-    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
-    pub intercept_err: f64,
-    /// Coefficient of determination.
-    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
-    pub r_squared: f64,
-}
-
-/// Least-squares line through (x, y); needs three points for errors, two for the line.
-pub fn line_fit(x: &[f64], y: &[f64]) -> Option<LineFit> {
-    let n = x.len();
-    if n < 2 || y.len() != n {
-        return None;
-    }
-    let mx = x.iter().sum::<f64>() / n as f64;
-    let my = y.iter().sum::<f64>() / n as f64;
-    let sxx: f64 = x.iter().map(|v| (v - mx) * (v - mx)).sum();
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let syy: f64 = y.iter().map(|v| (v - my) * (v - my)).sum();
-    if sxx <= 0.0 {
-        return None;
-    }
-    let slope = sxy / sxx;
-    let intercept = my - slope * mx;
-    let sse: f64 = x
-        .iter()
-        .zip(y)
-        .map(|(a, b)| (b - intercept - slope * a).powi(2))
-        .sum();
-    let s2 = if n > 2 {
-        sse / (n - 2) as f64
-    } else {
-        f64::NAN
-    };
-    Some(LineFit {
-        slope,
-        slope_err: (s2 / sxx).sqrt(),
-        intercept,
-        intercept_err: (s2 * (1.0 / n as f64 + mx * mx / sxx)).sqrt(),
-        r_squared: if syy > 0.0 { 1.0 - sse / syy } else { 1.0 },
-    })
-}
-
-/// Weighted least-squares line through (x, y ± err) (weights 1/err²; points without a finite
-/// positive error are left out), with its errors scaled by √χ²_red where that exceeds 1 (the
-/// points scatter more than their errors say), and χ²_red itself. Needs three points.
-pub fn weighted_line_fit(x: &[f64], y: &[f64], err: &[f64]) -> Option<(LineFit, f64)> {
-    let pts: Vec<(f64, f64, f64)> = x
-        .iter()
-        .zip(y)
-        .zip(err)
-        .filter(|((a, b), e)| a.is_finite() && b.is_finite() && e.is_finite() && **e > 0.0)
-        .map(|((&a, &b), &e)| (a, b, 1.0 / (e * e)))
-        .collect();
-    let n = pts.len();
-    if n < 3 {
-        return None;
-    }
-    let sw: f64 = pts.iter().map(|p| p.2).sum();
-    let mx = pts.iter().map(|p| p.2 * p.0).sum::<f64>() / sw;
-    let my = pts.iter().map(|p| p.2 * p.1).sum::<f64>() / sw;
-    let sxx: f64 = pts.iter().map(|p| p.2 * (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = pts.iter().map(|p| p.2 * (p.0 - mx) * (p.1 - my)).sum();
-    let syy: f64 = pts.iter().map(|p| p.2 * (p.1 - my).powi(2)).sum();
-    if sxx <= 0.0 {
-        return None;
-    }
-    let slope = sxy / sxx;
-    let intercept = my - slope * mx;
-    let chi2: f64 = pts
-        .iter()
-        .map(|p| p.2 * (p.1 - intercept - slope * p.0).powi(2))
-        .sum();
-    let chi2_red = chi2 / (n - 2) as f64;
-    let scale = chi2_red.max(1.0);
-    Some((
-        LineFit {
-            slope,
-            slope_err: (scale / sxx).sqrt(),
-            intercept,
-            intercept_err: (scale * (1.0 / sw + mx * mx / sxx)).sqrt(),
-            r_squared: if syy > 0.0 { 1.0 - chi2 / syy } else { 1.0 },
-        },
-        chi2_red,
-    ))
-}
-
-/// R² of the line through the origin y = s·x fitted by least squares: 1 − SSE/SST with SST
-/// about the mean of y (as for a free line), so that a poor proportional fit scores below
-/// an affine one, and below zero when it is worse than the mean.
-pub fn origin_r_squared(x: &[f64], y: &[f64]) -> Option<f64> {
-    let n = x.len();
-    if n < 2 || y.len() != n {
-        return None;
-    }
-    let sxx: f64 = x.iter().map(|v| v * v).sum();
-    if sxx <= 0.0 {
-        return None;
-    }
-    let s = x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() / sxx;
-    let my = y.iter().sum::<f64>() / n as f64;
-    let sse: f64 = x.iter().zip(y).map(|(a, b)| (b - s * a).powi(2)).sum();
-    let sst: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
-    (sst > 0.0).then(|| 1.0 - sse / sst)
-}
-
-/// The line through the origin y = slope·x ([physics §5.2](dem_core::physics): α = Σ v₀ (A/g) / Σ v₀²) and its error:
-/// the larger of the propagated standard errors `sem` of the points and the residual scatter.
-pub fn origin_fit(x: &[f64], y: &[f64], sem: &[f64]) -> (f64, f64) {
-    let sxx: f64 = x.iter().map(|v| v * v).sum();
-    let slope = x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() / sxx;
-    let propagated = x
-        .iter()
-        .zip(sem)
-        .map(|(a, s)| a * a * s * s)
-        .sum::<f64>()
-        .sqrt()
-        / sxx;
-    let k = x.len();
-    let scatter = if k >= 2 {
-        let sse: f64 = x.iter().zip(y).map(|(a, b)| (b - slope * a).powi(2)).sum();
-        (sse / (k - 1) as f64 / sxx).sqrt()
-    } else {
-        f64::NAN
-    };
-    let err = match (propagated.is_finite(), scatter.is_finite()) {
-        (true, true) => propagated.max(scatter),
-        (true, false) => propagated,
-        (false, true) => scatter,
-        _ => f64::NAN,
-    };
-    (slope, err)
-}
-
-/// Adds count histograms bin by bin.
-pub fn pool_counts<'a>(hists: impl IntoIterator<Item = &'a [u64]>) -> Vec<u64> {
-    let mut out: Vec<u64> = Vec::new();
-    for h in hists {
-        if h.len() > out.len() {
-            out.resize(h.len(), 0);
-        }
-        for (o, c) in out.iter_mut().zip(h) {
-            *o += c;
-        }
-    }
-    out
-}
+pub use crate::stats::counts::{ks_counts, ks_runs_permuted, pool_counts};
+pub use crate::stats::line::{line_fit, origin_fit, origin_r_squared, weighted_line_fit, LineFit};
+pub use crate::stats::resample::{bootstrap_over_runs, bootstrap_runs, Bootstrap};
+pub use crate::stats::summary::{finite, Stat};
 
 /// Densities (∫P dF = 1, 1/mN) of a count histogram with bins of 0.5 mN from 0.
 pub fn bins_from_counts(counts: &[u64]) -> Vec<PdfBin> {
@@ -224,85 +32,11 @@ pub fn bins_from_counts(counts: &[u64]) -> Vec<PdfBin> {
         .collect()
 }
 
-/// Two-sample Kolmogorov–Smirnov p-value of two count histograms on the same bins (the CDFs
-/// compared at the bin edges: exact for samples binned at 0.5 mN).
-pub fn ks_counts(a: &[u64], b: &[u64]) -> Option<f64> {
-    let (na, nb) = (a.iter().sum::<u64>(), b.iter().sum::<u64>());
-    if na == 0 || nb == 0 {
-        return None;
-    }
-    Some(ks_p_value(ks_distance(a, b), na as usize, nb as usize))
-}
-
 /// Draws of the run-level permutation test of P(F) stationarity ([`ks_runs_permuted`]).
 pub const KS_PERMUTATIONS: usize = 9_999;
 
-/// Seed of those draws (fixed: a collection gives the same p every time).
-const KS_PERMUTATION_SEED: u64 = 0x5043_3034;
-
-/// Kolmogorov–Smirnov distance of two count histograms on the same bins.
-fn ks_distance(a: &[u64], b: &[u64]) -> f64 {
-    let (na, nb) = (a.iter().sum::<u64>() as f64, b.iter().sum::<u64>() as f64);
-    let (mut ca, mut cb, mut d) = (0u64, 0u64, 0.0f64);
-    for k in 0..a.len().max(b.len()) {
-        ca += a.get(k).copied().unwrap_or(0);
-        cb += b.get(k).copied().unwrap_or(0);
-        d = d.max((ca as f64 / na - cb as f64 / nb).abs());
-    }
-    d
-}
-
-/// p-value of "the pooled P(F) is the same at two times", with the *runs* as the independent
-/// samples: the KS distance of the pooled histograms is compared with its distribution when
-/// each run's two histograms are swapped with probability ½ (under stationarity they are
-/// exchangeable). Unlike [`ks_counts`], which treats every pooled force as independent, this
-/// holds when one run's forces are correlated (force chains; snapshots 0.2 ms apart share most
-/// contacts). `pairs` holds (first time, second time) per run; seeded, so deterministic.
-/// Resolution 1/(`draws` + 1). None without two runs or with an empty histogram.
-pub fn ks_runs_permuted(pairs: &[(&[u64], &[u64])], draws: usize) -> Option<f64> {
-    use rand::{RngExt, SeedableRng};
-    if pairs.len() < 2 || draws == 0 {
-        return None;
-    }
-    let first = pool_counts(pairs.iter().map(|&(a, _)| a));
-    let second = pool_counts(pairs.iter().map(|&(_, b)| b));
-    if first.iter().sum::<u64>() == 0 || second.iter().sum::<u64>() == 0 {
-        return None;
-    }
-    let observed = ks_distance(&first, &second);
-    // both times together are fixed by the data: a draw only picks which half is "first"
-    let total = pool_counts([first.as_slice(), second.as_slice()]);
-    let len = total.len();
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(KS_PERMUTATION_SEED);
-    let (mut drawn_first, mut drawn_second) = (vec![0u64; len], vec![0u64; len]);
-    let mut as_far = 0usize;
-    for _ in 0..draws {
-        drawn_first.iter_mut().for_each(|c| *c = 0);
-        for &(a, b) in pairs {
-            let h = if rng.random::<bool>() { b } else { a };
-            for (c, x) in drawn_first.iter_mut().zip(h) {
-                *c += x;
-            }
-        }
-        for ((s, t), f) in drawn_second.iter_mut().zip(&total).zip(&drawn_first) {
-            *s = t - f;
-        }
-        if drawn_first.iter().sum::<u64>() == 0 || drawn_second.iter().sum::<u64>() == 0 {
-            continue;
-        }
-        // the observed split is one of the draws' outcomes: count ties as "as far"
-        if ks_distance(&drawn_first, &drawn_second) >= observed * (1.0 - 1e-12) {
-            as_far += 1;
-        }
-    }
-    Some((as_far + 1) as f64 / (draws + 1) as f64)
-}
-
 /// Bootstrap resamples behind [`f_star_bootstrap_sd`].
 pub const F_STAR_RESAMPLES: usize = 100;
-
-/// Seed of those resamples (fixed: a collection gives the same error every time).
-const F_STAR_BOOTSTRAP_SEED: u64 = 0x4633_3034;
 
 /// How well an ensemble fixes F*: the standard deviation (mN) of the breakpoint F* of the
 /// pooled histogram over `resamples` bootstrap ensembles ([`bootstrap_over_runs`]). None
@@ -314,69 +48,6 @@ pub fn f_star_bootstrap_sd(runs: &[Vec<u64>], resamples: usize) -> Option<f64> {
 /// The breakpoint F* of pooled counts, as a bootstrap estimator's one output.
 fn breakpoint_reading(counts: &[u64]) -> Option<[f64; 1]> {
     crossover_breakpoint(&bins_from_counts(counts)).map(|f| [f])
-}
-
-/// Standard deviations over bootstrap ensembles of what an estimator reads off a pooled
-/// histogram, and how many resamples it failed on.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bootstrap<const N: usize> {
-    /// SD of each of the estimator's N outputs; None below two runs, or when the estimator
-    /// failed on more than half of the resamples.
-    pub sd: [Option<f64>; N],
-    /// Resamples the estimator returned nothing for (left out of the SD).
-    pub failed: usize,
-}
-
-/// [`Bootstrap`] of `estimator` over `resamples` ensembles, each as many runs drawn from
-/// `runs` with replacement (seeded, so deterministic; the draws are made in order, the
-/// estimates in parallel). `runs` holds one count histogram per run, pooled for the
-/// estimator.
-pub fn bootstrap_over_runs<const N: usize>(
-    runs: &[Vec<u64>],
-    resamples: usize,
-    estimator: impl Fn(&[u64]) -> Option<[f64; N]> + Sync,
-) -> Bootstrap<N> {
-    bootstrap_runs(runs, resamples, |drawn: &[&Vec<u64>]| {
-        estimator(&pool_counts(drawn.iter().map(|h| h.as_slice())))
-    })
-}
-
-/// [`Bootstrap`] of `estimator` over resampled ensembles of any per-run data (see
-/// [`bootstrap_over_runs`]); the estimator gets the drawn runs.
-pub fn bootstrap_runs<T: Sync, const N: usize>(
-    runs: &[T],
-    resamples: usize,
-    estimator: impl Fn(&[&T]) -> Option<[f64; N]> + Sync,
-) -> Bootstrap<N> {
-    use rand::{RngExt, SeedableRng};
-    use rayon::prelude::*;
-    if runs.len() < 2 || resamples == 0 {
-        return Bootstrap {
-            sd: [None; N],
-            failed: 0,
-        };
-    }
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(F_STAR_BOOTSTRAP_SEED);
-    let draws: Vec<Vec<usize>> = (0..resamples)
-        .map(|_| {
-            (0..runs.len())
-                .map(|_| rng.random_range(0..runs.len()))
-                .collect()
-        })
-        .collect();
-    let estimates: Vec<[f64; N]> = draws
-        .par_iter()
-        .filter_map(|d| estimator(&d.iter().map(|&k| &runs[k]).collect::<Vec<&T>>()))
-        .collect();
-    let failed = resamples - estimates.len();
-    let sd = std::array::from_fn(|i| {
-        if 2 * failed > resamples {
-            None
-        } else {
-            finite(Stat::of(estimates.iter().map(|e| e[i])).std)
-        }
-    });
-    Bootstrap { sd, failed }
 }
 
 /// The change of the exponential tail between the second and third P(F) times (P6's effect
@@ -434,11 +105,6 @@ impl TailChange {
             change_se: boot.sd[0],
         })
     }
-}
-
-/// `x` if it is finite.
-pub(crate) fn finite(x: f64) -> Option<f64> {
-    x.is_finite().then_some(x)
 }
 
 /// A pooled P(F) and what is read off it.
@@ -812,117 +478,6 @@ mod tests {
                 "{t:?}"
             );
         }
-    }
-
-    #[test]
-    fn weighted_line_and_origin_r_squared() {
-        // exact line y = 2 + 3x: the weighted fit returns it with chi2 0
-        let x = [1.0, 2.0, 3.0, 4.0];
-        let y: Vec<f64> = x.iter().map(|v| 2.0 + 3.0 * v).collect();
-        let (f, chi2) = weighted_line_fit(&x, &y, &[0.1, 0.2, 0.1, 0.3]).unwrap();
-        assert!((f.slope - 3.0).abs() < 1e-12 && (f.intercept - 2.0).abs() < 1e-12);
-        assert!(chi2 < 1e-20);
-        // a bad point with a huge error barely moves it; one without an error is left out
-        let mut y2 = y.clone();
-        y2[3] += 10.0;
-        let (g, _) = weighted_line_fit(&x, &y2, &[0.1, 0.1, 0.1, 1e3]).unwrap();
-        assert!((g.slope - 3.0).abs() < 1e-3, "{g:?}");
-        assert!(weighted_line_fit(&x, &y2, &[0.1, 0.1, 0.1, f64::NAN]).is_some());
-        assert!(weighted_line_fit(&x[..2], &y[..2], &[0.1, 0.1]).is_none());
-        // y = 3x is proportional: R^2 1; y = 2 + 3x over x in 1..4 is not quite
-        let prop: Vec<f64> = x.iter().map(|v| 3.0 * v).collect();
-        assert!((origin_r_squared(&x, &prop).unwrap() - 1.0).abs() < 1e-12);
-        let r2 = origin_r_squared(&x, &y).unwrap();
-        assert!(r2 < 0.97 && r2 > 0.5, "{r2}");
-        // a flat line far from the origin scores below zero
-        assert!(origin_r_squared(&x, &[10.0, 10.1, 9.9, 10.0]).unwrap() < 0.0);
-    }
-
-    #[test]
-    fn line_and_origin_fits_recover_exact_lines() {
-        let x = [1.0, 2.0, 3.0, 4.0];
-        let y: Vec<f64> = x.iter().map(|v| 0.5 + 2.0 * v).collect();
-        let f = line_fit(&x, &y).expect("fit");
-        assert!((f.slope - 2.0).abs() < 1e-12 && (f.intercept - 0.5).abs() < 1e-12);
-        assert!(f.slope_err < 1e-10 && (f.r_squared - 1.0).abs() < 1e-12);
-        let y0: Vec<f64> = x.iter().map(|v| 3.0 * v).collect();
-        let (s, e) = origin_fit(&x, &y0, &[0.1; 4]);
-        assert!((s - 3.0).abs() < 1e-12);
-        // propagated error: sqrt(Σ x² σ²)/Σ x² = 0.1/sqrt(30)
-        assert!((e - 0.1 / 30f64.sqrt()).abs() < 1e-12);
-    }
-
-    #[test]
-    fn ks_of_counts_separates_shifted_histograms() {
-        let a: Vec<u64> = (0..40).map(|k| 100 + 10 * (k % 3)).collect();
-        assert!(ks_counts(&a, &a).expect("p") > 0.99);
-        let mut b = vec![0u64; 10];
-        b.extend(&a[..30]);
-        assert!(ks_counts(&a, &b).expect("p") < 1e-6);
-    }
-
-    /// A synthetic ensemble: per run, `contacts` forces (exponential, mean = the run's own
-    /// scale × `t3_scale` at the second time), each counted `repeats` times as pooled
-    /// snapshots count a persistent contact; binned at 0.5 mN.
-    fn correlated_runs(rng: &mut rand_pcg::Pcg64, t3_scale: f64) -> Vec<(Vec<u64>, Vec<u64>)> {
-        use rand::RngExt;
-        let (runs, contacts, repeats) = (20, 60, 11);
-        let mut hist = |scale: f64| {
-            let mut h = vec![0u64; 400];
-            for _ in 0..contacts {
-                let f = -scale * (1.0 - rng.random::<f64>()).ln();
-                h[((f / BIN_MN) as usize).min(399)] += repeats;
-            }
-            h
-        };
-        (0..runs)
-            .map(|r| {
-                let scale = 20.0 + 2.0 * (r % 5) as f64; // the beds differ
-                (hist(scale), hist(scale * t3_scale))
-            })
-            .collect()
-    }
-
-    #[test]
-    fn run_level_ks_holds_its_size_where_the_pooled_one_does_not() {
-        use rand::SeedableRng;
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-        let (trials, draws) = (100, 199);
-        let (mut pooled_rejects, mut runs_rejects) = (0, 0);
-        for _ in 0..trials {
-            let runs = correlated_runs(&mut rng, 1.0);
-            let pairs: Vec<(&[u64], &[u64])> = runs
-                .iter()
-                .map(|(a, b)| (a.as_slice(), b.as_slice()))
-                .collect();
-            let a = pool_counts(pairs.iter().map(|p| p.0));
-            let b = pool_counts(pairs.iter().map(|p| p.1));
-            pooled_rejects += usize::from(ks_counts(&a, &b).expect("p") < 0.05);
-            runs_rejects += usize::from(ks_runs_permuted(&pairs, draws).expect("p") < 0.05);
-        }
-        // stationary by construction: a calibrated test rejects 5 % (binomial sd 2.2 %); the
-        // pooled test counts each force 11 times and rejects far more often
-        assert!(
-            runs_rejects <= 12,
-            "run-level rejected {runs_rejects} of {trials}"
-        );
-        assert!(
-            pooled_rejects >= 80,
-            "pooled rejected only {pooled_rejects} of {trials}"
-        );
-        // a real change, forces 30 % larger at t3 in every run, is found at the resolution
-        let runs = correlated_runs(&mut rng, 1.3);
-        let pairs: Vec<(&[u64], &[u64])> = runs
-            .iter()
-            .map(|(a, b)| (a.as_slice(), b.as_slice()))
-            .collect();
-        assert_eq!(ks_runs_permuted(&pairs, draws), Some(1.0 / 200.0));
-        // the same ensemble collected twice gives the same p
-        assert_eq!(
-            ks_runs_permuted(&pairs, draws),
-            ks_runs_permuted(&pairs, draws)
-        );
-        assert_eq!(ks_runs_permuted(&pairs[..1], draws), None);
     }
 
     #[test]
