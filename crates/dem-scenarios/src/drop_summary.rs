@@ -11,6 +11,7 @@ use crate::analysis::psd::{fit_power_law, welch, PowerLawFit, Spectrum};
 use crate::bed_metrics::SurfaceHeights;
 use crate::drop::DropRun;
 use crate::error::ScenarioError;
+use crate::reproduce::pc04::PC04_ALPHA_S_PER_CM;
 use dem_core::law::ContactLaw;
 
 /// Welch segment length for the force spectrum, s (4096 samples at the default 100 kHz); at
@@ -216,7 +217,7 @@ pub fn summarize_with_spectrum<L: ContactLaw>(
         accel_over_g_parabola: pick(|k| k.accel_over_g_parabola),
         accel_over_g_linear: pick(|k| k.accel_over_g_linear),
         mean_accel_over_g: pick(|k| k.mean_accel_over_g),
-        pc04_accel_over_g: 0.0064 * cfg.v0_m_per_s * 100.0,
+        pc04_accel_over_g: PC04_ALPHA_S_PER_CM * cfg.v0_m_per_s * 100.0,
         t_stop_s: kinematics.as_ref().and_then(|k| k.t_stop_s),
         depth_final_m: z.last().copied().unwrap_or(f64::NAN),
         depth_max_m: z.iter().copied().fold(f64::NAN, f64::max),

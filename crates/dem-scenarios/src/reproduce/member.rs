@@ -16,8 +16,9 @@ use crate::error::ScenarioError;
 use crate::grains::{DiskKind, PROJECTILE, SMALL_GRAIN};
 use crate::law_file::LawSpec;
 use crate::progress::ProgressSink;
+use crate::reproduce::drop_law::DropLaw;
+use crate::reproduce::knob::{Knob, STIFFNESS_RELAX_S};
 use crate::reproduce::plan::{Member, Plan};
-use crate::reproduce::sensitivity::{DropLaw, Knob, STIFFNESS_RELAX_S};
 use dem_core::law::ContactLaw;
 
 /// Cadence of the kept trajectories (block averages of the 10 µs record), s.
@@ -584,5 +585,33 @@ mod lock_tests {
         for bad in ["", "12345", "host", "host 12 extra", "host -3"] {
             assert_eq!(LockOwner::parse(bad), None, "{bad:?}");
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::reproduce::knob::{Knob, ModelChange, STIFFNESS_RELAX_S};
+    use crate::reproduce::plan::{Plan, PlanSizes};
+
+    #[test]
+    fn the_mass_and_stiffness_knobs_change_the_drop_and_nothing_else() {
+        let p = Plan::new(PlanSizes::sensitivity().with_preset(&crate::step_preset::FAST));
+        // the drop: the mass knob scales the projectile's mass only, the stiffness knob relaxes
+        let member = |knob, value| {
+            p.members
+                .iter()
+                .find(|m| m.change == Some(ModelChange { knob, value }))
+                .unwrap()
+        };
+        let heavy = crate::reproduce::member::drop_config(member(Knob::ProjectileMass, 2.0), 1.0);
+        assert_eq!(heavy.projectile.mass, 2.0 * crate::grains::PROJECTILE.mass);
+        assert_eq!(
+            heavy.projectile.diameter,
+            crate::grains::PROJECTILE.diameter
+        );
+        assert_eq!(heavy.relax_s, 0.0);
+        let stiff = crate::reproduce::member::drop_config(member(Knob::Stiffness, 0.5), 1.0);
+        assert_eq!(stiff.relax_s, STIFFNESS_RELAX_S);
+        assert_eq!(stiff.projectile, crate::grains::PROJECTILE);
     }
 }

@@ -11,10 +11,14 @@ use crate::reproduce::ensemble::{
     Group, KatsuragiDurian, LineFit, Stat, TailChange, KS_PERMUTATIONS, TAIL_CHANGE_MARGIN,
 };
 use crate::reproduce::member::MemberResult;
+use crate::reproduce::pc04::{
+    GRAVITY_M_PER_S2, PC04_ALPHA_ERR_S_PER_CM, PC04_ALPHA_S_PER_CM, PC04_AREA_FRACTION,
+    PC04_F_STAR_SLOPE_MN_S_PER_CM, PC04_HEIGHT_D1, PC04_MEAN_FORCE_FIG4_N, PC04_PSD_EXPONENT,
+    PC04_T_STOP_S,
+};
 use crate::reproduce::plan::{Plan, Variant, V112, V238};
+pub use crate::reproduce::provenance::{CampaignRun, Provenance};
 
-/// Standard gravity of the scene, m/s².
-const G: f64 = 9.81;
 /// Runs per ensemble the spec asks for (P1, P4).
 const MIN_RUNS: usize = 5;
 
@@ -140,7 +144,7 @@ impl Elasticity {
             return None;
         }
         let e = (1.0 + a).ln() / lr;
-        let needed = (0.0064 / alpha_base).ln() / e;
+        let needed = (PC04_ALPHA_S_PER_CM / alpha_base).ln() / e;
         Some(Self {
             variant: variant.into(),
             parameter: parameter.into(),
@@ -215,64 +219,6 @@ pub struct BedTable {
     pub pc04_height_d1: f64,
     /// PC04: 0.81.
     pub pc04_area_fraction: f64,
-}
-
-/// Where, when and how a campaign was run: the only part that may differ between two
-/// collections of one campaign.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Provenance {
-    /// Engine version.
-    pub version: String,
-    /// Commands that made it.
-    pub commands: Vec<String>,
-    /// Sum of the members' drop wall times, s.
-    pub members_wall_time_s: f64,
-    /// Each member's wall time and thread count, by id.
-    pub member_wall_times_s: BTreeMap<String, (f64, usize)>,
-    /// Machine (host name, CPUs).
-    pub machine: String,
-    /// When it was collected (UTC, ISO 8601).
-    pub date: String,
-    /// The drops' baseline time step, s, and integrator (from the plan).
-    #[serde(default)]
-    pub step: Option<(f64, dem_core::integrate::Integrator)>,
-    /// The named step preset of the campaign (`--fast`), if any.
-    #[serde(default)]
-    pub preset: Option<crate::step_preset::PresetRecord>,
-    /// The contact law of a campaign run under a law file (`--law`; absent: PC04's).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub law: Option<String>,
-    /// CPU model (`model name` of /proc/cpuinfo) of the machine that collected it.
-    #[serde(default)]
-    pub cpu_model: String,
-    /// Every local run (`dem reproduce`) that worked on the campaign, oldest first.
-    #[serde(default)]
-    pub runs: Vec<CampaignRun>,
-    /// Sum of those runs' wall times, s: the campaign's cost on the machine that ran it,
-    /// bed preparations included where a run prepared them.
-    #[serde(default)]
-    pub runs_wall_time_s: f64,
-    /// Sum of the wall times of the plan's beds as their reports (`beds/KEY.json`, written by
-    /// `dem bed`) give them, s, if every bed has one; beds prepared ahead of the runs.
-    #[serde(default)]
-    pub beds_wall_time_s: Option<f64>,
-}
-
-/// One local run of a campaign.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CampaignRun {
-    /// The command line.
-    pub command: String,
-    /// When it started (UTC, ISO 8601).
-    pub started: String,
-    /// Its wall time, s.
-    pub wall_s: f64,
-    /// Members run side by side.
-    pub jobs: usize,
-    /// Members it finished.
-    pub members_finished: usize,
-    /// Whether it ended before every chosen member was finished (interrupted or failed).
-    pub incomplete: bool,
 }
 
 /// `summary.json` of `dem reproduce`.
@@ -548,7 +494,7 @@ pub fn summarize_campaign(
         penetration_window_free_intercept: line_fit(&xp, &yp),
         whole_stop_s_per_cm: alpha_s,
         whole_stop_s_per_cm_err: alpha_s_err,
-        pc04_s_per_cm: 0.0064,
+        pc04_s_per_cm: PC04_ALPHA_S_PER_CM,
     };
     let min_runs = base.iter().map(|g| g.runs).min().unwrap_or(0);
     let speeds: Vec<SpeedRow> = base
@@ -571,7 +517,7 @@ pub fn summarize_campaign(
                 f_star_likelihood_err_mn: g.f_star_errors.likelihood_mn,
                 tail_scale_mn: pen.and_then(|p| p.likelihood).map(|l| l.tail_scale_mn),
                 tail_scale_err_mn: g.f_star_errors.tail_scale_mn,
-                katsuragi_durian: katsuragi_durian(g, G),
+                katsuragi_durian: katsuragi_durian(g, GRAVITY_M_PER_S2),
             }
         })
         .collect();
@@ -582,8 +528,8 @@ pub fn summarize_campaign(
     rows.push(Row {
         id: "P1".into(),
         observable: "alpha from A/g vs v0 through the origin (penetration-window parabola)".into(),
-        pc04: Some(0.0064),
-        pc04_text: "0.0064 ± 0.0001 s/cm".into(),
+        pc04: Some(PC04_ALPHA_S_PER_CM),
+        pc04_text: format!("{PC04_ALPHA_S_PER_CM} ± {PC04_ALPHA_ERR_S_PER_CM} s/cm"),
         ours,
         uncertainty: finite(alpha_p_err),
         band,
@@ -618,8 +564,8 @@ pub fn summarize_campaign(
     rows.push(Row {
         id: "P2".into(),
         observable: "stopping time t_stop (v <= 0.05 v0), mean over the speeds".into(),
-        pc04: Some(0.15),
-        pc04_text: "about 0.15 s (1/(alpha g) = 0.159 s), independent of v0".into(),
+        pc04: Some(PC04_T_STOP_S),
+        pc04_text: format!("about {PC04_T_STOP_S} s (1/(alpha g) = 0.159 s), independent of v0"),
         ours,
         uncertainty: finite(ts.std),
         band,
@@ -684,8 +630,8 @@ pub fn summarize_campaign(
     rows.push(Row {
         id: "P4".into(),
         observable: "PSD exponent of F_y, 50 Hz - 2 kHz, 238 cm/s, ensemble mean".into(),
-        pc04: Some(2.1),
-        pc04_text: "2.1 ± 0.2".into(),
+        pc04: Some(PC04_PSD_EXPONENT),
+        pc04_text: format!("{PC04_PSD_EXPONENT} ± 0.2"),
         ours,
         uncertainty: psd.and_then(|s| finite(s.std)),
         band,
@@ -702,8 +648,10 @@ pub fn summarize_campaign(
     rows.push(Row {
         id: "P5".into(),
         observable: "<F_y> over 0.100-0.108 s at 238 cm/s, ensemble mean".into(),
-        pc04: Some(0.57),
-        pc04_text: "0.57 N (one run); the law predicts M(g + A) = 0.80 N".into(),
+        pc04: Some(PC04_MEAN_FORCE_FIG4_N),
+        pc04_text: format!(
+            "{PC04_MEAN_FORCE_FIG4_N} N (one run); the law predicts M(g + A) = 0.80 N"
+        ),
         ours,
         uncertainty: f4.and_then(|s| finite(s.std)),
         band,
@@ -795,8 +743,8 @@ pub fn summarize_campaign(
     rows.push(Row {
         id: "P7".into(),
         observable: "dF*/dv0 of P(F) pooled over t2 and t3 (maximum-likelihood F*, fit weighted by its bootstrap error)".into(),
-        pc04: Some(0.047),
-        pc04_text: "0.047 ± 0.004 mN s/cm".into(),
+        pc04: Some(PC04_F_STAR_SLOPE_MN_S_PER_CM),
+        pc04_text: format!("{PC04_F_STAR_SLOPE_MN_S_PER_CM} ± 0.004 mN s/cm"),
         ours,
         uncertainty: fs.map(|f| f.0.slope_err).and_then(finite),
         band,
@@ -931,8 +879,8 @@ pub fn summarize_campaign(
             height_d1: Stat::of(beds.iter().map(|r| r.bed.height_over_d1)),
             area_fraction_bulk: Stat::of(beds.iter().map(|r| r.bed.area_fraction_bulk)),
             grains: beds.first().map_or(0, |r| r.bed.grains),
-            pc04_height_d1: 65.0,
-            pc04_area_fraction: 0.81,
+            pc04_height_d1: PC04_HEIGHT_D1,
+            pc04_area_fraction: PC04_AREA_FRACTION,
         },
         members_planned: plan.members.len(),
         members_done: finished.len(),
