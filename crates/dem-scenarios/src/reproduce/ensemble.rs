@@ -10,8 +10,8 @@ use crate::analysis::force_pdf::{
 use crate::analysis::force_tail::{crossover_likelihood, tail_scale, TailFit};
 use crate::analysis::kinematics::{penetration_window_end, PENETRATION_START_S};
 use crate::grains::PROJECTILE;
-use crate::reproduce::member::MemberResult;
 use crate::reproduce::plan::Variant;
+use crate::reproduce::result::MemberResult;
 
 pub use crate::stats::counts::{ks_counts, ks_runs_permuted, pool_counts};
 pub use crate::stats::line::{line_fit, origin_fit, origin_r_squared, weighted_line_fit, LineFit};

@@ -15,8 +15,8 @@ use dem_core::integrate::Integrator;
 
 use crate::analysis::force_pdf::crossover_breakpoint;
 use crate::reproduce::ensemble::{bins_from_counts, pool_counts};
-use crate::reproduce::member::MemberResult;
 use crate::reproduce::plan::{Variant, V112};
+use crate::reproduce::result::MemberResult;
 use crate::stats::summary::finite;
 
 pub use crate::stats::distributions::{

@@ -9,13 +9,17 @@
 //! - [`variant`], [`bed_spec`]: a member's variant and bed;
 //! - [`drop_law`], [`knob`]: the sensitivity study's vocabulary;
 //! - [`plan`]: the plan's types; [`layout`]: how [`plan::Plan::new`] lays the members out;
-//! - [`member`]: running one member, and its result;
+//! - [`result`]: a member's result (`members/*.json`); [`cluster_files`]: atomic writes,
+//!   host name, lock owner; [`campaign_dir`]: the campaign folder;
+//! - [`member`]: running one member;
 //! - [`ensemble`]: the statistics of one (variant, v₀); [`provenance`]: where a campaign ran;
 //! - [`table`]: the P1–P8 table (`summary.json`);
 //! - the studies: [`sensitivity`], [`equivalence`], [`bed_equivalence`].
 
 pub mod bed_equivalence;
 pub mod bed_spec;
+pub mod campaign_dir;
+pub mod cluster_files;
 pub mod drop_law;
 pub mod ensemble;
 pub mod equivalence;
@@ -25,6 +29,7 @@ pub mod member;
 pub mod pc04;
 pub mod plan;
 pub mod provenance;
+pub mod result;
 pub mod sensitivity;
 pub mod table;
 pub mod variant;

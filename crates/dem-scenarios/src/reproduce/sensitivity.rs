@@ -14,10 +14,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::reproduce::member::MemberResult;
 use crate::reproduce::pc04::PC04_WIDTH_D1;
 use crate::reproduce::plan::Plan;
 use crate::reproduce::provenance::Provenance;
+use crate::reproduce::result::MemberResult;
 use crate::stats::distributions::student_t_quantile;
 use crate::stats::summary::Stat;
 

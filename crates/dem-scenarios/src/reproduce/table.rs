@@ -10,7 +10,6 @@ use crate::reproduce::ensemble::{
     finite, groups, katsuragi_durian, line_fit, origin_fit, origin_r_squared, weighted_line_fit,
     Group, KatsuragiDurian, LineFit, Stat, TailChange, KS_PERMUTATIONS, TAIL_CHANGE_MARGIN,
 };
-use crate::reproduce::member::MemberResult;
 use crate::reproduce::pc04::{
     GRAVITY_M_PER_S2, PC04_ALPHA_ERR_S_PER_CM, PC04_ALPHA_S_PER_CM, PC04_AREA_FRACTION,
     PC04_F_STAR_SLOPE_MN_S_PER_CM, PC04_HEIGHT_D1, PC04_MEAN_FORCE_FIG4_N, PC04_PSD_EXPONENT,
@@ -18,6 +17,7 @@ use crate::reproduce::pc04::{
 };
 use crate::reproduce::plan::{Plan, Variant, V112, V238};
 pub use crate::reproduce::provenance::{CampaignRun, Provenance};
+use crate::reproduce::result::MemberResult;
 
 /// Runs per ensemble the spec asks for (P1, P4).
 const MIN_RUNS: usize = 5;

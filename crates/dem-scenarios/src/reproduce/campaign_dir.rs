@@ -1,0 +1,91 @@
+//! A campaign folder: `plan.json`, `members/`, `beds/`, `runs.jsonl`; reading its plan and
+//! its finished results.
+
+use std::io::Read as _;
+use std::path::{Path, PathBuf};
+
+use crate::error::ScenarioError;
+use crate::reproduce::plan::{Member, Plan};
+use crate::reproduce::result::MemberResult;
+
+/// Paths of a campaign folder.
+#[derive(Clone, Debug)]
+pub struct CampaignDir {
+    /// The folder.
+    pub root: PathBuf,
+}
+
+impl CampaignDir {
+    /// A campaign folder at `root`.
+    pub fn new(root: &Path) -> Self {
+        Self {
+            root: root.to_path_buf(),
+        }
+    }
+    /// `plan.json`.
+    pub fn plan(&self) -> PathBuf {
+        self.root.join("plan.json")
+    }
+    /// Member results.
+    pub fn members(&self) -> PathBuf {
+        self.root.join("members")
+    }
+    /// Bed snapshots shared by the members.
+    pub fn beds(&self) -> PathBuf {
+        self.root.join("beds")
+    }
+    /// One JSON line per local run of the campaign (`dem reproduce`): what it cost in wall
+    /// time, for the provenance.
+    pub fn runs_log(&self) -> PathBuf {
+        self.root.join("runs.jsonl")
+    }
+    /// Result file of `member`: `ID.json`, or `ID.json.gz` for the figure run, whose
+    /// Fig. 1/3/4 data make it 7.5 MB of JSON (1.4 MB compressed), small enough to commit.
+    pub fn result(&self, member: &Member) -> PathBuf {
+        let ext = if member.figure_run { "json.gz" } else { "json" };
+        self.members().join(format!("{}.{ext}", member.id))
+    }
+
+    /// Reads a result file, decompressing a `.gz` one.
+    fn read_result(path: &Path) -> Option<Vec<u8>> {
+        let bytes = std::fs::read(path).ok()?;
+        if path.extension().is_some_and(|e| e == "gz") {
+            let mut out = Vec::new();
+            flate2::read::GzDecoder::new(bytes.as_slice())
+                .read_to_end(&mut out)
+                .ok()?;
+            Some(out)
+        } else {
+            Some(bytes)
+        }
+    }
+    /// Loads `plan.json`.
+    pub fn load_plan(&self) -> Result<Plan, ScenarioError> {
+        let path = self.plan();
+        let text = std::fs::read_to_string(&path).map_err(|e| ScenarioError::io(&path, e))?;
+        let plan: Plan = serde_json::from_str(&text).map_err(|e| ScenarioError::Parse {
+            path: path.display().to_string(),
+            line: e.line(),
+            reason: dem_core::error::report(&e),
+        })?;
+        // every use of a plan may count on a first and a last member
+        if plan.members.is_empty() {
+            return Err(ScenarioError::Parse {
+                path: path.display().to_string(),
+                line: 0,
+                reason: "the plan has no members (make it again with `dem reproduce plan`)".into(),
+            });
+        }
+        Ok(plan)
+    }
+    /// The finished result of `member`, if its file is complete and belongs to this member
+    /// (a half-written or foreign file counts as not done).
+    pub fn finished(&self, member: &Member) -> Option<MemberResult> {
+        // a figure run written before it was compressed is still found
+        let plain = self.members().join(format!("{}.json", member.id));
+        let bytes =
+            Self::read_result(&self.result(member)).or_else(|| Self::read_result(&plain))?;
+        let r: MemberResult = serde_json::from_slice(&bytes).ok()?;
+        (r.member == *member).then_some(r)
+    }
+}

@@ -1,0 +1,86 @@
+//! The result of one member (`members/ID.json`, `.json.gz` for the figure run): only what the
+//! collection needs, so that the results of a whole campaign stay small.
+
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::psd::Spectrum;
+use crate::drop::{ForcePicture, ProjectileContact};
+use crate::drop_summary::DropSummary;
+use crate::reproduce::plan::Member;
+
+/// Cadence of the kept trajectories (block averages of the 10 µs record), s.
+pub const COARSE_INTERVAL_S: f64 = 5e-4;
+/// Highest kept frequency of a member's force spectrum, Hz.
+pub const SPECTRUM_MAX_HZ: f64 = 5_000.0;
+
+/// The trajectory at [`COARSE_INTERVAL_S`]: bin k averages the samples with
+/// t in [k Δ, (k+1) Δ).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CoarseSeries {
+    /// Bin centres, s after first contact.
+    pub t_s: Vec<f64>,
+    /// Depth below the surface, m.
+    pub depth_m: Vec<f64>,
+    /// Downward speed, m/s.
+    pub velocity_m_per_s: Vec<f64>,
+    /// Grain force on the projectile, y component, N.
+    pub force_y_n: Vec<f64>,
+}
+
+/// Counts of grain–grain normal forces in the P(F) region, pooled around one time, in bins of
+/// [`BIN_MN`](crate::analysis::force_pdf::BIN_MN) from 0 ([physics §5.4](dem_core::physics)), so
+/// that members add up exactly.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ForceCounts {
+    /// Target time, s.
+    pub t_s: f64,
+    /// `counts[k]`: forces in [k, k+1) × 0.5 mN.
+    pub counts: Vec<u64>,
+}
+
+/// Bed measurements a member saw ([physics §6, I1](dem_core::physics); PC04 states H = 65 d₁,
+/// φ = 0.81).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BedNumbers {
+    /// Height (half-bulk definition), d₁.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub height_over_d1: f64,
+    /// Bulk area fraction.
+    #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub area_fraction_bulk: f64,
+    /// Grains.
+    pub grains: usize,
+}
+
+/// What one figure run keeps beyond the ensemble numbers.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FigureData {
+    /// F_y at the record's full cadence (10 µs), t in s after first contact (Fig. 3).
+    pub force_t_s: Vec<f64>,
+    /// F_y, N.
+    pub force_y_n: Vec<f64>,
+    /// Every projectile contact in the Fig. 4 window.
+    pub contacts: Vec<ProjectileContact>,
+    /// Force-chain pictures (Fig. 1), cropped to ±3 D around the impact abscissa.
+    pub pictures: Vec<ForcePicture>,
+}
+
+/// The result of one member, written atomically to `DIR/members/ID.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MemberResult {
+    /// The member as planned.
+    pub member: Member,
+    /// The drop's summary (kinematics, PSD fits, Fig. 4/5 numbers; its wall time and thread
+    /// count are provenance, never used in the table).
+    pub summary: DropSummary,
+    /// The bed it dropped on.
+    pub bed: BedNumbers,
+    /// Trajectory at 0.5 ms.
+    pub series: CoarseSeries,
+    /// Welch PSD of F_y over the penetration window, up to 5 kHz.
+    pub spectrum: Option<Spectrum>,
+    /// P(F) counts at each of the drop's P(F) times.
+    pub force_counts: Vec<ForceCounts>,
+    /// Only for the member marked `figure_run`.
+    pub figure: Option<FigureData>,
+}
