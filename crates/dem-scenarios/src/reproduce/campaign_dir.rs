@@ -89,3 +89,13 @@ impl CampaignDir {
         (r.member == *member).then_some(r)
     }
 }
+
+/// The ids of `plan`'s members without a result among `finished`, in plan order.
+pub fn missing_ids(plan: &Plan, finished: &[MemberResult]) -> Vec<String> {
+    let done: Vec<&str> = finished.iter().map(|r| r.member.id.as_str()).collect();
+    plan.members
+        .iter()
+        .filter(|m| !done.contains(&m.id.as_str()))
+        .map(|m| m.id.clone())
+        .collect()
+}

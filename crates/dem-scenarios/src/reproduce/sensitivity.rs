@@ -14,6 +14,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::reproduce::campaign_dir::missing_ids;
 use crate::reproduce::pc04::PC04_WIDTH_D1;
 use crate::reproduce::plan::Plan;
 use crate::reproduce::provenance::Provenance;
@@ -197,12 +198,7 @@ pub fn summarize_sensitivity(
             })
             .count();
     }
-    let missing: Vec<String> = plan
-        .members
-        .iter()
-        .filter(|m| !results.iter().any(|r| r.member.id == m.id))
-        .map(|m| m.id.clone())
-        .collect();
+    let missing = missing_ids(plan, results);
     SensitivitySummary {
         mode: MODE.into(),
         comparisons: effects.len(),
