@@ -53,10 +53,117 @@ pub fn parse_bed_bytes(bytes: &[u8], name: &str) -> Result<Particles, ScenarioEr
     }
 }
 
+/// A parse failure: the line it is on (1-based; 0 for the file as a whole) and why.
+type LineError = (usize, String);
+
+/// Reads the next line of `reader` into `buf`, at most [`MAX_LINE_BYTES`] (a small .gz that
+/// inflates to one huge line is refused, not buffered), and counts it in `line_no`. `None` at
+/// the end; a byte-order mark is not part of the first line's text.
+fn next_line<'b>(
+    reader: &mut impl BufRead,
+    buf: &'b mut Vec<u8>,
+    line_no: &mut usize,
+) -> Result<Option<&'b str>, LineError> {
+    buf.clear();
+    let n = reader
+        .take(MAX_LINE_BYTES + 1)
+        .read_until(b'\n', buf)
+        .map_err(|e| (*line_no + 1, format!("cannot read: {e}")))?;
+    if n == 0 {
+        return Ok(None);
+    }
+    *line_no += 1;
+    if n as u64 > MAX_LINE_BYTES {
+        return Err((
+            *line_no,
+            format!("line longer than {MAX_LINE_BYTES} bytes: not a bed CSV"),
+        ));
+    }
+    let line = std::str::from_utf8(buf).map_err(|_| (*line_no, "not UTF-8 text".into()))?;
+    Ok(Some(if *line_no == 1 {
+        line.strip_prefix('\u{feff}').unwrap_or(line)
+    } else {
+        line
+    }))
+}
+
+/// Checks a header line `t` (spaces ignored) against [`HEADER`].
+fn check_header(t: &str) -> Result<(), String> {
+    let header: String = t.chars().filter(|c| !c.is_whitespace()).collect();
+    if header != HEADER {
+        return Err(format!(
+            "header '{t}' is not '{HEADER}' (the columns are read in that order)"
+        ));
+    }
+    Ok(())
+}
+
+/// One grain of a data row `t`: its id and the particle at rest, each column checked
+/// (numbers finite, diameter in [`DIAMETER_RANGE_M`], mass up to [`MAX_MASS_KG`], centre
+/// within ±[`MAX_COORDINATE_M`]).
+fn parse_row(t: &str) -> Result<(u32, ParticleSpec), String> {
+    let cols: Vec<&str> = t.split(',').map(str::trim).collect();
+    if cols.len() != 6 {
+        return Err(format!(
+            "expected 6 columns id,type,diameter_m,mass_kg,x_m,y_m, found {}",
+            cols.len()
+        ));
+    }
+    let num = |c: usize, what: &str| -> Result<f64, String> {
+        let v: f64 = cols[c]
+            .parse()
+            .map_err(|_| format!("{what} '{}' is not a number", cols[c]))?;
+        if !v.is_finite() {
+            return Err(format!("{what} = {} is not finite", readable(v)));
+        }
+        Ok(v)
+    };
+    let id: u32 = cols[0]
+        .parse()
+        .map_err(|_| format!("id '{}' is not a non-negative integer", cols[0]))?;
+    let kind: u16 = cols[1]
+        .parse()
+        .ok()
+        .filter(|&k| k >= 1)
+        .ok_or_else(|| format!("type '{}' is not an integer in 1..65535", cols[1]))?;
+    let diameter = num(2, "diameter_m")?;
+    let mass = num(3, "mass_kg")?;
+    if !DIAMETER_RANGE_M.contains(&diameter) {
+        return Err(format!(
+            "diameter_m = {} is outside {:e}..={:e} m",
+            readable(diameter),
+            DIAMETER_RANGE_M.start(),
+            DIAMETER_RANGE_M.end()
+        ));
+    }
+    if !(mass > 0.0 && mass <= MAX_MASS_KG) {
+        return Err(format!(
+            "mass_kg = {} is outside (0, {MAX_MASS_KG:e}] kg",
+            readable(mass)
+        ));
+    }
+    let (x, y) = (num(4, "x_m")?, num(5, "y_m")?);
+    for (what, v) in [("x_m", x), ("y_m", y)] {
+        if v.abs() > MAX_COORDINATE_M {
+            return Err(format!(
+                "{what} = {} is beyond ±{MAX_COORDINATE_M:e} m",
+                readable(v)
+            ));
+        }
+    }
+    let spec = ParticleSpec::at_rest(
+        Vector2::new(x, y),
+        0.5 * diameter,
+        mass,
+        kind.saturating_sub(1),
+    );
+    Ok((id, spec))
+}
+
 /// Parses bed CSV text from any reader; `name` is used in error messages.
 pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, ScenarioError> {
     let mut particles = Particles::new();
-    let err = |line: usize, reason: String| ScenarioError::Parse {
+    let err = |(line, reason): LineError| ScenarioError::Parse {
         path: name.to_string(),
         line,
         reason,
@@ -65,129 +172,30 @@ pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, Scen
     let mut reader = reader;
     let mut buf = Vec::new();
     let mut line_no = 0;
-    loop {
-        // bounded lines: a small .gz that inflates to one huge line is refused, not buffered
-        buf.clear();
-        let n = (&mut reader)
-            .take(MAX_LINE_BYTES + 1)
-            .read_until(b'\n', &mut buf)
-            .map_err(|e| err(line_no + 1, format!("cannot read: {e}")))?;
-        if n == 0 {
-            break;
-        }
-        line_no += 1;
-        if n as u64 > MAX_LINE_BYTES {
-            return Err(err(
-                line_no,
-                format!("line longer than {MAX_LINE_BYTES} bytes: not a bed CSV"),
-            ));
-        }
-        let line = std::str::from_utf8(&buf).map_err(|_| err(line_no, "not UTF-8 text".into()))?;
-        // a byte-order mark is not part of the first line's text
-        let line = if line_no == 1 {
-            line.strip_prefix('\u{feff}').unwrap_or(line)
-        } else {
-            line
-        };
+    while let Some(line) = next_line(&mut reader, &mut buf, &mut line_no).map_err(err)? {
         let t = line.trim();
         if t.is_empty() || t.starts_with('#') {
             continue;
         }
         if t.starts_with("id") {
-            let header: String = t.chars().filter(|c| !c.is_whitespace()).collect();
-            if header != HEADER {
-                return Err(err(
-                    line_no,
-                    format!("header '{t}' is not '{HEADER}' (the columns are read in that order)"),
-                ));
-            }
+            check_header(t).map_err(|r| err((line_no, r)))?;
             continue;
         }
-        let cols: Vec<&str> = t.split(',').map(str::trim).collect();
-        if cols.len() != 6 {
-            return Err(err(
-                line_no,
-                format!(
-                    "expected 6 columns id,type,diameter_m,mass_kg,x_m,y_m, found {}",
-                    cols.len()
-                ),
-            ));
-        }
-        let num = |c: usize, what: &str| -> Result<f64, ScenarioError> {
-            let v: f64 = cols[c]
-                .parse()
-                .map_err(|_| err(line_no, format!("{what} '{}' is not a number", cols[c])))?;
-            if !v.is_finite() {
-                return Err(err(
-                    line_no,
-                    format!("{what} = {} is not finite", readable(v)),
-                ));
-            }
-            Ok(v)
-        };
-        let id: u32 = cols[0].parse().map_err(|_| {
-            err(
-                line_no,
-                format!("id '{}' is not a non-negative integer", cols[0]),
-            )
-        })?;
-        let kind: u16 = cols[1].parse().ok().filter(|&k| k >= 1).ok_or_else(|| {
-            err(
-                line_no,
-                format!("type '{}' is not an integer in 1..65535", cols[1]),
-            )
-        })?;
-        let diameter = num(2, "diameter_m")?;
-        let mass = num(3, "mass_kg")?;
-        if !DIAMETER_RANGE_M.contains(&diameter) {
-            return Err(err(
-                line_no,
-                format!(
-                    "diameter_m = {} is outside {:e}..={:e} m",
-                    readable(diameter),
-                    DIAMETER_RANGE_M.start(),
-                    DIAMETER_RANGE_M.end()
-                ),
-            ));
-        }
-        if !(mass > 0.0 && mass <= MAX_MASS_KG) {
-            return Err(err(
-                line_no,
-                format!(
-                    "mass_kg = {} is outside (0, {MAX_MASS_KG:e}] kg",
-                    readable(mass)
-                ),
-            ));
-        }
-        let (x, y) = (num(4, "x_m")?, num(5, "y_m")?);
-        for (what, v) in [("x_m", x), ("y_m", y)] {
-            if v.abs() > MAX_COORDINATE_M {
-                return Err(err(
-                    line_no,
-                    format!("{what} = {} is beyond ±{MAX_COORDINATE_M:e} m", readable(v)),
-                ));
-            }
-        }
-        let spec = ParticleSpec::at_rest(
-            Vector2::new(x, y),
-            0.5 * diameter,
-            mass,
-            kind.saturating_sub(1),
-        );
+        let (id, spec) = parse_row(t).map_err(|r| err((line_no, r)))?;
         if let Some(first) = seen.insert(id, line_no) {
-            return Err(err(
+            return Err(err((
                 line_no,
                 format!("id {id} appears twice (first on line {first}): ids must be unique"),
-            ));
+            )));
         }
         let limit =
             crate::limits::particle_count("CSV bed particles", (particles.len() + 1) as f64);
-        limit.map_err(|e| err(line_no, e.to_string()))?;
+        limit.map_err(|e| err((line_no, e.to_string())))?;
         let i = particles.push(spec)?;
         particles.id[i] = id;
     }
     if particles.is_empty() {
-        return Err(err(0, "no particles found".into()));
+        return Err(err((0, "no particles found".into())));
     }
     Ok(particles)
 }
@@ -220,8 +228,8 @@ mod tests {
         "2,2,0.00635,9.7e-5,0.3,0.4\n",
     ];
 
-    /// `cat a.gz b.gz > bed.csv.gz` is one gzip stream of two members: both are read (issue
-    /// 18, class 8: the first member alone was taken for the whole bed).
+    /// `cat a.gz b.gz > bed.csv.gz` is one gzip stream of two members: both are read, not
+    /// the first member alone.
     #[test]
     fn every_gzip_member_is_read() {
         use std::io::Write;
@@ -242,7 +250,7 @@ mod tests {
     }
 
     /// A byte-order mark before the header is not text; a header in another column order is
-    /// refused (the columns are read by position); type 0 is no LAMMPS type (issue 18, class 9).
+    /// refused (the columns are read by position); type 0 is no LAMMPS type.
     #[test]
     fn headers_are_checked_by_name() {
         let bom = format!("\u{feff}{HEADER}\n{}{}", ROWS[0], ROWS[1]);
@@ -261,7 +269,7 @@ mod tests {
     }
 
     /// Sizes, masses and positions are bounded at the edge, and the message prints a number
-    /// a person can read (issue 18, classes 2 and 9).
+    /// a person can read.
     #[test]
     fn ranges_are_checked_with_readable_numbers() {
         for (row, what) in [
