@@ -39,11 +39,7 @@ pub enum LoadedBed {
 impl LoadedBed {
     /// The contact law's report name.
     pub fn law_name(&self) -> String {
-        match self {
-            Self::Pc04(w) => w.law().name(),
-            Self::CundallStrack(w) => w.law().name(),
-            Self::HertzMindlin(w) => w.law().name(),
-        }
+        crate::match_law!(LoadedBed, self, |w| w.law().name())
     }
 
     /// Grains in the bed.
@@ -58,20 +54,12 @@ impl LoadedBed {
 
     /// The bed's particles.
     pub fn particles(&self) -> &dem_core::particles::Particles {
-        match self {
-            Self::Pc04(w) => w.particles(),
-            Self::CundallStrack(w) => w.particles(),
-            Self::HertzMindlin(w) => w.particles(),
-        }
+        crate::match_law!(LoadedBed, self, |w| w.particles())
     }
 
     /// The same scene under `law` ([`World::with_law`]).
     pub fn with_law<L: ContactLaw>(self, law: L) -> Result<World<L>, ScenarioError> {
-        Ok(match self {
-            Self::Pc04(w) => w.with_law(law)?,
-            Self::CundallStrack(w) => w.with_law(law)?,
-            Self::HertzMindlin(w) => w.with_law(law)?,
-        })
+        Ok(crate::match_law!(LoadedBed, self, |w| w.with_law(law)?))
     }
 }
 

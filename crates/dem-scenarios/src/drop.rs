@@ -367,11 +367,7 @@ impl<L: ContactLaw> DropRun<L> {
         config: DropConfig,
     ) -> Result<Self, ScenarioError> {
         use crate::bed_file::LoadedBed;
-        match bed {
-            LoadedBed::Pc04(w) => Self::with_law(w, law, config),
-            LoadedBed::CundallStrack(w) => Self::with_law(w, law, config),
-            LoadedBed::HertzMindlin(w) => Self::with_law(w, law, config),
-        }
+        crate::match_law!(LoadedBed, bed, |w| Self::with_law(w, law, config))
     }
 
     /// Also writes every sample, as it is taken, as a CSV row to `out` (header first),

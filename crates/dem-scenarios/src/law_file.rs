@@ -85,21 +85,13 @@ impl LawSpec {
 
     /// Checks the law's parameters (the field is named).
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        match self {
-            Self::Pc04(l) => l.validate()?,
-            Self::CundallStrack(l) => l.validate()?,
-            Self::HertzMindlin(l) => l.validate()?,
-        }
+        crate::match_law!(LawSpec, self, |l| l.validate()?);
         Ok(())
     }
 
     /// The law's report name.
     pub fn name(&self) -> String {
-        match self {
-            Self::Pc04(l) => l.name(),
-            Self::CundallStrack(l) => l.name(),
-            Self::HertzMindlin(l) => l.name(),
-        }
+        crate::match_law!(LawSpec, self, |l| l.name())
     }
 }
 

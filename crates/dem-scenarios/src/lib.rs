@@ -15,6 +15,7 @@ pub mod drop_summary;
 pub mod error;
 pub mod grains;
 pub mod import;
+pub mod law_dispatch;
 pub mod law_file;
 pub mod limits;
 pub mod progress;

@@ -126,14 +126,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 "--normal-damping applies to PC04's law only (a bed or --law under another)"
             )
         }
-        (LoadedBed::CundallStrack(w), None, None) => time(w, &a, threads, "-".into()),
-        (LoadedBed::HertzMindlin(w), None, None) => time(w, &a, threads, "-".into()),
-        (bed, Some(LawSpec::CundallStrack(law)), None) => {
-            time(bed.with_law(law)?, &a, threads, "-".into())
+        // the other laws (PC04's are the arms above)
+        (bed, None, None) => {
+            dem_scenarios::match_law!(LoadedBed, bed, |w| time(w, &a, threads, "-".into()))
         }
-        (bed, Some(LawSpec::HertzMindlin(law)), None) => {
+        (bed, Some(spec), None) => dem_scenarios::match_law!(LawSpec, spec, |law| {
             time(bed.with_law(law)?, &a, threads, "-".into())
-        }
+        }),
     }
 }
 

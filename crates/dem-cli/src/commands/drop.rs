@@ -128,30 +128,23 @@ pub fn run(a: DropArgs) -> Result<()> {
     match (bed, law) {
         // the bed's own law (PC04's with --normal-damping if given)
         (LoadedBed::Pc04(bed), None) => execute(&a, DropRun::new(bed, config)?),
-        (LoadedBed::CundallStrack(bed), None) => {
+        // another bed law (a PC04 bed is the arm above)
+        (bed, None) => dem_scenarios::match_law!(LoadedBed, bed, |bed| {
             pc04_only(&bed.law().name())?;
             let law = *bed.law();
             execute(&a, DropRun::with_law(bed, law, config)?)
-        }
-        (LoadedBed::HertzMindlin(bed), None) => {
-            pc04_only(&bed.law().name())?;
-            let law = *bed.law();
-            execute(&a, DropRun::with_law(bed, law, config)?)
-        }
+        }),
         (bed, Some(LawSpec::Pc04(mut law))) => {
             if let Some(d) = damping {
                 law.normal_damping = d;
             }
             execute(&a, DropRun::on_loaded_bed(bed, law, config)?)
         }
-        (bed, Some(LawSpec::CundallStrack(law))) => {
+        // another law file's law (PC04's is the arm above)
+        (bed, Some(spec)) => dem_scenarios::match_law!(LawSpec, spec, |law| {
             pc04_only(&law.name())?;
             execute(&a, DropRun::on_loaded_bed(bed, law, config)?)
-        }
-        (bed, Some(LawSpec::HertzMindlin(law))) => {
-            pc04_only(&law.name())?;
-            execute(&a, DropRun::on_loaded_bed(bed, law, config)?)
-        }
+        }),
     }
 }
 

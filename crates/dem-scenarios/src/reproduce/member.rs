@@ -17,6 +17,7 @@ use crate::reproduce::drop_law::DropLaw;
 use crate::reproduce::knob::{Knob, STIFFNESS_RELAX_S};
 use crate::reproduce::plan::Member;
 use dem_core::law::ContactLaw;
+use dem_core::particles::Particles;
 
 pub use crate::reproduce::campaign_dir::CampaignDir;
 pub use crate::reproduce::cluster_files::{host_name, write_atomic, LockOwner};
@@ -126,6 +127,16 @@ pub fn drop_config(member: &Member, width_m: f64) -> DropConfig {
     }
 }
 
+/// The bed numbers a member keeps of the bed it drops on (`width_m`: the box width, m).
+fn bed_numbers_of(particles: &Particles, width_m: f64) -> BedNumbers {
+    let metrics = bed_metrics(particles, width_m, 0.0);
+    BedNumbers {
+        height_over_d1: metrics.height_over_d1_half_bulk,
+        area_fraction_bulk: metrics.area_fraction_bulk,
+        grains: particles.len(),
+    }
+}
+
 /// Runs `member` (its bed first if needed) and returns its result. Does not write the
 /// result: see [`CampaignDir::result`] and [`write_atomic`].
 pub fn run_member(
@@ -138,12 +149,7 @@ pub fn run_member(
     }
     let bed = member_bed(dir, member, progress)?;
     let width = member.bed.width_d1 * SMALL_GRAIN.diameter;
-    let metrics = bed_metrics(bed.particles(), width, 0.0);
-    let bed_numbers = BedNumbers {
-        height_over_d1: metrics.height_over_d1_half_bulk,
-        area_fraction_bulk: metrics.area_fraction_bulk,
-        grains: bed.particles().len(),
-    };
+    let bed_numbers = bed_numbers_of(bed.particles(), width);
     let config = drop_config(member, width);
     config.validate()?;
     let law = bed.law().with_normal_damping(member.normal_damping);
@@ -151,26 +157,12 @@ pub fn run_member(
         .change
         .map_or(DropLaw::Pc04(law), |change| change.law(law));
     // one monomorphised drop per law
-    match drop_law {
-        DropLaw::Pc04(l) => finish_member(
-            member,
-            bed_numbers,
-            DropRun::with_law(bed, l, config)?,
-            progress,
-        ),
-        DropLaw::WallSplit(l) => finish_member(
-            member,
-            bed_numbers,
-            DropRun::with_law(bed, l, config)?,
-            progress,
-        ),
-        DropLaw::CundallStrack(l) => finish_member(
-            member,
-            bed_numbers,
-            DropRun::with_law(bed, l, config)?,
-            progress,
-        ),
-    }
+    crate::match_law!(DropLaw, drop_law, |l| finish_member(
+        member,
+        bed_numbers,
+        DropRun::with_law(bed, l, config)?,
+        progress,
+    ))
 }
 
 /// [`run_member`] for a member under a law file's law: its own bed (`KEY_law-CRC.snap`,
@@ -190,50 +182,23 @@ fn run_member_under(
     ));
     if !path.exists() || load_any_bed(&path, None).is_err() {
         let config = member.bed.config();
-        let bytes = match spec {
-            LawSpec::Pc04(l) => config
-                .with_law(l)
-                .prepare(progress)?
-                .snapshot()
-                .to_bytes()?,
-            LawSpec::CundallStrack(l) => config
-                .with_law(l)
-                .prepare(progress)?
-                .snapshot()
-                .to_bytes()?,
-            LawSpec::HertzMindlin(l) => config
-                .with_law(l)
-                .prepare(progress)?
-                .snapshot()
-                .to_bytes()?,
-        };
+        let bytes = crate::match_law!(LawSpec, spec, |l| config
+            .with_law(l)
+            .prepare(progress)?
+            .snapshot()
+            .to_bytes()?);
         write_atomic(&path, &bytes)?;
     }
     // every member starts from the saved bed, also the one that prepared it
     let (bed, _) = load_any_bed(&path, None)?;
     let width = member.bed.width_d1 * SMALL_GRAIN.diameter;
-    let metrics = bed_metrics(bed.particles(), width, 0.0);
-    let bed_numbers = BedNumbers {
-        height_over_d1: metrics.height_over_d1_half_bulk,
-        area_fraction_bulk: metrics.area_fraction_bulk,
-        grains: bed.len(),
-    };
+    let bed_numbers = bed_numbers_of(bed.particles(), width);
     let config = drop_config(member, width);
     config.validate()?;
-    match spec {
-        LawSpec::Pc04(l) => {
-            let run = DropRun::on_loaded_bed(bed, l, config)?;
-            finish_member(member, bed_numbers, run, progress)
-        }
-        LawSpec::CundallStrack(l) => {
-            let run = DropRun::on_loaded_bed(bed, l, config)?;
-            finish_member(member, bed_numbers, run, progress)
-        }
-        LawSpec::HertzMindlin(l) => {
-            let run = DropRun::on_loaded_bed(bed, l, config)?;
-            finish_member(member, bed_numbers, run, progress)
-        }
-    }
+    crate::match_law!(LawSpec, spec, |l| {
+        let run = DropRun::on_loaded_bed(bed, l, config)?;
+        finish_member(member, bed_numbers, run, progress)
+    })
 }
 
 /// Runs the launched drop of `member` and keeps what the collection needs.
