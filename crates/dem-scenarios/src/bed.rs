@@ -93,8 +93,7 @@ pub struct BedConfig<L = Pc04Law> {
     /// either way. Default false: relaxation under the paper's law.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub relax_under_settle_law: bool,
-    /// Integration scheme of every phase (absent in configs written before it could change:
-    /// the half-step integrator they used).
+    /// Integration scheme of every phase (default: the half-step integrator).
     pub integrator: Integrator,
 }
 

@@ -77,8 +77,7 @@ pub struct DropSummary {
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub impact_x_m: f64,
     /// Largest overlap / smaller radius during the drop (its relaxation, approach and
-    /// penetration). Summaries written before 2026-12-17 also counted the bed's
-    /// preparation, whose collapse can overlap more than a slow impact.
+    /// penetration; not the bed's preparation, see `docs/campaign_format.md`).
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub max_overlap_ratio: f64,
     /// Peak |F_y| on the projectile, N.
@@ -114,8 +113,7 @@ pub struct DropSummary {
     /// Time step, s.
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub dt_s: f64,
-    /// Integration scheme (absent in summaries written before it was reported: the
-    /// half-step integrator, the only one a drop then used by default).
+    /// Integration scheme (default: the half-step integrator).
     #[serde(default)]
     pub integrator: dem_core::integrate::Integrator,
     /// The named step preset of the run (`null`: dt and integrator chosen by hand).

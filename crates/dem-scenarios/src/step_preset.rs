@@ -1,5 +1,5 @@
 //! Named choices of the drop's time step and integrator, each validated on ensembles
-//! against PC04's dt = 1 µs (issue 15): `--fast` on the command line.
+//! against PC04's dt = 1 µs: `--fast` on the command line.
 
 use serde::{Deserialize, Serialize};
 
@@ -53,7 +53,7 @@ pub struct PresetRecord {
     pub integrator: Integrator,
     /// Where its validation is.
     pub evidence: String,
-    /// How far that validation has got (absent in records written before it was kept).
+    /// How far that validation has got (default: empty).
     #[serde(default)]
     pub status: String,
 }

@@ -1,5 +1,5 @@
 //! Paired equivalence of beds prepared another way (the fast step) against the reference beds
-//! of the same fill seeds (issue 15, item 2), on the margins fixed in
+//! of the same fill seeds, on the margins fixed in
 //! `docs/coarse_dt_margins.md` ("Beds prepared at the fast step") before any such bed existed.
 //!
 //! Each pair gives d = (candidate − reference) / mean of the reference over the pairs of the
@@ -8,8 +8,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::bed_contacts::BedContacts;
-use crate::reproduce::ensemble::Stat;
-use crate::reproduce::equivalence::{tost, Tost};
+use crate::stats::summary::Stat;
+use crate::stats::tost::{tost, Tost};
 
 /// What a bed is compared on.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -1,4 +1,4 @@
-//! Paired equivalence of two campaigns (issue 15): a candidate (another time step or
+//! Paired equivalence of two campaigns: a candidate (another time step or
 //! integrator) against a reference, member by member, with two one-sided tests (TOST) at
 //! margins fixed in `docs/coarse_dt_margins.md` before any candidate was run.
 //!

@@ -145,7 +145,7 @@ pub fn run_member(
     progress: &mut dyn ProgressSink,
 ) -> Result<MemberResult, ScenarioError> {
     if let Some(spec) = member.law {
-        return run_member_under(dir, member, spec, progress);
+        return run_member_under_law(dir, member, spec, progress);
     }
     let bed = member_bed(dir, member, progress)?;
     let width = member.bed.width_d1 * SMALL_GRAIN.diameter;
@@ -167,7 +167,7 @@ pub fn run_member(
 
 /// [`run_member`] for a member under a law file's law: its own bed (`KEY_law-CRC.snap`,
 /// prepared under that law) and its drop under it.
-fn run_member_under(
+fn run_member_under_law(
     dir: &CampaignDir,
     member: &Member,
     spec: LawSpec,

@@ -36,8 +36,7 @@ pub struct Member {
     pub impact_offset_m: f64,
     /// Time step, s.
     pub dt_s: f64,
-    /// Integration scheme of the drop (absent in members planned before it could change:
-    /// the half-step integrator they used).
+    /// Integration scheme of the drop (default: the half-step integrator).
     #[serde(default)]
     pub integrator: Integrator,
     /// The named preset of `dt_s` and `integrator`, if any (`--fast`).
@@ -75,10 +74,18 @@ impl Member {
     }
 }
 
+/// [`PlanSizes::mode`] of the paper's campaign ([`PlanSizes::full`]).
+pub const FULL_MODE: &str = "full";
+/// [`PlanSizes::mode`] of the campaign at full statistical strength ([`PlanSizes::strength`]).
+pub const STRENGTH_MODE: &str = "strength";
+/// [`PlanSizes::mode`] of the small pipeline check ([`PlanSizes::quick`]).
+pub const QUICK_MODE: &str = "quick";
+
 /// Sizes of a campaign.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlanSizes {
-    /// "full" or "quick".
+    /// Which campaign: [`FULL_MODE`], [`STRENGTH_MODE`], [`QUICK_MODE`] or the sensitivity
+    /// study's [`MODE`](crate::reproduce::knob::MODE).
     pub mode: String,
     /// Impact speeds of the v₀ scan, m/s.
     pub speeds_m_per_s: Vec<f64>,
@@ -100,8 +107,7 @@ pub struct PlanSizes {
     pub low_height_d1: f64,
     /// Time step of the baseline, s.
     pub dt_s: f64,
-    /// Integration scheme of every drop (absent in plans written before it could change:
-    /// the half-step integrator).
+    /// Integration scheme of every drop (default: the half-step integrator).
     #[serde(default)]
     pub integrator: Integrator,
     /// The named preset of `dt_s` and `integrator`, if any (`--fast`).
@@ -110,11 +116,11 @@ pub struct PlanSizes {
     /// Simulated time after first contact, s.
     pub duration_s: f64,
     /// Whether the first baseline run at 238 cm/s keeps the figure data (Figs. 1, 3, 4);
-    /// off for campaigns that only pair with another one (absent in older plans: on).
+    /// off for campaigns that only pair with another one (default: on).
     #[serde(default = "figures_default")]
     pub figures: bool,
     /// Speeds besides 112 cm/s that get `seeds_112` × `abscissae_112` runs (the `strength`
-    /// campaign: 238, 300 and 400 cm/s); absent in older plans: none.
+    /// campaign: 238, 300 and 400 cm/s; default: none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub strong_speeds_m_per_s: Vec<f64>,
     /// Bed seeds of each variant at 238 cm/s (absent: `seeds_other`).
@@ -129,8 +135,8 @@ pub struct PlanSizes {
     /// Whether each variant has beds, and so baseline runs to pair with, of its own:
     /// variant k of [`VARIANT_BLOCK_ORDER`] on seeds k·n + 1 ..= (k + 1)·n
     /// (n = the variant seeds), the missing baseline runs at 238 cm/s and variant runs
-    /// appended at the end of the plan. Off (absent in older plans): every variant on seeds
-    /// 1 ..= n, sharing the baseline runs there.
+    /// appended at the end of the plan. Off (the default): every variant on seeds 1 ..= n,
+    /// sharing the baseline runs there.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub own_variant_baselines: bool,
     /// The sensitivity campaign's knobs that also run at 112 and 400 cm/s (mode
@@ -152,7 +158,7 @@ impl PlanSizes {
     /// 5 beds at every other speed and for each variant at 238 cm/s.
     pub fn full() -> Self {
         Self {
-            mode: "full".into(),
+            mode: FULL_MODE.into(),
             speeds_m_per_s: PC04_SPEEDS_M_PER_S.to_vec(),
             seeds_112: 10,
             abscissae_112: 5,
@@ -198,11 +204,11 @@ impl PlanSizes {
     /// seed and abscissa with a baseline run at 238 cm/s that no other variant pairs with
     /// (two-sided on seeds 1–4, half-dt 5–8, 65 d₁ 9–12, loose 13–16; 30 more baseline runs
     /// at 238 cm/s on seeds 11–16). 400 drops on 32 beds, of which 60 (the half-dt, 65 d₁ and
-    /// loose runs on seeds 1–4, from when the variants shared one baseline) are kept but
-    /// left out of the statistics ([`Plan::in_statistics`]).
+    /// loose runs on seeds 1–4, which the shared design put there) are kept but left out of
+    /// the statistics ([`Plan::in_statistics`]).
     pub fn strength() -> Self {
         Self {
-            mode: "strength".into(),
+            mode: STRENGTH_MODE.into(),
             seeds_112: 10,
             abscissae_112: 5,
             seeds_other: 10,
@@ -254,7 +260,7 @@ impl PlanSizes {
     /// Its numbers test the pipeline, not the physics.
     pub fn quick() -> Self {
         Self {
-            mode: "quick".into(),
+            mode: QUICK_MODE.into(),
             speeds_m_per_s: vec![1.12, 1.50, 2.00, 2.38],
             seeds_112: 1,
             abscissae_112: 2,
@@ -320,8 +326,8 @@ pub(crate) fn offsets(n: usize, spacing: f64) -> Vec<f64> {
 
 impl Plan {
     /// Whether `member` counts in the campaign's statistics: all but a variant's runs
-    /// outside its own seeds ([`PlanSizes::variant_seeds`]), kept from when the variants
-    /// shared one baseline.
+    /// outside its own seeds ([`PlanSizes::variant_seeds`]), which the shared design of
+    /// `own_variant_baselines = false` put on seeds 1 ..= n.
     pub fn in_statistics(&self, member: &Member) -> bool {
         self.sizes
             .variant_seeds(member.variant)

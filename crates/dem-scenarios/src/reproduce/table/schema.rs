@@ -212,7 +212,7 @@ pub struct BedTable {
 /// `summary.json` of `dem reproduce`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReproduceSummary {
-    /// "full" or "quick".
+    /// The plan's mode ([`PlanSizes::mode`](crate::reproduce::plan::PlanSizes::mode)).
     pub mode: String,
     /// P1–P8.
     pub rows: Vec<Row>,
