@@ -2,7 +2,7 @@
 //! means and errors, the mean trajectory and spectrum, the pooled P(F) readings
 //! ([`PooledPdf`], [`TailChange`]) and the Katsuragi–Durian fit.
 
-mod katsuragi_durian;
+mod katsuragi_durian_fit;
 mod pdf_readings;
 mod pooled_pdf;
 mod tail_change;
@@ -17,7 +17,7 @@ pub use crate::stats::counts::{ks_counts, ks_runs_permuted, pool_counts};
 pub use crate::stats::line::{line_fit, origin_fit, origin_r_squared, weighted_line_fit, LineFit};
 pub use crate::stats::resample::{bootstrap_over_runs, bootstrap_runs, Bootstrap};
 pub use crate::stats::summary::{finite, Stat};
-pub use katsuragi_durian::KatsuragiDurian;
+pub use katsuragi_durian_fit::KatsuragiDurian;
 pub use pdf_readings::KS_PERMUTATIONS;
 pub use pooled_pdf::{
     bins_from_counts, f_star_bootstrap_sd, FStarErrors, PooledPdf, F_STAR_RESAMPLES,
