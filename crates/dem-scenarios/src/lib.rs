@@ -2,6 +2,10 @@
 //!
 //! The PC04 projectile-impact experiment on top of `dem-core`: bed fill and settle, CSV
 //! import, projectile launch and recording, and the paper's observables.
+//!
+//! [`stats`] holds the statistics with no PC04 type in them, [`reproduce`] the campaign built
+//! on them (its module docs list its layers), and [`match_law!`] the one dispatch over the
+//! contact laws the bed, law and campaign files name ([`law_dispatch`]).
 
 #![warn(missing_docs)]
 

@@ -57,8 +57,10 @@ impl Variant {
 }
 
 /// The order of the variants' seed blocks when each has its own baseline runs
-/// ([`PlanSizes::own_variant_baselines`]): two-sided keeps seeds 1 ..= n, where every variant
-/// ran in the shared design, so its runs stay in use.
+/// ([`PlanSizes::own_variant_baselines`]): two-sided keeps seeds 1 ..= n, where every
+/// variant ran in the shared design, so its runs stay in use.
+///
+/// [`PlanSizes::own_variant_baselines`]: crate::reproduce::plan::PlanSizes::own_variant_baselines
 pub const VARIANT_BLOCK_ORDER: [Variant; 4] = [
     Variant::TwoSided,
     Variant::HalfDt,

@@ -1,5 +1,5 @@
 //! How a plan's members are laid out: [`Plan::new`] hands a `sensitivity` plan to
-//! [`sensitivity`] and every other to [`reproduction`].
+//! [`sensitivity`] and every other to `reproduction.rs`.
 
 mod reproduction;
 pub mod sensitivity;
