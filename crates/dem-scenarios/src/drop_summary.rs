@@ -11,6 +11,7 @@ use crate::analysis::psd::{fit_power_law, welch, PowerLawFit, Spectrum};
 use crate::bed_metrics::SurfaceHeights;
 use crate::drop::DropRun;
 use crate::error::ScenarioError;
+use crate::reproduce::pc04::PC04_ALPHA_S_PER_CM;
 use dem_core::law::ContactLaw;
 
 /// Welch segment length for the force spectrum, s (4096 samples at the default 100 kHz); at
@@ -76,8 +77,7 @@ pub struct DropSummary {
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub impact_x_m: f64,
     /// Largest overlap / smaller radius during the drop (its relaxation, approach and
-    /// penetration). Summaries written before 2026-12-17 also counted the bed's
-    /// preparation, whose collapse can overlap more than a slow impact.
+    /// penetration; not the bed's preparation, see `docs/campaign_format.md`).
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub max_overlap_ratio: f64,
     /// Peak |F_y| on the projectile, N.
@@ -113,8 +113,7 @@ pub struct DropSummary {
     /// Time step, s.
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub dt_s: f64,
-    /// Integration scheme (absent in summaries written before it was reported: the
-    /// half-step integrator, the only one a drop then used by default).
+    /// Integration scheme (default: the half-step integrator).
     #[serde(default)]
     pub integrator: dem_core::integrate::Integrator,
     /// The named step preset of the run (`null`: dt and integrator chosen by hand).
@@ -216,7 +215,7 @@ pub fn summarize_with_spectrum<L: ContactLaw>(
         accel_over_g_parabola: pick(|k| k.accel_over_g_parabola),
         accel_over_g_linear: pick(|k| k.accel_over_g_linear),
         mean_accel_over_g: pick(|k| k.mean_accel_over_g),
-        pc04_accel_over_g: 0.0064 * cfg.v0_m_per_s * 100.0,
+        pc04_accel_over_g: PC04_ALPHA_S_PER_CM * cfg.v0_m_per_s * 100.0,
         t_stop_s: kinematics.as_ref().and_then(|k| k.t_stop_s),
         depth_final_m: z.last().copied().unwrap_or(f64::NAN),
         depth_max_m: z.iter().copied().fold(f64::NAN, f64::max),

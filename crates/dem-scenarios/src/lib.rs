@@ -2,6 +2,10 @@
 //!
 //! The PC04 projectile-impact experiment on top of `dem-core`: bed fill and settle, CSV
 //! import, projectile launch and recording, and the paper's observables.
+//!
+//! [`stats`] holds the statistics with no PC04 type in them, [`reproduce`] the campaign built
+//! on them (its module docs list its layers), and [`match_law!`] the one dispatch over the
+//! contact laws the bed, law and campaign files name ([`law_dispatch`]).
 
 #![warn(missing_docs)]
 
@@ -15,6 +19,7 @@ pub mod drop_summary;
 pub mod error;
 pub mod grains;
 pub mod import;
+pub mod law_dispatch;
 pub mod law_file;
 pub mod limits;
 pub mod progress;
@@ -22,6 +27,7 @@ pub mod reproduce;
 pub mod scene_file;
 pub mod serde_nan;
 pub mod speed_accuracy;
+pub mod stats;
 pub mod step_preset;
 
 pub use error::ScenarioError;

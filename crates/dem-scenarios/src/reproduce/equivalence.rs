@@ -1,4 +1,4 @@
-//! Paired equivalence of two campaigns (issue 15): a candidate (another time step or
+//! Paired equivalence of two campaigns: a candidate (another time step or
 //! integrator) against a reference, member by member, with two one-sided tests (TOST) at
 //! margins fixed in `docs/coarse_dt_margins.md` before any candidate was run.
 //!
@@ -15,11 +15,19 @@ use dem_core::integrate::Integrator;
 
 use crate::analysis::force_pdf::crossover_breakpoint;
 use crate::reproduce::ensemble::{bins_from_counts, pool_counts};
-use crate::reproduce::member::MemberResult;
 use crate::reproduce::plan::{Variant, V112};
+use crate::reproduce::result::MemberResult;
+use crate::stats::summary::finite;
 
-/// Level of each one-sided test.
-pub const ALPHA: f64 = 0.05;
+pub use crate::stats::distributions::{
+    incomplete_beta, normal_cdf, student_t_cdf, student_t_quantile,
+};
+use crate::stats::tost::POWER_FACTOR;
+/// Level of each one-sided test: [`TEST_LEVEL`](crate::stats::tost::TEST_LEVEL) (0.05), the
+/// name `equivalence.json` gives it (`alpha`); not PC04's α in s/cm.
+pub use crate::stats::tost::TEST_LEVEL as ALPHA;
+pub use crate::stats::tost::{tost, tost_from, Tost};
+
 /// Bootstrap resamples of the pairs behind an ensemble observable's standard error.
 pub const ENSEMBLE_RESAMPLES: u64 = 1_000;
 /// Fewest pairs an ensemble observable is computed from.
@@ -54,10 +62,6 @@ pub struct Observable {
     pdf_time_s: f64,
     /// Whether its test enters the decision (see the amendment in the margins file).
     pub decides: bool,
-}
-
-fn finite(x: f64) -> Option<f64> {
-    x.is_finite().then_some(x)
 }
 
 fn pdf_at(r: &MemberResult, t: f64) -> Option<&crate::drop_summary::PdfSummary> {
@@ -203,269 +207,6 @@ pub const OBSERVABLES: [Observable; 14] = [
         decides: false,
     },
 ];
-
-/// ln Γ(x) for x > 0 (Lanczos, g = 7, 9 terms; relative error below 1e-14).
-fn ln_gamma(x: f64) -> f64 {
-    const C: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        // reflection
-        let pi = std::f64::consts::PI;
-        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let mut a = C[0];
-    let t = x + 7.5;
-    for (k, c) in C.iter().enumerate().skip(1) {
-        a += c / (x + k as f64);
-    }
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
-}
-
-/// One step of the modified Lentz algorithm for a continued fraction with partial
-/// numerator `aa` and partial denominator 1: updates `c` and `d`, returns the factor of the
-/// convergent.
-fn lentz_step(aa: f64, c: &mut f64, d: &mut f64) -> f64 {
-    const TINY: f64 = 1e-300;
-    *d = 1.0 + aa * *d;
-    if d.abs() < TINY {
-        *d = TINY;
-    }
-    *c = 1.0 + aa / *c;
-    if c.abs() < TINY {
-        *c = TINY;
-    }
-    *d = 1.0 / *d;
-    *c * *d
-}
-
-/// Continued fraction of the incomplete beta function (modified Lentz).
-fn beta_cf(a: f64, b: f64, x: f64) -> f64 {
-    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
-    let mut c = 1.0;
-    let mut d = 1.0 - qab * x / qap;
-    if d.abs() < 1e-300 {
-        d = 1e-300;
-    }
-    d = 1.0 / d;
-    let mut h = d;
-    for m in 1..=300 {
-        let m = m as f64;
-        let m2 = 2.0 * m;
-        h *= lentz_step(m * (b - m) * x / ((qam + m2) * (a + m2)), &mut c, &mut d);
-        let del = lentz_step(
-            -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2)),
-            &mut c,
-            &mut d,
-        );
-        h *= del;
-        if (del - 1.0).abs() < 1e-15 {
-            break;
-        }
-    }
-    h
-}
-
-/// The regularised incomplete beta function I_x(a, b), a, b > 0, x in [0, 1].
-pub fn incomplete_beta(a: f64, b: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        return 0.0;
-    }
-    if x >= 1.0 {
-        return 1.0;
-    }
-    let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln();
-    if x < (a + 1.0) / (a + b + 2.0) {
-        ln_front.exp() * beta_cf(a, b, x) / a
-    } else {
-        1.0 - ln_front.exp() * beta_cf(b, a, 1.0 - x) / b
-    }
-}
-
-/// P(T ≤ t) for Student's t with `dof` degrees of freedom (`dof = ∞`: the normal law).
-pub fn student_t_cdf(t: f64, dof: f64) -> f64 {
-    if t.is_nan() || dof.is_nan() || dof <= 0.0 {
-        return f64::NAN;
-    }
-    if dof.is_infinite() {
-        return normal_cdf(t);
-    }
-    let x = dof / (dof + t * t);
-    let tail = 0.5 * incomplete_beta(0.5 * dof, 0.5, x);
-    if t > 0.0 {
-        1.0 - tail
-    } else {
-        tail
-    }
-}
-
-/// The standard normal distribution function Φ(z), from the incomplete gamma of ½ via
-/// the complementary error function (relative error below 1e-12 for |z| < 30).
-pub fn normal_cdf(z: f64) -> f64 {
-    0.5 * erfc(-z / std::f64::consts::SQRT_2)
-}
-
-/// erfc(x) by its continued fraction for |x| ≥ 2 and its series otherwise.
-fn erfc(x: f64) -> f64 {
-    if x < 0.0 {
-        return 2.0 - erfc(-x);
-    }
-    if x < 2.0 {
-        // erf series: erf x = 2/√π Σ (−1)^n x^(2n+1) / (n! (2n+1))
-        let mut term = x;
-        let mut sum = x;
-        let x2 = x * x;
-        for n in 1..200 {
-            term *= -x2 / n as f64;
-            let add = term / (2 * n + 1) as f64;
-            sum += add;
-            if add.abs() < 1e-17 * sum.abs() {
-                break;
-            }
-        }
-        return 1.0 - 2.0 / std::f64::consts::PI.sqrt() * sum;
-    }
-    // Lentz on erfc x = e^{−x²}/√π · 1/(x + 1/2/(x + 1/(x + 3/2/(x + …))))
-    let tiny = 1e-300;
-    let mut f = x;
-    let mut c = x;
-    let mut d = 0.0;
-    for n in 1..300 {
-        let a = 0.5 * n as f64;
-        d = x + a * d;
-        if d.abs() < tiny {
-            d = tiny;
-        }
-        c = x + a / c;
-        if c.abs() < tiny {
-            c = tiny;
-        }
-        d = 1.0 / d;
-        let del = c * d;
-        f *= del;
-        if (del - 1.0).abs() < 1e-16 {
-            break;
-        }
-    }
-    (-x * x).exp() / (std::f64::consts::PI.sqrt() * f)
-}
-
-/// The quantile t with P(T ≤ t) = p (bisection on [`student_t_cdf`]).
-pub fn student_t_quantile(p: f64, dof: f64) -> f64 {
-    if !(p > 0.0 && p < 1.0) {
-        return f64::NAN;
-    }
-    let (mut lo, mut hi) = (-1e3, 1e3);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if student_t_cdf(mid, dof) < p {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
-/// A two-one-sided-tests result for a mean difference.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Tost {
-    /// Pairs (or, for an ensemble observable, the pairs pooled).
-    pub n: usize,
-    /// Mean difference.
-    pub mean: f64,
-    /// Its standard error (SE).
-    pub se: f64,
-    /// Degrees of freedom of the t tests (`null`: normal quantiles, for a bootstrap SE).
-    pub dof: Option<f64>,
-    /// The 90 % confidence interval of the mean (both one-sided tests at 5 %).
-    pub ci90: [f64; 2],
-    /// Margin δ.
-    pub margin: f64,
-    /// p of H₀: μ ≤ −δ.
-    pub p_lower: f64,
-    /// p of H₀: μ ≥ +δ.
-    pub p_upper: f64,
-    /// max(p_lower, p_upper).
-    pub p: f64,
-    /// p < [`ALPHA`]: equivalent within ±δ.
-    pub equivalent: bool,
-    /// The scatter of one pair's difference, SE·√n (an SD).
-    pub sd: f64,
-    /// Pairs this scatter needs for an 80 % chance to show equivalence when the true
-    /// difference is zero: (z₀.₉₅ + z₀.₉)² SD² / δ² — the test's power, said as a count.
-    pub pairs_for_80_percent_power: f64,
-}
-
-/// (z₀.₉₅ + z₀.₉)², the sample-size factor of a TOST at α = 0.05 with 80 % power at a true
-/// difference of zero.
-const POWER_FACTOR: f64 =
-    (1.644_853_626_951 + 1.281_551_565_545) * (1.644_853_626_951 + 1.281_551_565_545);
-
-/// TOST of mean `mean` with standard error `se` at margin `margin`; `dof = None` uses the
-/// normal law. An SE of zero (every difference the same, e.g. a campaign against itself)
-/// decides by the mean alone. `None` if the mean or the SE is not finite or the SE negative.
-pub fn tost_from(mean: f64, se: f64, n: usize, dof: Option<f64>, margin: f64) -> Option<Tost> {
-    if !(mean.is_finite() && se.is_finite() && se >= 0.0) {
-        return None;
-    }
-    let nu = dof.unwrap_or(f64::INFINITY);
-    let one_sided = |z: f64| {
-        if se > 0.0 {
-            student_t_cdf(z / se, nu)
-        } else if z < 0.0 {
-            0.0
-        } else {
-            1.0
-        }
-    };
-    let p_lower = 1.0 - one_sided(mean + margin);
-    let p_upper = one_sided(mean - margin);
-    let q = student_t_quantile(1.0 - ALPHA, nu);
-    let p = p_lower.max(p_upper);
-    Some(Tost {
-        n,
-        mean,
-        se,
-        dof,
-        ci90: [mean - q * se, mean + q * se],
-        margin,
-        p_lower,
-        p_upper,
-        p,
-        equivalent: p < ALPHA,
-        sd: se * (n as f64).sqrt(),
-        pairs_for_80_percent_power: POWER_FACTOR * se * se * n as f64 / (margin * margin),
-    })
-}
-
-/// TOST of the paired differences `d` (one-sample t, n − 1 degrees of freedom). `None`
-/// below two finite differences.
-pub fn tost(d: &[f64], margin: f64) -> Option<Tost> {
-    let v: Vec<f64> = d.iter().copied().filter(|x| x.is_finite()).collect();
-    let n = v.len();
-    if n < 2 {
-        return None;
-    }
-    let mean = v.iter().sum::<f64>() / n as f64;
-    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    tost_from(
-        mean,
-        (var / n as f64).sqrt(),
-        n,
-        Some((n - 1) as f64),
-        margin,
-    )
-}
 
 /// Mean paired difference of one group (variant, v₀) with its SE.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -927,97 +668,6 @@ fn select_by(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn t_distribution_matches_tables() {
-        // two-sided 90 % and 95 % points of Student's t (standard tables)
-        for (dof, t95, t975) in [
-            (1.0, 6.313_752, 12.706_205),
-            (5.0, 2.015_048, 2.570_582),
-            (19.0, 1.729_133, 2.093_024),
-            (99.0, 1.660_391, 1.984_217),
-        ] {
-            assert!(
-                (student_t_quantile(0.95, dof) - t95).abs() < 1e-5,
-                "dof {dof}"
-            );
-            assert!(
-                (student_t_quantile(0.975, dof) - t975).abs() < 1e-5,
-                "dof {dof}"
-            );
-        }
-        assert!((normal_cdf(1.644_853_626_951) - 0.95).abs() < 1e-12);
-        assert!((normal_cdf(-3.0) - 0.001_349_898_031_630_094_6).abs() < 1e-15);
-        assert!((student_t_cdf(0.0, 7.0) - 0.5).abs() < 1e-15);
-        // t with one degree of freedom is Cauchy: F(t) = 1/2 + atan(t)/π
-        for t in [-4.0, -0.3, 0.7, 2.5] {
-            let cauchy = 0.5 + f64::atan(t) / std::f64::consts::PI;
-            assert!((student_t_cdf(t, 1.0) - cauchy).abs() < 1e-12);
-        }
-        assert!((incomplete_beta(2.0, 3.0, 0.4) - 0.5248).abs() < 1e-12);
-    }
-
-    #[test]
-    fn tost_on_known_answers() {
-        // mean 0.5, SD 1, n = 16: SE 0.25; at δ = 1 the lower test has t = 6, the upper
-        // t = −2 with 15 dof: p_upper = P(T ≤ −2) = 0.031 95
-        let d: Vec<f64> = (0..16)
-            .map(|i| 0.5 + if i % 2 == 0 { 1.0 } else { -1.0 } * (15.0f64 / 16.0).sqrt())
-            .collect();
-        let t = tost(&d, 1.0).unwrap();
-        assert!((t.mean - 0.5).abs() < 1e-12 && (t.se - 0.25).abs() < 1e-12);
-        // SD 1 at δ = 1: 8.56 pairs for 80 % power
-        assert!((t.sd - 1.0).abs() < 1e-12);
-        assert!((t.pairs_for_80_percent_power - 8.5638).abs() < 1e-3);
-        assert!((t.p_upper - 0.031_97).abs() < 1e-4, "{}", t.p_upper);
-        assert!(t.p_lower < 1e-4 && t.equivalent);
-        let q = 1.753_050;
-        assert!((t.ci90[1] - (0.5 + q * 0.25)).abs() < 1e-5);
-        // the same data at δ = 0.8: upper t = −1.2, p = 0.124: not shown equivalent
-        let t = tost(&d, 0.8).unwrap();
-        assert!((t.p_upper - 0.124_39).abs() < 1e-4 && !t.equivalent);
-        // decided by the 90 % interval: equivalent iff it lies inside the margins
-        for delta in [0.6, 0.85, 0.94, 0.95, 1.2] {
-            let t = tost(&d, delta).unwrap();
-            assert_eq!(
-                t.equivalent,
-                t.ci90[0] > -delta && t.ci90[1] < delta,
-                "{delta}"
-            );
-        }
-        // too few values: no test; identical differences decide by the mean alone
-        assert!(tost(&[1.0], 1.0).is_none());
-        assert!(tost(&[0.0, 0.0, 0.0], 0.1).unwrap().equivalent);
-        assert!(!tost(&[1.0, 1.0, 1.0], 1.0).unwrap().equivalent);
-        assert!(tost(&[0.5, 0.5], 1.0).unwrap().p == 0.0);
-    }
-
-    #[test]
-    fn tost_rejects_at_its_level_on_synthetic_ensembles() {
-        // a true difference on the margin is declared equivalent in ≈ 5 % of ensembles
-        // (the test's size); a true zero with small scatter almost always
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(15);
-        let mut normal = move || {
-            // Box–Muller
-            let u: f64 = rng.random_range(1e-300..1.0);
-            let v: f64 = rng.random_range(0.0..1.0);
-            (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-        };
-        let trials = 2_000;
-        let mut at_margin = 0;
-        let mut at_zero = 0;
-        for _ in 0..trials {
-            let d: Vec<f64> = (0..30).map(|_| 0.02 + 0.03 * normal()).collect();
-            at_margin += usize::from(tost(&d, 0.02).unwrap().equivalent);
-            let d: Vec<f64> = (0..30).map(|_| 0.03 * normal()).collect();
-            at_zero += usize::from(tost(&d, 0.02).unwrap().equivalent);
-        }
-        let size = at_margin as f64 / trials as f64;
-        assert!((0.03..0.07).contains(&size), "size {size}");
-        // power at n = 30, SE 0.0055: 90 % CI half-width 0.0093 < 0.02
-        assert!(at_zero as f64 / trials as f64 > 0.85, "power {at_zero}");
-    }
 
     #[test]
     fn fast_step_is_the_largest_with_every_smaller_passing() {
