@@ -8,7 +8,7 @@
 use dem_scenarios::reproduce::member::LockOwner;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant, SystemTime};
 
 use anyhow::{anyhow, bail, Context, Result};
 use dem_scenarios::reproduce::member::{ensure_member, write_atomic, CampaignDir, MemberResult};
@@ -18,6 +18,7 @@ use dem_scenarios::reproduce::table::{summarize_campaign, CampaignRun, Provenanc
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::args::{time_step, IntegratorArg, ThreadArgs};
+use crate::machine::{iso_date, machine};
 use crate::progress::Bar;
 use crate::reproduce_plots::write_figures;
 use dem_scenarios::step_preset::FAST;
@@ -650,35 +651,6 @@ fn beds_wall_time_s(dir: &CampaignDir, plan: &Plan) -> Option<f64> {
                 .as_f64()
         })
         .sum()
-}
-
-fn iso_date(t: SystemTime) -> String {
-    let secs = t.duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs()) as i64;
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    // civil from days (Howard Hinnant's algorithm)
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
-        rem / 3600,
-        rem % 3600 / 60,
-        rem % 60
-    )
-}
-
-fn machine() -> String {
-    let host = std::fs::read_to_string("/etc/hostname")
-        .map(|s| s.trim().to_string())
-        .unwrap_or_else(|_| "unknown host".into());
-    let cpus = std::thread::available_parallelism().map_or(0, |n| n.get());
-    format!("{host}, {cpus} CPUs, {}", std::env::consts::ARCH)
 }
 
 /// Builds summary.json, README.md and the figures from the finished members.
