@@ -85,3 +85,18 @@ impl Drop for Bar {
         self.finish();
     }
 }
+
+/// The bar over a campaign's members: `len` members, `done` of them finished already (the
+/// ETA counts from the ones still to run).
+pub fn campaign_bar(len: usize, done: usize) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "reproduce [{elapsed_precise}] {bar:40} {pos}/{len} members, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_position(done as u64);
+    bar.reset_eta();
+    bar
+}

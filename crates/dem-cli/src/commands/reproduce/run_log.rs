@@ -1,0 +1,109 @@
+//! The campaign's run log, `runs.jsonl`: one [`CampaignRun`] a line, appended by every local
+//! run of `dem reproduce` and read back into the provenance by `collect`.
+
+use std::io::Write as _;
+use std::time::{Instant, SystemTime};
+
+use anyhow::{Context, Result};
+use dem_scenarios::reproduce::member::CampaignDir;
+use dem_scenarios::reproduce::plan::Member;
+use dem_scenarios::reproduce::table::CampaignRun;
+
+use crate::machine::iso_date;
+
+/// One local run of a campaign while it goes: what it was asked, when it started and how
+/// many of its members were finished before it, so that it can log itself when it ends.
+pub(super) struct RunRecorder<'a> {
+    dir: &'a CampaignDir,
+    members: &'a [&'a Member],
+    command: String,
+    jobs: usize,
+    started: SystemTime,
+    clock: Instant,
+    finished_before: usize,
+}
+
+impl<'a> RunRecorder<'a> {
+    /// Starts the clock of a run of `members` by `command` (the full command line) on `jobs`
+    /// processes.
+    pub(super) fn start(
+        dir: &'a CampaignDir,
+        members: &'a [&'a Member],
+        command: String,
+        jobs: usize,
+    ) -> Self {
+        let started = SystemTime::now();
+        let clock = Instant::now();
+        let finished_before = finished(dir, members);
+        Self {
+            dir,
+            members,
+            command,
+            jobs,
+            started,
+            clock,
+            finished_before,
+        }
+    }
+
+    /// The command line of this run.
+    pub(super) fn command(&self) -> &str {
+        &self.command
+    }
+
+    /// How many of the run's members were finished before it started.
+    pub(super) fn finished_before(&self) -> usize {
+        self.finished_before
+    }
+
+    /// Appends the run to the log: wall time so far and members it finished.
+    pub(super) fn append(&self, incomplete: bool) -> Result<()> {
+        let run = CampaignRun {
+            command: self.command.clone(),
+            started: iso_date(self.started),
+            wall_s: self.clock.elapsed().as_secs_f64(),
+            jobs: self.jobs,
+            members_finished: finished(self.dir, self.members).saturating_sub(self.finished_before),
+            incomplete,
+        };
+        append_run(self.dir, &run)
+    }
+}
+
+/// How many of `members` have a result in `dir`.
+fn finished(dir: &CampaignDir, members: &[&Member]) -> usize {
+    members.iter().filter(|m| dir.finished(m).is_some()).count()
+}
+
+/// Appends `run` to the campaign's run log (one JSON object a line).
+fn append_run(dir: &CampaignDir, run: &CampaignRun) -> Result<()> {
+    let path = dir.runs_log();
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    writeln!(f, "{}", serde_json::to_string(run)?)
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+/// The campaign's run log; lines that do not parse are skipped with a warning.
+pub(super) fn read_runs(dir: &CampaignDir) -> Vec<CampaignRun> {
+    let path = dir.runs_log();
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Vec::new();
+    };
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .filter_map(|l| match serde_json::from_str(l) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                eprintln!(
+                    "warning: {}: a line that is not a run record ({e}), skipped",
+                    path.display()
+                );
+                None
+            }
+        })
+        .collect()
+}
