@@ -14,7 +14,9 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use dem_scenarios::reproduce::member::CampaignDir;
 use dem_scenarios::reproduce::plan::Member;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
+
+use crate::progress::campaign_bar;
 
 /// What a pool run ended with.
 #[derive(Debug, Default)]
@@ -52,110 +54,156 @@ fn spawn(out: &Path, member: &Member, log: &Path) -> Result<Child> {
 /// Runs `members` of the campaign in `out`, `jobs` at a time; members already finished are
 /// skipped. Logs of failed members stay in `DIR/logs/`.
 pub fn run_members(out: &Path, members: &[&Member], jobs: usize) -> Result<PoolOutcome> {
-    let dir = CampaignDir::new(out);
-    let logs = out.join("logs");
-    std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
-    crate::progress::install_stop_handler();
-
-    let mut pending: VecDeque<&Member> = members
-        .iter()
-        .copied()
-        .filter(|m| dir.finished(m).is_none())
-        .collect();
-    let bar = ProgressBar::new(members.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "reproduce [{elapsed_precise}] {bar:40} {pos}/{len} members, ETA {eta} {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_position((members.len() - pending.len()) as u64);
-    bar.reset_eta();
-    let mut running: Vec<Running> = Vec::new();
-    let mut outcome = PoolOutcome::default();
+    let mut pool = Pool::new(out, members)?;
     loop {
         if crate::progress::stop_requested() {
-            for r in &mut running {
-                let _ = r.child.kill();
-                let _ = r.child.wait();
-            }
-            bar.abandon();
-            outcome.interrupted = true;
-            return Ok(outcome);
+            pool.stop_all();
+            pool.bar.abandon();
+            pool.outcome.interrupted = true;
+            return Ok(pool.outcome);
         }
-        while running.len() < jobs.max(1) {
-            let ready = pending.iter().position(|m| {
+        pool.start_ready(jobs)?;
+        if pool.running.is_empty() && pool.pending.is_empty() {
+            break;
+        }
+        pool.show_running();
+        pool.reap();
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    pool.bar.finish_and_clear();
+    Ok(pool.outcome)
+}
+
+/// The members still to run, the children running, and the bar over them.
+struct Pool<'a> {
+    out: &'a Path,
+    dir: CampaignDir,
+    logs: PathBuf,
+    pending: VecDeque<&'a Member>,
+    running: Vec<Running<'a>>,
+    bar: ProgressBar,
+    outcome: PoolOutcome,
+}
+
+impl<'a> Pool<'a> {
+    /// The pool over the unfinished ones of `members` (creates `DIR/logs/`).
+    fn new(out: &'a Path, members: &[&'a Member]) -> Result<Self> {
+        let dir = CampaignDir::new(out);
+        let logs = out.join("logs");
+        std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
+        crate::progress::install_stop_handler();
+        let pending: VecDeque<&Member> = members
+            .iter()
+            .copied()
+            .filter(|m| dir.finished(m).is_none())
+            .collect();
+        let bar = campaign_bar(members.len(), members.len() - pending.len());
+        Ok(Self {
+            out,
+            dir,
+            logs,
+            pending,
+            running: Vec::new(),
+            bar,
+            outcome: PoolOutcome::default(),
+        })
+    }
+
+    /// Whether the snapshot of the bed `key` is there.
+    fn bed_exists(&self, key: &str) -> bool {
+        self.dir.beds().join(format!("{key}.snap")).exists()
+    }
+
+    /// Starts pending members until `jobs` run. A member waits while a running child
+    /// prepares its missing bed. On a failed start every child is stopped.
+    fn start_ready(&mut self, jobs: usize) -> Result<()> {
+        while self.running.len() < jobs.max(1) {
+            let ready = self.pending.iter().position(|m| {
                 let key = m.bed.key();
-                dir.beds().join(format!("{key}.snap")).exists()
-                    || !running.iter().any(|r| r.preparing.as_deref() == Some(&key))
+                self.bed_exists(&key)
+                    || !self
+                        .running
+                        .iter()
+                        .any(|r| r.preparing.as_deref() == Some(&key))
             });
             let Some(k) = ready else { break };
-            let Some(m) = pending.remove(k) else { break };
+            let Some(m) = self.pending.remove(k) else {
+                break;
+            };
             let key = m.bed.key();
-            let preparing = (!dir.beds().join(format!("{key}.snap")).exists()).then_some(key);
-            let log = logs.join(format!("{}.log", m.id));
-            let child = match spawn(out, m, &log) {
+            let preparing = (!self.bed_exists(&key)).then_some(key);
+            let log = self.logs.join(format!("{}.log", m.id));
+            let child = match spawn(self.out, m, &log) {
                 Ok(c) => c,
                 Err(e) => {
                     // leave no member running behind an error
-                    for r in &mut running {
-                        let _ = r.child.kill();
-                        let _ = r.child.wait();
-                    }
-                    bar.abandon();
+                    self.stop_all();
+                    self.bar.abandon();
                     return Err(e);
                 }
             };
-            running.push(Running {
+            self.running.push(Running {
                 child,
                 member: m,
                 preparing,
                 log,
             });
         }
-        if running.is_empty() && pending.is_empty() {
-            break;
-        }
-        bar.set_message(
-            running
+        Ok(())
+    }
+
+    /// Names the running members on the bar.
+    fn show_running(&self) {
+        self.bar.set_message(
+            self.running
                 .iter()
                 .map(|r| r.member.id.as_str())
                 .collect::<Vec<_>>()
                 .join(" "),
         );
+    }
+
+    /// Takes the children that ended off the running list: a finished member's log is
+    /// removed, a failed one is recorded with its log.
+    fn reap(&mut self) {
         let mut k = 0;
-        while k < running.len() {
-            match running[k].child.try_wait() {
+        while k < self.running.len() {
+            match self.running[k].child.try_wait() {
                 Ok(Some(status)) => {
-                    let r = running.swap_remove(k);
-                    if status.success() && dir.finished(r.member).is_some() {
+                    let r = self.running.swap_remove(k);
+                    if status.success() && self.dir.finished(r.member).is_some() {
                         let _ = std::fs::remove_file(&r.log);
                     } else if crate::progress::stop_requested() {
                         // stopped by the same Ctrl-C: not a failure; the loop ends next turn
                         continue;
                     } else {
-                        bar.println(format!(
+                        self.bar.println(format!(
                             "member {} failed ({status}); see {}",
                             r.member.id,
                             r.log.display()
                         ));
-                        outcome.failed.push((r.member.id.clone(), r.log));
+                        self.outcome.failed.push((r.member.id.clone(), r.log));
                     }
-                    bar.inc(1);
+                    self.bar.inc(1);
                 }
                 Ok(None) => k += 1,
                 Err(e) => {
-                    let r = running.swap_remove(k);
-                    outcome
+                    let r = self.running.swap_remove(k);
+                    self.outcome
                         .failed
                         .push((format!("{} ({e})", r.member.id), r.log));
                 }
             }
         }
-        std::thread::sleep(Duration::from_millis(100));
     }
-    bar.finish_and_clear();
-    Ok(outcome)
+
+    /// Stops every running child and waits for it.
+    fn stop_all(&mut self) {
+        for r in &mut self.running {
+            let _ = r.child.kill();
+            let _ = r.child.wait();
+        }
+    }
 }
 
 /// Parses a member selection such as `0-19,25,30-32` against a plan of `len` members.
