@@ -8,6 +8,7 @@ pub mod bed_equivalence_report;
 pub mod commands;
 pub mod drop_figures;
 pub mod equivalence_report;
+pub mod figures;
 pub mod machine;
 pub mod member_pool;
 pub mod output;

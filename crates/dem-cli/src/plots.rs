@@ -1,23 +1,12 @@
 //! PNG plots (plotters, bitmap backend, embedded DejaVu Sans so no system fonts are needed).
 
 use std::path::Path;
-use std::sync::Once;
 
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
 
-static FONT: Once = Once::new();
-
-pub(crate) fn ensure_font() {
-    FONT.call_once(|| {
-        // The font is compiled in; registering it cannot fail for a valid TTF.
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            include_bytes!("../assets/DejaVuSans.ttf"),
-        );
-    });
-}
+pub(crate) use crate::figures::canvas::ensure_font;
+pub use crate::figures::force_chains::{force_chain_picture, shade_top};
 
 /// One named curve of (x, y) points.
 pub struct Series<'a> {
@@ -166,73 +155,6 @@ pub fn xy_plot(
             .x_label_area_size(45)
             .y_label_area_size(80)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?),
-    }
-    root.present()?;
-    Ok(())
-}
-
-/// The force that a force-chain picture shades black (N): the 99th percentile of the
-/// finite values (1 where there are none), so that a few extreme grains do not wash out the
-/// chains.
-pub fn shade_top(forces: impl Iterator<Item = f64>) -> f64 {
-    let mut sorted: Vec<f64> = forces.filter(|f| f.is_finite()).collect();
-    sorted.sort_by(f64::total_cmp);
-    sorted
-        .get((sorted.len() as f64 * 0.99) as usize)
-        .copied()
-        .unwrap_or(1.0)
-        .max(1e-12)
-}
-
-/// PC04 Fig. 1 style: every grain drawn as a disk shaded by its summed normal-force magnitude
-/// (white = 0, black ≥ the 99th percentile); the projectile in red.
-pub fn force_chain_picture(
-    path: &Path,
-    title: &str,
-    x: &[f64],
-    y: &[f64],
-    radius: &[f64],
-    force: &[f64],
-    highlight: Option<usize>,
-) -> Result<()> {
-    ensure_font();
-    let (mut x0, mut x1, mut y1) = (f64::MAX, f64::MIN, 0.0f64);
-    for i in 0..x.len() {
-        x0 = x0.min(x[i] - radius[i]);
-        x1 = x1.max(x[i] + radius[i]);
-        y1 = y1.max(y[i] + radius[i]);
-    }
-    let (width_px, margin) = (1800u32, 40u32);
-    let scale = (width_px - 2 * margin) as f64 / (x1 - x0);
-    let height_px = ((y1 * scale) as u32 + 2 * margin + 30).min(4000);
-    let top = shade_top(force.iter().copied());
-    let root = BitMapBackend::new(path, (width_px, height_px)).into_drawing_area();
-    root.fill(&WHITE)?;
-    root.draw_text(
-        title,
-        &("sans-serif", 22).into_font().color(&BLACK),
-        (margin as i32, 8),
-    )?;
-    let to_px = |xx: f64, yy: f64| {
-        (
-            margin as i32 + ((xx - x0) * scale) as i32,
-            (height_px - margin) as i32 - (yy * scale) as i32,
-        )
-    };
-    for i in 0..x.len() {
-        let r = ((radius[i] * scale) as i32).max(1);
-        let c = if Some(i) == highlight {
-            RED.filled()
-        } else {
-            let shade = (255.0 * (1.0 - (force[i] / top).clamp(0.0, 1.0))) as u8;
-            RGBColor(shade, shade, shade).filled()
-        };
-        root.draw(&Circle::new(to_px(x[i], y[i]), r, c))?;
-        root.draw(&Circle::new(
-            to_px(x[i], y[i]),
-            r,
-            RGBColor(150, 150, 150).stroke_width(1),
-        ))?;
     }
     root.present()?;
     Ok(())
