@@ -11,3 +11,4 @@ pub mod force_chains;
 pub mod panel;
 pub mod reproduce;
 pub mod sensitivity;
+pub mod speed_accuracy;
