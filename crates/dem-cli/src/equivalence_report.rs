@@ -1,6 +1,6 @@
 //! `dem reproduce compare`: the coarse-step equivalence study's outputs — `equivalence.json`,
-//! the figure `equivalence.png`/`.svg` (paired difference ± SE against dt for every
-//! observable, margins drawn) and a README with the per-observable table.
+//! the figure `equivalence.png`/`.svg` (drawn by [`crate::figures::equivalence`]) and a README
+//! with the per-observable table.
 
 use std::path::{Path, PathBuf};
 
@@ -8,13 +8,12 @@ use anyhow::{bail, Context, Result};
 use dem_core::integrate::Integrator;
 use dem_scenarios::reproduce::equivalence::{
     compare as compare_campaigns, select_fast_step, select_fast_step_resolvable, CandidateResult,
-    DifferenceKind, EquivalenceStudy, Selection, ALPHA, OBSERVABLES,
+    EquivalenceStudy, Selection, ALPHA, OBSERVABLES,
 };
 use dem_scenarios::reproduce::member::{write_atomic, CampaignDir, MemberResult};
-use plotters::coord::Shift;
-use plotters::prelude::*;
 
-use crate::plots::ensure_font;
+use crate::difference_kind::{shown, unit};
+use crate::figures::equivalence::write_equivalence_figure;
 
 /// Where the margins were fixed before the study.
 pub const MARGINS_FILE: &str = "docs/coarse_dt_margins.md";
@@ -87,7 +86,7 @@ pub fn compare(
         &out.join("equivalence.json"),
         serde_json::to_string_pretty(&study)?.as_bytes(),
     )?;
-    figure(out, &study)?;
+    write_equivalence_figure(out, &study)?;
     let readme = readme(&study, &margins_link(out));
     write_atomic(&out.join("README.md"), readme.as_bytes())?;
     print!("{}", table(&study));
@@ -103,21 +102,6 @@ fn integrator_name(i: Integrator) -> &'static str {
     match i {
         Integrator::HalfStepVelocity => "half-step",
         Integrator::PredictedVelocity => "predicted",
-    }
-}
-
-/// Value in the unit the table and figure use: % for relative kinds.
-fn shown(kind: DifferenceKind, x: f64) -> f64 {
-    match kind {
-        DifferenceKind::Absolute => x,
-        _ => 100.0 * x,
-    }
-}
-
-fn unit(kind: DifferenceKind) -> &'static str {
-    match kind {
-        DifferenceKind::Absolute => "",
-        _ => " %",
     }
 }
 
@@ -283,146 +267,6 @@ fn readme(study: &EquivalenceStudy, margins: &str) -> String {
     s.push_str("\n![paired differences against dt](equivalence.png)\n");
     s.push_str(&table(study));
     s
-}
-
-fn figure(out: &Path, study: &EquivalenceStudy) -> Result<()> {
-    ensure_font();
-    let size = (1600, 1400);
-    let (png, svg) = (out.join("equivalence.png"), out.join("equivalence.svg"));
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        draw(&root, study)?;
-        root.present()?;
-    }
-    let root = SVGBackend::new(&svg, size).into_drawing_area();
-    draw(&root, study)?;
-    root.present()?;
-    Ok(())
-}
-
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, study: &EquivalenceStudy) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE)?;
-    let (title, body) = root.split_vertically(50);
-    title.draw(&Text::new(
-        "Paired difference (candidate - 1 us reference) against dt: mean ± SE (thick), 90 % CI (thin), margins dashed; filled = equivalent (TOST)",
-        (20, 15),
-        ("sans-serif", 20).into_font(),
-    ))?;
-    let panels = body.split_evenly((4, 4));
-    let mut candidates: Vec<&CandidateResult> = study.candidates.iter().collect();
-    candidates.sort_by(|a, b| a.dt_s.total_cmp(&b.dt_s));
-    let blue = RGBColor(31, 119, 180);
-    let red = RGBColor(214, 39, 40);
-    for (k, obs) in OBSERVABLES.iter().enumerate() {
-        let area = &panels[k];
-        let pts: Vec<(f64, f64, f64, f64, f64, bool)> = candidates
-            .iter()
-            .filter_map(|c| {
-                let o = c.observables.iter().find(|o| o.key == obs.key)?;
-                let t = o.pooled?;
-                Some((
-                    (c.dt_s * 1e6).log2(),
-                    shown(obs.kind, t.mean),
-                    shown(obs.kind, t.se),
-                    shown(obs.kind, t.ci90[0]),
-                    shown(obs.kind, t.ci90[1]),
-                    t.equivalent,
-                ))
-            })
-            .collect();
-        let m = shown(obs.kind, obs.margin);
-        let (mut lo, mut hi) = (-1.6 * m, 1.6 * m);
-        for p in &pts {
-            lo = lo.min(p.3);
-            hi = hi.max(p.4);
-        }
-        let pad = 0.05 * (hi - lo);
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                format!(
-                    "{} ({}{}){}",
-                    obs.label,
-                    if obs.kind == DifferenceKind::Absolute {
-                        "abs."
-                    } else {
-                        "rel."
-                    },
-                    unit(obs.kind),
-                    if obs.decides { "" } else { ", not deciding" }
-                ),
-                ("sans-serif", 17),
-            )
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(50)
-            .build_cartesian_2d(-0.5f64..4.5, (lo - pad)..(hi + pad))?;
-        chart
-            .configure_mesh()
-            .x_labels(6)
-            .x_label_formatter(&|x| format!("{:.0}", x.exp2()))
-            .x_desc("dt (us)")
-            .light_line_style(WHITE)
-            .draw()?;
-        let dashed =
-            |y: f64| DashedLineSeries::new(vec![(-0.5, y), (4.5, y)], 6, 4, red.stroke_width(2));
-        chart.draw_series(dashed(m))?;
-        chart.draw_series(dashed(-m))?;
-        chart.draw_series(LineSeries::new(
-            vec![(-0.5, 0.0), (4.5, 0.0)],
-            BLACK.mix(0.3),
-        ))?;
-        for &(x, y, se, c_lo, c_hi, eq) in &pts {
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(x, c_lo), (x, c_hi)],
-                blue.mix(0.6).stroke_width(1),
-            )))?;
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(x, y - se), (x, y + se)],
-                blue.stroke_width(4),
-            )))?;
-            let style = if eq { blue.filled() } else { WHITE.filled() };
-            chart.draw_series(std::iter::once(Circle::new((x, y), 6, style)))?;
-            chart.draw_series(std::iter::once(Circle::new(
-                (x, y),
-                6,
-                blue.stroke_width(2),
-            )))?;
-        }
-    }
-    // the last two panels: what the points are
-    let notes = [
-        format!(
-            "reference: {} (dt {:.1} us, half-step)",
-            study.reference,
-            study.reference_dt_s * 1e6
-        ),
-        "candidates (predicted velocity):".to_string(),
-    ];
-    let mut lines: Vec<String> = notes.to_vec();
-    for c in &candidates {
-        lines.push(format!(
-            "  {} us: {} pairs, {}",
-            c.dt_s * 1e6,
-            c.pairs,
-            if c.every.passes {
-                "passes".to_string()
-            } else {
-                format!("fails/untested: {}", c.every.failing.len())
-            }
-        ));
-    }
-    lines.push(format!("margins: {MARGINS_FILE}"));
-    for (i, l) in lines.iter().enumerate() {
-        panels[14].draw(&Text::new(
-            l.clone(),
-            (15, 20 + 22 * i as i32),
-            ("sans-serif", 16).into_font(),
-        ))?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@
 pub mod args;
 pub mod bed_equivalence_report;
 pub mod commands;
+pub mod difference_kind;
 pub mod drop_figures;
 pub mod equivalence_report;
 pub mod figures;
