@@ -13,10 +13,11 @@ use dem_scenarios::analysis::psd::Spectrum;
 use dem_scenarios::drop::{DropRun, DropSample};
 use dem_scenarios::drop_summary::DropSummary;
 
+use crate::figures::force_chains::force_chain_picture;
+use crate::figures::xy_plot::{xy_plot, Scale, Series};
 use crate::output::{
     DropAnalysis, CONTACTS_PNG, DEPTH_PNG, FORCE_PDF_PNG, FORCE_PNG, PSD_PNG, VELOCITY_PNG,
 };
-use crate::plots::{force_chain_picture, xy_plot, Scale, Series};
 use crate::vtk::{write_series, Frame};
 
 /// Writes every figure of the run (and, if `vtk`, the VTK frames). Returns the files written.

@@ -15,8 +15,8 @@ use dem_scenarios::step_preset::{PresetRecord, FAST};
 use serde::Serialize;
 
 use crate::args::{non_negative, positive, time_step, ThreadArgs};
+use crate::figures::force_chains::force_chain_picture;
 use crate::output_paths::check_outputs;
-use crate::plots::force_chain_picture;
 use crate::progress::Bar;
 
 /// Prepare a PC04 bed (12 600 + 2 400 disks, 225 d₁ wide) or a scaled one, and save it.

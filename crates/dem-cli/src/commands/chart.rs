@@ -20,7 +20,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::{de::DeserializeOwned, Serialize};
 
 use crate::args::{positive, ThreadArgs};
-use crate::speed_accuracy_plot::write_speed_accuracy_plots;
+use crate::figures::speed_accuracy::write_speed_accuracy_plots;
 
 /// Charts.
 #[derive(Debug, clap::Subcommand)]

@@ -13,3 +13,4 @@ pub mod panel;
 pub mod reproduce;
 pub mod sensitivity;
 pub mod speed_accuracy;
+pub mod xy_plot;

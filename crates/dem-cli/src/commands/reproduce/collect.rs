@@ -11,8 +11,9 @@ use dem_scenarios::reproduce::sensitivity;
 use dem_scenarios::reproduce::table::{summarize_campaign, Provenance, ReproduceSummary};
 
 use super::run_log::read_runs;
+use crate::figures::reproduce::write_figures;
+use crate::figures::sensitivity::write_sensitivity_figure;
 use crate::machine::{iso_date, machine};
-use crate::reproduce_plots::{write_figures, write_sensitivity_figure};
 
 /// Builds summary.json, README.md and the figures from the finished members; `commands` are
 /// the command lines that made the campaign (for the provenance).
