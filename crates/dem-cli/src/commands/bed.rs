@@ -1,11 +1,12 @@
 //! `dem bed`: prepare (fill + settle) a bed and save it as a snapshot.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use dem_core::law::ContactLaw;
 use dem_core::observe::{Body, ContactRecord};
+use dem_core::world::World;
 use dem_scenarios::bed::{BedConfig, PhaseLog};
 use dem_scenarios::bed_contacts::{bed_contacts, BedContacts};
 use dem_scenarios::bed_file::save_bed;
@@ -160,37 +161,13 @@ where
     if a.fast && !a.json {
         println!("{}", FAST.describe());
     }
-    // the side files are derived from --out: check all three before the preparation
-    let picture = a.out.with_extension("png");
-    let json_path = a.out.with_extension("json");
-    check_outputs(
-        &[
-            (&a.out, "--out (the bed snapshot)"),
-            (
-                &picture,
-                "the force-chain picture (--out with extension .png)",
-            ),
-            (&json_path, "the report (--out with extension .json)"),
-        ],
-        &[],
-    )?;
+    let (picture, json_path) = side_files(a)?;
     let start = Instant::now();
     let mut bar = Bar::new(a.json);
     let (mut world, phases) = config.prepare_logged(&mut bar)?;
     bar.finish();
-    let n = world.particles().len();
-    let mut force_sum = vec![0.0; n];
-    let stats = world.observe_contacts(&mut |c: &ContactRecord| {
-        force_sum[c.i as usize] += c.force.normal.abs();
-        if let Body::Particle(j) = c.j {
-            force_sum[j as usize] += c.force.normal.abs();
-        }
-    });
-    let metrics = bed_metrics(
-        world.particles(),
-        config.width_m,
-        stats.kernel.max_overlap.ratio,
-    );
+    let (force_sum, max_overlap_ratio) = normal_force_sums(&mut world);
+    let metrics = bed_metrics(world.particles(), config.width_m, max_overlap_ratio);
     save_bed(&world, &a.out)?;
     let contacts = bed_contacts(&mut world);
     let p = world.particles();
@@ -239,46 +216,82 @@ where
     if a.json {
         println!("{json}");
     } else {
-        let m = &report.metrics;
-        println!(
-            "bed saved to {} ({} small + {} large grains, seed {})",
-            report.file, m.n_small, m.n_large, a.seed
-        );
-        println!(
-            "height    {:.2} d1 (half-bulk profile) / {:.2} d1 (column tops)   PC04: 65 d1",
-            m.height_over_d1_half_bulk, m.height_over_d1_column_top
-        );
-        println!(
-            "phi       {:.3} (bulk) / {:.3} (overall)                         PC04: 0.81 +- 0.02",
-            m.area_fraction_bulk, m.area_fraction_overall
-        );
-        println!(
-            "KE/N      {:.2e} m1 g d1 (rest criterion < 1e-4)",
-            m.kinetic_energy_per_grain_over_m1gd1
-        );
-        println!("max overlap/R {:.4}", m.max_overlap_ratio);
-        let c = &report.contacts;
-        println!(
-            "contacts  Z = {:.3} ({} grain-grain, {} wall); <F> = {:.3e} N, P(F > 2<F>) = {:.3}, P(F < <F>/2) = {:.3}",
-            c.mean_coordination,
-            c.particle_contacts,
-            c.wall_contacts,
-            c.mean_normal_force_n,
-            c.fraction_above_twice_mean,
-            c.fraction_below_half_mean
-        );
-        for p in &report.phases {
-            println!(
-                "phase {:>8}: {:.3} s simulated at dt = {:.0e} s ({} steps), {:.1} s wall, KE/N {:.2e} m1 g d1",
-                p.phase, p.simulated_s, p.dt_s, p.steps, p.wall_s, p.final_ke_over_m1gd1
-            );
-        }
-        println!("note: {}", report.note);
-        println!(
-            "wall time {:.1} s; summary in {}",
-            report.wall_time_s,
-            json_path.display()
-        );
+        print_report(&report, &json_path);
     }
     Ok(())
+}
+
+/// The picture and report paths derived from `--out` (`.png`, `.json`), checked with it
+/// before the preparation.
+fn side_files(a: &BedArgs) -> Result<(PathBuf, PathBuf)> {
+    let picture = a.out.with_extension("png");
+    let json_path = a.out.with_extension("json");
+    check_outputs(
+        &[
+            (&a.out, "--out (the bed snapshot)"),
+            (
+                &picture,
+                "the force-chain picture (--out with extension .png)",
+            ),
+            (&json_path, "the report (--out with extension .json)"),
+        ],
+        &[],
+    )?;
+    Ok((picture, json_path))
+}
+
+/// The summed normal-force magnitude on each grain, and the largest overlap ratio.
+fn normal_force_sums<L: ContactLaw>(world: &mut World<L>) -> (Vec<f64>, f64) {
+    let mut force_sum = vec![0.0; world.particles().len()];
+    let stats = world.observe_contacts(&mut |c: &ContactRecord| {
+        force_sum[c.i as usize] += c.force.normal.abs();
+        if let Body::Particle(j) = c.j {
+            force_sum[j as usize] += c.force.normal.abs();
+        }
+    });
+    (force_sum, stats.kernel.max_overlap.ratio)
+}
+
+/// The report as text, one quantity a line.
+fn print_report<L>(report: &BedReport<L>, json_path: &Path) {
+    let m = &report.metrics;
+    println!(
+        "bed saved to {} ({} small + {} large grains, seed {})",
+        report.file, m.n_small, m.n_large, report.seed
+    );
+    println!(
+        "height    {:.2} d1 (half-bulk profile) / {:.2} d1 (column tops)   PC04: 65 d1",
+        m.height_over_d1_half_bulk, m.height_over_d1_column_top
+    );
+    println!(
+        "phi       {:.3} (bulk) / {:.3} (overall)                         PC04: 0.81 +- 0.02",
+        m.area_fraction_bulk, m.area_fraction_overall
+    );
+    println!(
+        "KE/N      {:.2e} m1 g d1 (rest criterion < 1e-4)",
+        m.kinetic_energy_per_grain_over_m1gd1
+    );
+    println!("max overlap/R {:.4}", m.max_overlap_ratio);
+    let c = &report.contacts;
+    println!(
+        "contacts  Z = {:.3} ({} grain-grain, {} wall); <F> = {:.3e} N, P(F > 2<F>) = {:.3}, P(F < <F>/2) = {:.3}",
+        c.mean_coordination,
+        c.particle_contacts,
+        c.wall_contacts,
+        c.mean_normal_force_n,
+        c.fraction_above_twice_mean,
+        c.fraction_below_half_mean
+    );
+    for p in &report.phases {
+        println!(
+            "phase {:>8}: {:.3} s simulated at dt = {:.0e} s ({} steps), {:.1} s wall, KE/N {:.2e} m1 g d1",
+            p.phase, p.simulated_s, p.dt_s, p.steps, p.wall_s, p.final_ke_over_m1gd1
+        );
+    }
+    println!("note: {}", report.note);
+    println!(
+        "wall time {:.1} s; summary in {}",
+        report.wall_time_s,
+        json_path.display()
+    );
 }
