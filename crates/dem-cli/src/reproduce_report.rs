@@ -63,9 +63,32 @@ pub fn table(s: &ReproduceSummary) -> String {
     t
 }
 
-/// The whole README of a campaign folder.
+/// The whole README of a campaign folder; `figures` are the stems of the figures written.
 pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
     let mut t = String::new();
+    header(&mut t, s);
+    t.push_str("## P1–P8 (physics §6)\n\n");
+    t.push_str(&table(s));
+    alpha_section(&mut t, s);
+    variants_section(&mut t, s);
+    elasticities_section(&mut t, s);
+    per_speed_section(&mut t, s);
+    bed_section(&mut t, s);
+    t.push_str("\n## Figures\n\n");
+    for f in figures {
+        let _ = writeln!(t, "- [`{f}.png`]({f}.png) ([SVG]({f}.svg))");
+    }
+    provenance_section(&mut t, s);
+    t
+}
+
+/// What quick mode's numbers are good for.
+const QUICK_NOTE: &str =
+    "Quick mode runs the pipeline on a 30 × 34 d₁ bed with 2 runs per speed: its numbers \
+     test the pipeline, not the physics, and most rows fail for want of an ensemble.\n\n";
+
+/// The title, the members done, how the campaign was made, its law and wall time.
+fn header(t: &mut String, s: &ReproduceSummary) {
     let _ = writeln!(
         t,
         "# PC04 reproduction ({} mode)\n\n{} of {} members done{}. Made by: `{}`.\n",
@@ -101,13 +124,19 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         );
     }
     if s.mode == "quick" {
-        t.push_str(
-            "Quick mode runs the pipeline on a 30 × 34 d₁ bed with 2 runs per speed: its numbers \
-             test the pipeline, not the physics, and most rows fail for want of an ensemble.\n\n",
-        );
+        t.push_str(QUICK_NOTE);
     }
-    t.push_str("## P1–P8 (physics §6)\n\n");
-    t.push_str(&table(s));
+}
+
+/// Which reading of α is PC04's.
+const ALPHA_NOTE: &str =
+    "\nErrors are SEs. Only the first row is PC04's α (the slope of the penetration-window \
+     deceleration against v₀, Fig. 2(b)'s inset). The whole-stop reading is a stopping-time \
+     scale: it is not proportional to v₀ (see v₀/(g t_stop) per speed below) and it moves \
+     with the stop threshold.\n";
+
+/// α from the penetration window and from the whole stop (and with a free intercept).
+fn alpha_section(t: &mut String, s: &ReproduceSummary) {
     let a = &s.alpha;
     let _ = writeln!(
         t,
@@ -130,12 +159,11 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
             num(Some(f.slope_err))
         );
     }
-    t.push_str(
-        "\nErrors are SEs. Only the first row is PC04's α (the slope of the penetration-window \
-         deceleration against v₀, Fig. 2(b)'s inset). The whole-stop reading is a stopping-time \
-         scale: it is not proportional to v₀ (see v₀/(g t_stop) per speed below) and it moves \
-         with the stop threshold.\n",
-    );
+    t.push_str(ALPHA_NOTE);
+}
+
+/// The variants at 238 cm/s against the baseline, with the Bonferroni threshold.
+fn variants_section(t: &mut String, s: &ReproduceSummary) {
     t.push_str(
         "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | bed φ | α = (A/g)/v₀ (s/cm) | ± SE | vs baseline (ensemble means) | vs baseline, paired by bed, ± SE (pairs) |\n|---|---|---|---|---|---|---|---|\n",
     );
@@ -162,6 +190,10 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
             bonferroni_z(compared)
         );
     }
+}
+
+/// α's elasticities from the variants' paired changes, if any.
+fn elasticities_section(t: &mut String, s: &ReproduceSummary) {
     if !s.elasticities.is_empty() {
         t.push_str(
             "\n## Elasticities of α at 238 cm/s (from the variants' paired changes; ± SE)\n\n| variant | parameter | relative change | Δα/α | d ln α / d ln p | resolved (> 2 SE) | change that would reach PC04's α at this elasticity |\n|---|---|---|---|---|---|---|\n",
@@ -185,6 +217,10 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
             );
         }
     }
+}
+
+/// The baseline's numbers per speed, with the Katsuragi–Durian spread.
+fn per_speed_section(t: &mut String, s: &ReproduceSummary) {
     t.push_str(
         "\n## Per speed (baseline)\n\n| v₀ (cm/s) | runs | A/g (parabola) | A/g (line to v) | v₀/(g t_stop) | t_stop (s) | z_f (cm) | F* likelihood (mN) | F* breakpoint (mN) | F* inflection (mN) | tail scale (mN) | KD d (cm) | KD κ (N/m) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
@@ -229,6 +265,10 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         100.0 * s.katsuragi_durian_spread[0],
         100.0 * s.katsuragi_durian_spread[1]
     );
+}
+
+/// The baseline beds against PC04's.
+fn bed_section(t: &mut String, s: &ReproduceSummary) {
     let b = &s.bed;
     let _ = writeln!(
         t,
@@ -242,10 +282,10 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         if b.area_fraction_bulk.std.is_finite() { b.area_fraction_bulk.std } else { 0.0 },
         b.pc04_area_fraction
     );
-    t.push_str("\n## Figures\n\n");
-    for f in figures {
-        let _ = writeln!(t, "- [`{f}.png`]({f}.png) ([SVG]({f}.svg))");
-    }
+}
+
+/// Version, date, machine and the drops' step.
+fn provenance_section(t: &mut String, s: &ReproduceSummary) {
     let p = &s.provenance;
     let _ = writeln!(
         t,
@@ -269,7 +309,6 @@ pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
         }
         (None, None) => {}
     }
-    t
 }
 
 #[cfg(test)]
