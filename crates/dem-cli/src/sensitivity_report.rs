@@ -1,5 +1,6 @@
-//! The sensitivity campaign's README (issue 16, item 2): the table of every knob's effect on
-//! α, with its elasticity, its resolution and what it would take to reach PC04's α.
+//! The sensitivity campaign's README: the table of every knob's effect on α, with its
+//! elasticity, its resolution and what it would take to reach PC04's α. The design and the
+//! knobs' settings are prose templates in `sensitivity_report/`.
 
 use std::fmt::Write as _;
 
@@ -75,16 +76,16 @@ pub fn readme(s: &SensitivitySummary, figure: &str) -> String {
     );
     let _ = writeln!(
         t,
-        "Design: one knob at a time, each at two levels on the same beds and impact abscissae (4 bed seeds × 5 abscissae = 20 runs per level at 238 cm/s, the fast step of docs/results/coarse_dt), so each pair shares its bed and the bed-to-bed scatter cancels. Scale knobs run at p0/f and p0·f (f = 2; the width 159 and 318 d1 at the same 72 d1 height): their elasticity d ln alpha / d ln p is the mean over the pairs of ln(alpha_high/alpha_low) divided by ln(p_high/p_low), needing no baseline run. The two switch knobs run their reference (the spec's model) as their own baseline on four bed seeds of their own (cs-drop: seeds 17-20; loose-bed: 21-24). No two knobs share a run, so their estimates are independent. alpha = (A/g)/v0 of each run's penetration-window parabola (the like-for-like P1 reading). Every ± is an SE over the runs (levels) or over the pairs (changes, elasticities). {} comparisons; Bonferroni at family-wise 5 %: |t| > {:.2} (Student, {} pairs; a row with fewer pairs at its own count).\n",
-        s.comparisons,
-        s.critical_t,
-        s.effects.iter().map(|e| e.pairs).max().unwrap_or(0),
+        include_str!("sensitivity_report/design.md"),
+        comparisons = s.comparisons,
+        critical_t = s.critical_t,
+        pairs = s.effects.iter().map(|e| e.pairs).max().unwrap_or(0),
     );
     let _ = writeln!(
         t,
-        "How each knob is set: k, gamma_n, gamma_s scale the law in the drop (for k the bed first relaxes {} s at the new k: it was settled at k0); mu-grains scales mu between particles (grain-grain and grain-projectile) with mu = 0.28 at the walls, mu-walls the reverse (a law split by contact kind, `WallSplitLaw`); mass scales the projectile's mass at the same diameter; width uses scaled beds of the same height and composition; cs-drop runs the drop (not the preparation) under PC04's law plus a Cundall-Strack spring k_t = 2k/7 (static friction; springs start unstretched on the bed at rest); loose-bed prepares the bed with that spring and mu = {} in collapse, drag and relaxation (it comes to rest at phi ≈ 0.81; relaxed under PC04's law instead it creeps back to phi ≈ 0.83), then drops under PC04's law, on which the bed is not static: it creeps during the drop.\n",
-        dem_scenarios::reproduce::sensitivity::STIFFNESS_RELAX_S,
-        dem_scenarios::reproduce::sensitivity::LOOSE_PREPARATION_FRICTION,
+        include_str!("sensitivity_report/knobs.md"),
+        relax_s = dem_scenarios::reproduce::sensitivity::STIFFNESS_RELAX_S,
+        friction = dem_scenarios::reproduce::sensitivity::LOOSE_PREPARATION_FRICTION,
     );
     t.push_str(&table(s));
     let _ = writeln!(
