@@ -1,6 +1,6 @@
 //! The data files a drop writes into its output folder (CSV time series, spectrum, JSON
 //! summary), their fixed names, and the analysis computed once and handed to every writer.
-//! The figures are in [`crate::drop_figures`].
+//! The figures are in [`crate::figures::drop`].
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -7,6 +7,7 @@
 //! function per panel; [`canvas::save_png_and_svg`] writes the files.
 
 pub mod canvas;
+pub mod drop;
 pub mod equivalence;
 pub mod force_chains;
 pub mod panel;

@@ -61,7 +61,7 @@ fn local(
 fn chosen_members<'p>(plan: &'p Plan, selection: Option<&str>) -> Result<Vec<&'p Member>> {
     Ok(match selection {
         None => plan.members.iter().collect(),
-        Some(text) => crate::member_pool::parse_selection(text, plan.members.len())
+        Some(text) => super::pool::parse_selection(text, plan.members.len())
             .map_err(|e| anyhow!(e))?
             .into_iter()
             .map(|i| &plan.members[i])
@@ -71,7 +71,7 @@ fn chosen_members<'p>(plan: &'p Plan, selection: Option<&str>) -> Result<Vec<&'p
 
 /// The members `jobs` at a time, each in a child process; then collect.
 fn run_pool(out: &Path, chosen: &[&Member], jobs: usize, run: &RunRecorder) -> Result<()> {
-    let outcome = match crate::member_pool::run_members(out, chosen, jobs) {
+    let outcome = match super::pool::run_members(out, chosen, jobs) {
         Ok(o) => o,
         Err(e) => {
             let _ = run.append(true);

@@ -5,9 +5,10 @@
 //! `members/ID.json` (one atomic file per finished member), `summary.json`, `README.md` and
 //! the figures `figN_….png/.svg`.
 //!
-//! One file per step: [`args`] (the command line), `plan` (plan.json and the Slurm script),
+//! One file per step: `args` (the command line), `plan` (plan.json and the Slurm script),
 //! `member` (one array task, with the bed lock of `bed_lock`), `local` (the whole campaign on
-//! this machine, logged by `run_log`) and `collect` (summary, figures and README).
+//! this machine, its members side by side in the child processes of `pool`, logged by
+//! `run_log`) and `collect` (summary, figures and README).
 
 mod args;
 mod bed_lock;
@@ -15,6 +16,7 @@ mod collect;
 mod local;
 mod member;
 mod plan;
+pub(crate) mod pool;
 mod run_log;
 
 use anyhow::Result;
