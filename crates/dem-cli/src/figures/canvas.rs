@@ -8,7 +8,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::panel::{draw_panel, Panel};
+use super::panel::Panel;
 
 static FONT: Once = Once::new();
 
@@ -161,7 +161,7 @@ impl Drawing for Figure {
         };
         for (area, cell) in body.split_evenly(self.grid).iter().zip(&self.cells) {
             match cell {
-                Cell::Panel(p) => draw_panel(area, p)?,
+                Cell::Panel(p) => p.draw(area)?,
                 Cell::Text(t) => {
                     for (i, line) in t.lines.iter().enumerate() {
                         area.draw(&Text::new(

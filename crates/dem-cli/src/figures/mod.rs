@@ -3,7 +3,7 @@
 //! A figure is a [`canvas::Figure`] (a title and a grid of cells) or a drawing of its own
 //! layout ([`canvas::Drawing`]); each chart in it is a [`panel::Panel`]: what it shows
 //! (curves, rules, markers, a note) and how it looks (frame, axes, legend), drawn by
-//! [`panel::draw_panel`] in a fixed order. A figure module only builds its panels, one
+//! [`panel::Panel::draw`] in a fixed order. A figure module only builds its panels, one
 //! function per panel; [`canvas::save_png_and_svg`] writes the files.
 
 pub mod canvas;

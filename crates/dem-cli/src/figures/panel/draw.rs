@@ -1,5 +1,5 @@
-//! Drawing a [`Panel`]: the chart and its mesh, then rules, curves, markers, note and legend,
-//! always in that order.
+//! Drawing a [`Panel`] ([`Panel::draw`]): the chart and its mesh, then rules, curves, markers,
+//! note and legend, always in that order.
 
 use anyhow::Result;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
@@ -15,35 +15,37 @@ use super::{
 /// The chart of a panel, on either scale.
 type Chart<'a, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
 
-/// Draws `p` into `area` (a panel without data says so in one line of text).
-pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let Some(b) = p.bounds() else {
-        area.draw_text(
-            &format!("{}: no data yet", p.title),
-            &("sans-serif", 18).into_font().color(&BLACK),
-            (20, 20),
-        )?;
-        return Ok(());
-    };
-    let mut builder = ChartBuilder::on(area);
-    builder
-        .caption(&p.title, ("sans-serif", p.frame.caption_size))
-        .margin(p.frame.margin)
-        .x_label_area_size(p.frame.x_label_area)
-        .y_label_area_size(p.frame.y_label_area);
-    match p.axes.scale {
-        Scale::Linear => {
-            let mut chart: Chart<'_, DB, RangedCoordf64, RangedCoordf64> =
-                builder.build_cartesian_2d(b.x0..b.x1, b.y0..b.y1)?;
-            draw_contents(&mut chart, p, b)
-        }
-        Scale::LogLog => {
-            let mut chart =
-                builder.build_cartesian_2d((b.x0..b.x1).log_scale(), (b.y0..b.y1).log_scale())?;
-            draw_contents(&mut chart, p, b)
+impl Panel {
+    /// Draws the panel into `area` (a panel without data says so in one line of text).
+    pub fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let Some(b) = self.bounds() else {
+            area.draw_text(
+                &format!("{}: no data yet", self.title),
+                &("sans-serif", 18).into_font().color(&BLACK),
+                (20, 20),
+            )?;
+            return Ok(());
+        };
+        let mut builder = ChartBuilder::on(area);
+        builder
+            .caption(&self.title, ("sans-serif", self.frame.caption_size))
+            .margin(self.frame.margin)
+            .x_label_area_size(self.frame.x_label_area)
+            .y_label_area_size(self.frame.y_label_area);
+        match self.axes.scale {
+            Scale::Linear => {
+                let mut chart: Chart<'_, DB, RangedCoordf64, RangedCoordf64> =
+                    builder.build_cartesian_2d(b.x0..b.x1, b.y0..b.y1)?;
+                draw_contents(&mut chart, self, b)
+            }
+            Scale::LogLog => {
+                let mut chart = builder
+                    .build_cartesian_2d((b.x0..b.x1).log_scale(), (b.y0..b.y1).log_scale())?;
+                draw_contents(&mut chart, self, b)
+            }
         }
     }
 }

@@ -4,11 +4,10 @@
 //!
 //! A panel is drawn in a fixed order, so that its picture depends only on what it holds:
 //! axes and mesh, rules, curves (in order), markers, note, legend
-//! ([`draw_panel`]).
+//! ([`Panel::draw`], in `draw.rs`).
 
 mod draw;
 
-pub use draw::draw_panel;
 pub use plotters::prelude::SeriesLabelPosition;
 use plotters::style::{RGBColor, ShapeStyle};
 
@@ -25,6 +24,15 @@ pub const PALETTE: [RGBColor; 10] = [
     RGBColor(188, 189, 34),
     RGBColor(227, 119, 194),
 ];
+
+/// " ± σ" with `digits` decimals for a label or note, or "" where σ is undefined (one run).
+pub fn plus_minus(std: f64, digits: usize) -> String {
+    if std.is_finite() {
+        format!(" ± {std:.digits$}")
+    } else {
+        String::new()
+    }
+}
 
 /// The colour of curve index `k` of [`PALETTE`].
 pub fn palette(k: usize) -> RGBColor {

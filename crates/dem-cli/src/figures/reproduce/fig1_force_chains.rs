@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use crate::figures::canvas::Drawing;
 use crate::figures::force_chains::{draw_colour_bar, shade_top, Extent, Grains};
 use crate::figures::panel::{
-    draw_panel, Axes, Bounds, Curve, Grid, Mesh, Panel, PanelFrame, Range, Scale, TickFormat,
+    Axes, Bounds, Curve, Grid, Mesh, Panel, PanelFrame, Range, Scale, TickFormat,
 };
 
 /// Fig. 1 of one figure run: a panel per picture and the colour bar.
@@ -146,7 +146,7 @@ impl Drawing for ForceChainsFigure<'_> {
             if p.x_m.is_empty() {
                 continue;
             }
-            draw_panel(area, &picture_panel(p, extent, area.dim_in_pixel(), top))?;
+            picture_panel(p, extent, area.dim_in_pixel(), top).draw(area)?;
         }
         Ok(())
     }

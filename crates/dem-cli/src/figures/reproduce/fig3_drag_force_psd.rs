@@ -5,8 +5,8 @@ use dem_scenarios::reproduce::ensemble::{Group, Stat};
 use dem_scenarios::reproduce::member::MemberResult;
 use dem_scenarios::reproduce::plan::{Variant, V238};
 
-use super::{baseline, figure_run, spread};
-use crate::figures::panel::{CurveStyle, Panel, Rule};
+use super::select::{baseline, figure_run};
+use crate::figures::panel::{plus_minus, CurveStyle, Panel, Rule};
 
 /// The two panels: the force trace and its spectrum.
 pub fn panels(all: &[Group], results: &[MemberResult]) -> Vec<Panel> {
@@ -99,7 +99,7 @@ fn spectrum_panel(all: &[Group], results: &[MemberResult]) -> Panel {
             format!(
                 "f^-{:.2}{} (SD), 50 Hz - 2 kHz; PC04 2.1 ± 0.2",
                 e,
-                spread(g.psd_exponent.std, 2)
+                plus_minus(g.psd_exponent.std, 2)
             ),
             1,
             CurveStyle::Dashed,

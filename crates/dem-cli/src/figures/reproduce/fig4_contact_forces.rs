@@ -6,8 +6,8 @@ use dem_scenarios::reproduce::member::{FigureData, MemberResult};
 use dem_scenarios::reproduce::plan::V238;
 use plotters::style::RGBColor;
 
-use super::{baseline, figure_run, spread};
-use crate::figures::panel::{palette, Curve, CurveStyle, Panel};
+use super::select::{baseline, figure_run};
+use crate::figures::panel::{palette, plus_minus, Curve, CurveStyle, Panel};
 
 /// Grains of Fig. 4 drawn in colour and named in the legend (the others in grey).
 const FIG4_NAMED: usize = 7;
@@ -42,7 +42,7 @@ fn contacts_panel(all: &[Group], results: &[MemberResult]) -> Panel {
                 "<F_y> over 0.100-0.108 s: this run {}; ensemble {:.3}{} (SD) N over {} runs; PC04 0.57 N (one run), law M(g + A) 0.80 N",
                 this_run.map_or("n/a".into(), |f| format!("{f:.3} N")),
                 s.mean,
-                spread(s.std, 3),
+                plus_minus(s.std, 3),
                 s.n
             ),
             false,

@@ -6,7 +6,7 @@ use dem_scenarios::reproduce::ensemble::{bins_from_counts, weighted_line_fit, Gr
 use dem_scenarios::reproduce::plan::V112;
 use dem_scenarios::reproduce::table::{ReproduceSummary, SpeedRow};
 
-use super::baseline;
+use super::select::baseline;
 use crate::figures::panel::{CurveStyle, Panel, Rule, SeriesLabelPosition};
 
 /// The two panels: P(F) and F*(v₀).

@@ -9,40 +9,20 @@ mod fig3_drag_force_psd;
 mod fig4_contact_forces;
 mod fig5_force_pdf;
 mod fig6_alpha_elasticities;
+mod select;
 
 use std::path::Path;
 
 use anyhow::Result;
-use dem_scenarios::reproduce::ensemble::{groups, Group};
+use dem_scenarios::reproduce::ensemble::groups;
 use dem_scenarios::reproduce::member::MemberResult;
-use dem_scenarios::reproduce::plan::{Plan, Variant, V238};
+use dem_scenarios::reproduce::plan::{Plan, V238};
 use dem_scenarios::reproduce::table::ReproduceSummary;
 
 use super::canvas::{save_png_and_svg, Figure};
 use super::panel::Panel;
 pub use fig1_force_chains::ForceChainsFigure;
-
-/// " ± σ" with `digits` decimals, or "" where σ is undefined (one run).
-fn spread(std: f64, digits: usize) -> String {
-    if std.is_finite() {
-        format!(" ± {std:.digits$}")
-    } else {
-        String::new()
-    }
-}
-
-/// The baseline ensemble at `v0` (m/s), if any.
-fn baseline(all: &[Group], v0: f64) -> Option<&Group> {
-    all.iter()
-        .find(|g| g.variant == Variant::Baseline && g.v0_m_per_s == v0)
-}
-
-/// The baseline member at `v0` (m/s) that kept the figure data, if any.
-fn figure_run(results: &[MemberResult], v0: f64) -> Option<&MemberResult> {
-    results.iter().find(|r| {
-        r.member.variant == Variant::Baseline && r.member.v0_m_per_s == v0 && r.figure.is_some()
-    })
-}
+use select::figure_run;
 
 /// Writes `DIR/STEM.png` and `.svg` of a titled figure of `panels`; returns `stem`.
 fn save_panels(
