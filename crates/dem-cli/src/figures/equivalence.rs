@@ -13,8 +13,8 @@ use plotters::style::{Color, BLACK};
 
 use super::canvas::{save_png_and_svg, Cell, Figure, TextBlock, Title};
 use super::panel::{
-    palette, Axes, Bounds, Curve, CurveStyle, Grid, Interval, Mesh, Panel, PanelFrame, Range, Rule,
-    RuleAt, RuleLabel, Scale, TickFormat,
+    palette, Axes, AxisRange, Bounds, Curve, CurveStyle, Grid, Interval, Mesh, Panel, PanelFrame,
+    Rule, RuleAt, RuleLabel, Scale, TickFormat,
 };
 use crate::difference_kind::{shown, unit};
 
@@ -97,7 +97,7 @@ fn observable_panel(obs: &Observable, candidates: &[&CandidateResult]) -> Panel 
         },
         axes: Axes {
             scale: Scale::Linear,
-            range: Range::Fixed(Bounds {
+            range: AxisRange::Fixed(Bounds {
                 x0: -0.5,
                 x1: 4.5,
                 y0: lo - pad,

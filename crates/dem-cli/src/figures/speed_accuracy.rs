@@ -12,13 +12,17 @@ use plotters::style::{Color, RGBColor, BLACK};
 
 use super::canvas::{save_png_and_svg, Cell, Figure, Title};
 use super::panel::{
-    Axes, Bounds, Curve, CurveStyle, Grid, Legend, Marker, Mesh, Panel, PanelFrame, Range, Rule,
-    RuleAt, RuleLabel, Scale, SeriesLabelPosition, TickFormat,
+    Axes, AxisRange, Bounds, Curve, CurveStyle, Grid, Legend, Marker, Mesh, Panel, PanelFrame,
+    Rule, RuleAt, RuleLabel, Scale, SeriesLabelPosition, TickFormat,
 };
 
+/// Half-step Verlet's colour.
 const HS: RGBColor = RGBColor(20, 60, 200);
+/// Predicted-velocity Verlet's colour.
 const PV: RGBColor = RGBColor(200, 30, 30);
+/// A model reduction's colour.
 const REDUCTION: RGBColor = RGBColor(0, 140, 0);
+/// The full bed's spot check's colour.
 const SPOT_CHECK: RGBColor = RGBColor(230, 130, 0);
 
 /// Both integrators, in the chart's order.
@@ -27,6 +31,7 @@ const INTEGRATORS: [Integrator; 2] = [Integrator::HalfStepVelocity, Integrator::
 /// The default time step, s (ringed where charted).
 const DEFAULT_DT: f64 = 1e-6;
 
+/// The colour of an integrator's full-model curves.
 fn color(i: Integrator) -> RGBColor {
     match i {
         Integrator::HalfStepVelocity => HS,
@@ -34,6 +39,7 @@ fn color(i: Integrator) -> RGBColor {
     }
 }
 
+/// An integrator's name in labels.
 fn short(i: Integrator) -> &'static str {
     match i {
         Integrator::HalfStepVelocity => "half-step",
@@ -408,7 +414,7 @@ impl ErrorPanel {
             },
             axes: Axes {
                 scale: Scale::LogLog,
-                range: Range::Fixed(bounds),
+                range: AxisRange::Fixed(bounds),
                 mesh: Mesh {
                     x_ticks: TickFormat::Exponent,
                     y_ticks: TickFormat::Exponent,

@@ -9,7 +9,7 @@ use plotters::style::{RGBColor, BLACK, BLUE, CYAN, MAGENTA, RED};
 use super::canvas::{save_png, Cell, Figure};
 pub use super::panel::Scale;
 use super::panel::{
-    Axes, Bounds, Curve, CurveStyle, Grid, Legend, Mesh, Panel, PanelFrame, Range, TickFormat,
+    Axes, AxisRange, Bounds, Curve, CurveStyle, Grid, Legend, Mesh, Panel, PanelFrame, TickFormat,
 };
 
 /// One named curve of (x, y) points.
@@ -105,7 +105,7 @@ fn panel(
         },
         axes: Axes {
             scale,
-            range: Range::Fixed(bounds),
+            range: AxisRange::Fixed(bounds),
             mesh: Mesh {
                 label_size: Some(16),
                 x_ticks: ticks,

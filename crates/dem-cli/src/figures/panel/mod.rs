@@ -93,7 +93,7 @@ pub enum Scale {
 
 /// The data range a panel shows.
 #[derive(Clone, Copy, Debug)]
-pub enum Range {
+pub enum AxisRange {
     /// Fitted to the curves (error bars included) with 5 % padding, plus `headroom` (a share
     /// of the data's height) above them for a legend or a note. A panel without data says so.
     Fit {
@@ -181,7 +181,7 @@ pub struct Axes {
     /// How the axes map the data.
     pub scale: Scale,
     /// Which range they show.
-    pub range: Range,
+    pub range: AxisRange,
     /// Descriptions, ticks and mesh lines.
     pub mesh: Mesh,
 }
@@ -385,7 +385,7 @@ impl Panel {
             frame: PanelFrame::STANDARD,
             axes: Axes {
                 scale: Scale::Linear,
-                range: Range::Fit { headroom: 0.0 },
+                range: AxisRange::Fit { headroom: 0.0 },
                 mesh: Mesh::described(x_label, y_label),
             },
             rules: Vec::new(),
@@ -417,7 +417,7 @@ impl Panel {
 
     /// Leaves `headroom` (a share of the data's height) above fitted data.
     pub fn headroom(&mut self, headroom: f64) {
-        self.axes.range = Range::Fit { headroom };
+        self.axes.range = AxisRange::Fit { headroom };
     }
 
     /// Sets the note, in the lower left if `low`.
@@ -428,8 +428,8 @@ impl Panel {
     /// The range shown: fixed, or fitted to the curves (none without finite data).
     pub fn bounds(&self) -> Option<Bounds> {
         let headroom = match self.axes.range {
-            Range::Fixed(b) => return Some(b),
-            Range::Fit { headroom } => headroom,
+            AxisRange::Fixed(b) => return Some(b),
+            AxisRange::Fit { headroom } => headroom,
         };
         let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for c in &self.curves {

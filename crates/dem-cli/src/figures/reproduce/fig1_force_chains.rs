@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use crate::figures::canvas::Drawing;
 use crate::figures::force_chains::{draw_colour_bar, shade_top, Extent, Grains};
 use crate::figures::panel::{
-    Axes, Bounds, Curve, Grid, Mesh, Panel, PanelFrame, Range, Scale, TickFormat,
+    Axes, AxisRange, Bounds, Curve, Grid, Mesh, Panel, PanelFrame, Scale, TickFormat,
 };
 
 /// Fig. 1 of one figure run: a panel per picture and the colour bar.
@@ -75,7 +75,7 @@ fn picture_panel(p: &ForcePicture, extent: Extent, dims: (u32, u32), top: f64) -
         },
         axes: Axes {
             scale: Scale::Linear,
-            range: Range::Fixed(Bounds {
+            range: AxisRange::Fixed(Bounds {
                 x0: x0 * 100.0,
                 x1: x1 * 100.0,
                 y0: y0 * 100.0,
