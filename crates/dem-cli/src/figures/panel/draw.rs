@@ -8,8 +8,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{
-    Bounds, Curve, CurveStyle, Grid, Marker, Mesh, Note, Panel, Rule, RuleAt, RuleLabel, Scale,
-    TickFormat,
+    Bounds, Curve, CurveStyle, Grid, Interval, Marker, Mesh, Note, Panel, Rule, RuleAt, RuleLabel,
+    Scale, TickFormat,
 };
 
 /// The chart of a panel, on either scale.
@@ -226,17 +226,8 @@ where
             radius,
             legend_radius,
         } => {
-            let (r, lr) = (*radius, *legend_radius);
-            let a = chart.draw_series(
-                finite(&c.points)
-                    .into_iter()
-                    .map(|q| Circle::new(q, r, col.filled())),
-            )?;
-            if let Some(label) = &c.label {
-                a.label(label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), lr, col.filled()));
-            }
-            Ok(())
+            let points = finite(&c.points);
+            draw_circles(chart, c, &points, (*radius, *legend_radius), col.filled())
         }
         CurveStyle::ErrorBars(err) => draw_error_bars(chart, c, err, b),
         CurveStyle::DottedLine {
@@ -247,39 +238,10 @@ where
             radius,
             legend_radius,
         } => {
-            let (r, lr) = (*radius, *legend_radius);
-            let a = chart.draw_series(
-                c.points
-                    .iter()
-                    .map(|&q| Circle::new(q, r, col.stroke_width(2))),
-            )?;
-            if let Some(label) = &c.label {
-                a.label(label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), lr, col.stroke_width(2)));
-            }
-            Ok(())
+            let style = col.stroke_width(2);
+            draw_circles(chart, c, &c.points, (*radius, *legend_radius), style)
         }
-        CurveStyle::Intervals(bars) => {
-            for (&(x, y), bar) in c.points.iter().zip(bars) {
-                let [lo, hi] = bar.ci;
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![(x, lo), (x, hi)],
-                    col.mix(0.6).stroke_width(1),
-                )))?;
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![(x, y - bar.se), (x, y + bar.se)],
-                    col.stroke_width(4),
-                )))?;
-                let fill = if bar.filled {
-                    col.filled()
-                } else {
-                    WHITE.filled()
-                };
-                chart.draw_series(std::iter::once(Circle::new((x, y), 6, fill)))?;
-                chart.draw_series(std::iter::once(Circle::new((x, y), 6, col.stroke_width(2))))?;
-            }
-            Ok(())
-        }
+        CurveStyle::Intervals(bars) => draw_intervals(chart, c, bars),
         CurveStyle::Disks(disks) => {
             chart.draw_series(
                 c.points
@@ -290,6 +252,64 @@ where
             Ok(())
         }
     }
+}
+
+/// A circle of `style` at each of `points`, and in the legend (at `radii.1`) if labelled.
+fn draw_circles<'a, DB, X, Y>(
+    chart: &mut Chart<'a, DB, X, Y>,
+    c: &Curve,
+    points: &[(f64, f64)],
+    radii: (i32, i32),
+    style: ShapeStyle,
+) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let (r, lr) = radii;
+    let a = chart.draw_series(points.iter().map(|&q| Circle::new(q, r, style)))?;
+    if let Some(label) = &c.label {
+        a.label(label.clone())
+            .legend(move |(x, y)| Circle::new((x + 10, y), lr, style));
+    }
+    Ok(())
+}
+
+/// Per point: the thin interval, the thick ± SE bar, the disk (filled where it passes) and
+/// its ring.
+fn draw_intervals<'a, DB, X, Y>(
+    chart: &mut Chart<'a, DB, X, Y>,
+    c: &Curve,
+    bars: &[Interval],
+) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let col = c.color;
+    for (&(x, y), bar) in c.points.iter().zip(bars) {
+        let [lo, hi] = bar.ci;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(x, lo), (x, hi)],
+            col.mix(0.6).stroke_width(1),
+        )))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(x, y - bar.se), (x, y + bar.se)],
+            col.stroke_width(4),
+        )))?;
+        let fill = if bar.filled {
+            col.filled()
+        } else {
+            WHITE.filled()
+        };
+        chart.draw_series(std::iter::once(Circle::new((x, y), 6, fill)))?;
+        chart.draw_series(std::iter::once(Circle::new((x, y), 6, col.stroke_width(2))))?;
+    }
+    Ok(())
 }
 
 /// A solid, thin or dashed line.
