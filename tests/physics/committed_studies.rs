@@ -117,8 +117,8 @@ fn the_coarse_step_candidates_recollect_to_their_committed_summaries() {
 fn the_coarse_step_study_recompares_to_its_committed_equivalence_json() {
     // exactly the comparison docs/results/coarse_dt/run.sh makes, into a scratch folder
     let out = std::env::temp_dir().join(format!("dem_guard_coarse_dt_{}", std::process::id()));
-    let candidates: Vec<PathBuf> = COARSE_DT[..3].iter().map(|f| PathBuf::from(f)).collect();
-    let controls: Vec<PathBuf> = COARSE_DT[3..].iter().map(|f| PathBuf::from(f)).collect();
+    let candidates: Vec<PathBuf> = COARSE_DT[..3].iter().map(PathBuf::from).collect();
+    let controls: Vec<PathBuf> = COARSE_DT[3..].iter().map(PathBuf::from).collect();
     // the paths as run.sh names them (relative to the repository, where cargo runs the
     // tests), as the committed file records
     dem_cli::equivalence_report::compare(

@@ -123,7 +123,7 @@ fn header(t: &mut String, s: &ReproduceSummary) {
             p.members_wall_time_s
         );
     }
-    if s.mode == "quick" {
+    if s.mode == dem_scenarios::reproduce::plan::QUICK_MODE {
         t.push_str(QUICK_NOTE);
     }
 }

@@ -146,9 +146,9 @@ pub fn run(a: BedArgs) -> Result<()> {
     };
     match a.law.as_deref().map(LawSpec::load).transpose()? {
         None => prepare(&a, config),
-        Some(LawSpec::Pc04(law)) => prepare(&a, config.with_law(law)),
-        Some(LawSpec::CundallStrack(law)) => prepare(&a, config.with_law(law)),
-        Some(LawSpec::HertzMindlin(law)) => prepare(&a, config.with_law(law)),
+        Some(spec) => {
+            dem_scenarios::match_law!(LawSpec, spec, |law| prepare(&a, config.with_law(law)))
+        }
     }
 }
 

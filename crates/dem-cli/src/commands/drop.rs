@@ -13,7 +13,7 @@ use dem_scenarios::ScenarioError;
 use crate::args::{
     non_negative, positive, time_step, DampingArg, IntegratorArg, SleepArgs, ThreadArgs,
 };
-use crate::drop_figures::write_figures;
+use crate::figures::drop::write_figures;
 use crate::output::{
     write_data, DropAnalysis, DROP_OUTPUTS, FORCE_SAMPLES_CSV, PROJECTILE_CONTACTS_CSV,
     SUMMARY_JSON, TIMESERIES_CSV,

@@ -16,7 +16,7 @@ pub(super) fn plan(
     cpus: Option<u32>,
     mem_mb: Option<u32>,
 ) -> Result<Plan> {
-    let quick = sizes.mode == "quick";
+    let quick = sizes.mode == dem_scenarios::reproduce::plan::QUICK_MODE;
     let plan = Plan::new(sizes);
     write_plan(out, &plan)?;
     let abs = std::fs::canonicalize(out).with_context(|| format!("resolving {}", out.display()))?;
