@@ -10,6 +10,15 @@ use std::process::Command;
 
 use dem_core::prelude::*;
 
+/// Round three's hostile campaign (issue 28): inputs against the campaign's and the
+/// writers' files (classes 1–6) ...
+#[path = "hostile/round_three_files.rs"]
+mod round_three_files;
+/// ... and against the analysis, the environment and the messages (classes 7–9, the
+/// leftovers of rounds one and two).
+#[path = "hostile/round_three_inputs.rs"]
+mod round_three_inputs;
+
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -697,6 +706,8 @@ fn corpus(dir: &Path) -> Vec<Case> {
         "below dt_s",
     ));
     round_two(dir, &mut cases);
+    round_three_files::cases(dir, &mut cases);
+    round_three_inputs::cases(dir, &mut cases);
     cases.retain(|c| !c.args.is_empty());
     cases
 }
