@@ -159,7 +159,26 @@ fn format_two_still_loads() {
     assert_eq!(old.particles.len(), 89);
     assert!(old.body_acceleration.iter().all(Vec::is_empty));
     assert!(old.walls.iter().all(|w| !w.is_moving()));
-    // re-saved, it is the same snapshot in format 3
+    // re-saved, it is the same snapshot in the current format
+    let again = Snapshot::<Pc04Law>::from_bytes(&old.to_bytes().unwrap(), &committed).unwrap();
+    assert_eq!(again, old);
+    let mut w = World::from_snapshot(old, CellList::new()).unwrap();
+    w.run(100).unwrap();
+}
+
+/// A bed written in format 3 (by the build before format 4; committed) still loads: no sleep
+/// state, and its id counter one past its largest id.
+#[test]
+fn format_three_still_loads() {
+    let committed =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/format3_bed_w10_h6.snap");
+    let bytes = std::fs::read(&committed).unwrap();
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 3);
+    let old = Snapshot::<Pc04Law>::load(&committed).unwrap();
+    assert_eq!(old.particles.len(), 56);
+    assert!(old.sleep.is_none());
+    let largest = *old.particles.id.iter().max().unwrap();
+    assert_eq!(old.next_particle_id, largest + 1);
     let again = Snapshot::<Pc04Law>::from_bytes(&old.to_bytes().unwrap(), &committed).unwrap();
     assert_eq!(again, old);
     let mut w = World::from_snapshot(old, CellList::new()).unwrap();

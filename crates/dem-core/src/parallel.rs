@@ -79,7 +79,6 @@ pub(crate) struct Partition {
 
 impl Partition {
     /// Number of ranges.
-    #[cfg(test)]
     pub fn ranges(&self) -> usize {
         self.particle_bounds.len().saturating_sub(1)
     }

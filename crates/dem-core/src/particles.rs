@@ -82,6 +82,10 @@ pub struct Particles {
     pub species: Vec<u16>,
     /// Fixed particles are not integrated.
     pub fixed: Vec<bool>,
+    /// The id the next pushed particle gets: ids are never reused, not after removals and
+    /// not across snapshots (a snapshot stores it; see [`Particles::next_id`]).
+    #[serde(skip)]
+    next_id: u32,
 }
 
 impl Particles {
@@ -131,7 +135,14 @@ impl Particles {
             });
         }
         let i = self.len();
-        self.id.push(i as u32);
+        // never below the count, for a store whose columns were filled by hand
+        let id = self.next_id.max(i as u32);
+        self.next_id = id.checked_add(1).ok_or(DemError::InvalidParameter {
+            field: "particle id",
+            value: f64::from(id),
+            allowed: "below 2^32 - 1: every id the store has issued is used up",
+        })?;
+        self.id.push(id);
         self.x.push(spec.position.x);
         self.y.push(spec.position.y);
         self.vx.push(spec.velocity.x);
@@ -234,6 +245,19 @@ impl Particles {
     /// Velocity of particle `i`, m/s.
     pub fn velocity(&self, i: usize) -> Vector2<f64> {
         Vector2::new(self.vx[i], self.vy[i])
+    }
+
+    /// The id the next pushed particle gets: one past the largest id this store (or the store
+    /// it was saved from) ever issued, so ids stay unique after removals and across snapshots.
+    pub fn next_id(&self) -> u32 {
+        self.next_id
+            .max(self.id.iter().max().map_or(0, |&m| m.saturating_add(1)))
+    }
+
+    /// Restores the id counter a snapshot saved (`at_least`), never below one past the largest
+    /// id present.
+    pub(crate) fn restore_next_id(&mut self, at_least: u32) {
+        self.next_id = self.next_id().max(at_least);
     }
 
     /// Index of the particle with stable id `id`, if present (linear search).

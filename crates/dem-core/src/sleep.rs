@@ -74,6 +74,56 @@ impl SleepParams {
     }
 }
 
+/// What a snapshot keeps of the sleep state: enough for a restored world to continue as the
+/// saved one would (the active pairs and the frozen flags follow from it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SleepState {
+    /// The sleeping parameters.
+    pub params: SleepParams,
+    /// Per particle: asleep.
+    pub asleep: Vec<bool>,
+    /// Per particle: how long it has been quiet, s.
+    pub quiet_s: Vec<f64>,
+    /// Time since the last sleep check, s.
+    pub since_check_s: f64,
+    /// Time since the last wake-up round, s.
+    pub since_wake_s: f64,
+}
+
+impl SleepState {
+    /// Checks the state against a store of `n` particles; errors name the field.
+    pub fn validate(&self, n: usize) -> Result<(), DemError> {
+        self.params.validate()?;
+        for (field, len) in [
+            ("sleep.asleep", self.asleep.len()),
+            ("sleep.quiet_s", self.quiet_s.len()),
+        ] {
+            if len != n {
+                return Err(DemError::InvalidParameter {
+                    field,
+                    value: len as f64,
+                    allowed: "one entry per particle",
+                });
+            }
+        }
+        let times = [
+            ("sleep.since_check_s", self.since_check_s),
+            ("sleep.since_wake_s", self.since_wake_s),
+        ];
+        let quiet = self.quiet_s.iter().map(|&q| ("sleep.quiet_s", q));
+        for (field, value) in times.into_iter().chain(quiet) {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(DemError::InvalidParameter {
+                    field,
+                    value,
+                    allowed: "finite and >= 0 (seconds)",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The sleep state of a world.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Sleep {
@@ -114,6 +164,32 @@ impl Sleep {
             params,
             stale: true,
             ..Self::default()
+        }
+    }
+
+    /// What a snapshot keeps of it.
+    pub fn state(&self) -> SleepState {
+        SleepState {
+            params: self.params.clone(),
+            asleep: self.asleep.clone(),
+            quiet_s: self.quiet.clone(),
+            since_check_s: self.since_check,
+            since_wake_s: self.since_wake,
+        }
+    }
+
+    /// The sleep state a snapshot kept (validated by the caller with
+    /// [`SleepState::validate`]); the frozen flags and the active pairs are derived at the
+    /// next step.
+    pub fn restore(state: SleepState) -> Self {
+        Self {
+            sleeping: state.asleep.iter().filter(|&&a| a).count(),
+            asleep: state.asleep,
+            quiet: state.quiet_s,
+            since_check: state.since_check_s,
+            since_wake: state.since_wake_s,
+            list_version: u64::MAX,
+            ..Self::new(state.params)
         }
     }
 

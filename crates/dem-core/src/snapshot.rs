@@ -16,15 +16,18 @@ use crate::error::DemError;
 use crate::law::ContactLaw;
 use crate::params::SimParams;
 use crate::particles::Particles;
+use crate::sleep::SleepState;
 use crate::walls::Wall;
 
 /// Magic bytes at the start of every snapshot file.
 pub const MAGIC: &[u8; 8] = b"DEMSNAP\0";
-/// Current format version: 3 (the body-acceleration field). Older files are still read:
-/// version 2 (walls with a velocity, [`SimParams::max_impact_speed`]) without a body field,
-/// version 1 also with walls at rest and the impact speed
+/// Current format version: 4 (the sleep state, the particle-id counter). Older files are
+/// still read, with sleeping off and the id counter one past the largest id present: version
+/// 3 (the body-acceleration field), version 2 (walls with a velocity,
+/// [`SimParams::max_impact_speed`]) also without a body field, version 1 also with walls at
+/// rest and the impact speed
 /// [`DEFAULT_MAX_IMPACT_SPEED`](crate::params::DEFAULT_MAX_IMPACT_SPEED).
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 /// Oldest format version this build reads.
 pub const OLDEST_FORMAT_VERSION: u32 = 1;
@@ -34,9 +37,8 @@ const HEADER_LEN: usize = 8 + 4 + 8 + 4;
 /// Largest snapshot file, bytes: the largest payload and its header.
 pub const MAX_FILE_BYTES: u64 = MAX_PAYLOAD + HEADER_LEN as u64;
 
-/// The state of a world that a run continues from bit-identically: the scene, its clock and
-/// the body-acceleration field. Not in it: far-field sleeping (a restored world has it off
-/// until [`World::set_sleep`](crate::world::World::set_sleep)) and a contact law's
+/// The state of a world that a run continues from bit-identically: the scene, its clock, the
+/// body-acceleration field and the far-field sleep state. Not in it: a contact law's
 /// per-contact history (it restarts from zero;
 /// [`World::from_snapshot`](crate::world::World::from_snapshot) warns for a law that has
 /// one).
@@ -61,12 +63,58 @@ pub struct Snapshot<L> {
     /// Body acceleration (x, y) per particle, m/s²: both empty when off, else one entry per
     /// particle.
     pub body_acceleration: [Vec<f64>; 2],
+    /// Far-field sleeping, when on.
+    pub sleep: Option<SleepState>,
+    /// The id the next added particle gets ([`Particles::next_id`]): ids are never reused.
+    pub next_particle_id: u32,
 }
 
 #[derive(Serialize, Deserialize)]
 struct Payload<L> {
     law_type: String,
     snapshot: Snapshot<L>,
+}
+
+/// Format 3's payload: no sleep state, no id counter.
+#[derive(Deserialize)]
+struct PayloadV3<L> {
+    law_type: String,
+    snapshot: SnapshotV3<L>,
+}
+
+#[derive(Deserialize)]
+struct SnapshotV3<L> {
+    particles: Particles,
+    walls: Vec<Wall>,
+    law: L,
+    params: SimParams,
+    time: f64,
+    step: u64,
+    forces_valid: bool,
+    max_overlap_ratio_seen: f64,
+    body_acceleration: [Vec<f64>; 2],
+}
+
+impl<L> PayloadV3<L> {
+    fn upgrade(self) -> Payload<L> {
+        let s = self.snapshot;
+        Payload {
+            law_type: self.law_type,
+            snapshot: Snapshot {
+                particles: s.particles,
+                walls: s.walls,
+                law: s.law,
+                params: s.params,
+                time: s.time,
+                step: s.step,
+                forces_valid: s.forces_valid,
+                max_overlap_ratio_seen: s.max_overlap_ratio_seen,
+                body_acceleration: s.body_acceleration,
+                sleep: None,
+                next_particle_id: 0,
+            },
+        }
+    }
 }
 
 /// Format 2's payload: no body-acceleration field.
@@ -103,6 +151,8 @@ impl<L> PayloadV2<L> {
                 forces_valid: s.forces_valid,
                 max_overlap_ratio_seen: s.max_overlap_ratio_seen,
                 body_acceleration: Default::default(),
+                sleep: None,
+                next_particle_id: 0,
             },
         }
     }
@@ -177,6 +227,8 @@ impl<L> PayloadV1<L> {
                 forces_valid: s.forces_valid,
                 max_overlap_ratio_seen: s.max_overlap_ratio_seen,
                 body_acceleration: Default::default(),
+                sleep: None,
+                next_particle_id: 0,
             },
         }
     }
@@ -268,6 +320,11 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
                     bincode::serde::decode_from_slice(body, config).map_err(decode_error)?;
                 (old.upgrade(), used)
             }
+            3 => {
+                let (old, used): (PayloadV3<L>, usize) =
+                    bincode::serde::decode_from_slice(body, config).map_err(decode_error)?;
+                (old.upgrade(), used)
+            }
             _ => bincode::serde::decode_from_slice(body, config).map_err(decode_error)?,
         };
         if used != body.len() {
@@ -283,7 +340,7 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
                 ),
             ));
         }
-        let s = payload.snapshot;
+        let mut s = payload.snapshot;
         let n = s.particles.len();
         let p = &s.particles;
         let lengths = [
@@ -306,6 +363,13 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
         if lengths.iter().any(|&l| l != n) {
             return Err(err(path, "inconsistent particle arrays"));
         }
+        let mut ids = s.particles.id.clone();
+        ids.sort_unstable();
+        if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+            return Err(err(path, format!("particle id {} is used twice", w[0])));
+        }
+        s.particles.restore_next_id(s.next_particle_id);
+        s.next_particle_id = s.particles.next_id();
         let [ax, ay] = &s.body_acceleration;
         if ax.len() != ay.len() || !(ax.is_empty() || ax.len() == n) {
             return Err(err(

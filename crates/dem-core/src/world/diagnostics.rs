@@ -16,6 +16,11 @@ pub struct StepStats {
     pub kernel: KernelStats,
     /// Whether the neighbour list was rebuilt.
     pub rebuilt: bool,
+    /// Whether drift, forces and kick ran fused, tile by tile (the last kick predicted that
+    /// no particle leaves the neighbour list), rather than as a drift pass and a force pass.
+    pub fused: bool,
+    /// Particle ranges (threads) the force pass was cut into.
+    pub ranges: usize,
 }
 
 /// The guard's report, the warnings and the last step's statistics.

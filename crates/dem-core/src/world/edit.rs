@@ -9,7 +9,7 @@ use crate::law::ContactLaw;
 use crate::neighbors::BroadPhase;
 use crate::params::{check_skin, SimParams};
 use crate::particles::{ParticleSpec, Particles};
-use crate::sleep::{Sleep, SleepParams};
+use crate::sleep::{Sleep, SleepParams, SleepState};
 
 use super::body_field::BodyAcceleration;
 use super::model::check_sleep_with_walls;
@@ -182,21 +182,35 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
     }
 
     /// Turns far-field sleeping on (`Some`) or off (`None`); see [`crate::sleep`]. A model
-    /// reduction: off by default, and not with moving walls. Everyone is awake after this
-    /// call. The sleep state is not part of snapshots.
+    /// reduction: off by default, and not with moving walls or a law with per-contact
+    /// history. Everyone is awake after this call. A snapshot carries the sleep state.
     pub fn set_sleep(&mut self, params: Option<SleepParams>) -> Result<(), DemError> {
         if let Some(p) = &params {
             p.validate()?;
-            if L::HAS_HISTORY {
-                return Err(DemError::Unsupported(
-                    "far-field sleeping with a contact law that keeps per-contact history",
-                ));
-            }
-            check_sleep_with_walls(true, &self.scene.walls)?;
+            self.check_sleep_allowed()?;
         }
         self.model.sleep = params.map(Sleep::new);
         self.invalidate(Stale::FORCES);
         Ok(())
+    }
+
+    /// The sleep state a snapshot kept (checked against the store, the law and the walls).
+    pub(super) fn restore_sleep(&mut self, state: SleepState) -> Result<(), DemError> {
+        state.validate(self.scene.particles.len())?;
+        self.check_sleep_allowed()?;
+        self.model.sleep = Some(Sleep::restore(state));
+        self.invalidate(Stale::FORCES);
+        Ok(())
+    }
+
+    /// Sleeping is refused with a law that keeps per-contact history and with moving walls.
+    fn check_sleep_allowed(&self) -> Result<(), DemError> {
+        if L::HAS_HISTORY {
+            return Err(DemError::Unsupported(
+                "far-field sleeping with a contact law that keeps per-contact history",
+            ));
+        }
+        check_sleep_with_walls(true, &self.scene.walls)
     }
 
     /// Replaces the contact law (validated with [`ContactLaw::validate`]; re-applies the

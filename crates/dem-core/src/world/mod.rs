@@ -8,7 +8,7 @@
 //! | `scene` | particles, walls, law, parameters | yes |
 //! | `clock` | time, step, whether the forces are valid, largest overlap seen | yes |
 //! | `neighbors` | the Verlet list | no (rebuilt) |
-//! | `model` | sleep, contact history, body-acceleration field | the body field only |
+//! | `model` | sleep, contact history, body-acceleration field | all but the contact history |
 //! | `work` | the step's scratch | no (derived) |
 //! | `diagnostics` | the guard's report, warnings, last step's counters | no |
 //!
@@ -114,13 +114,14 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         })
     }
 
-    /// Restores a world from a snapshot, body-acceleration field included; continuing it is
-    /// bit-identical to the run that saved it (for a memoryless law and with sleeping off; a
-    /// law's per-contact history is not saved, see [`ContactLaw::History`], nor is the sleep
-    /// state).
+    /// Restores a world from a snapshot, body-acceleration field and sleep state included;
+    /// continuing it is bit-identical to the run that saved it (for a memoryless law: a law's
+    /// per-contact history is not saved, see [`ContactLaw::History`], and a warning says so).
     pub fn from_snapshot(snapshot: Snapshot<L>, broad_phase: B) -> Result<Self, DemError> {
+        let mut particles = snapshot.particles;
+        particles.restore_next_id(snapshot.next_particle_id);
         let mut world = Self::with_broad_phase(
-            snapshot.particles,
+            particles,
             snapshot.walls,
             snapshot.law,
             snapshot.params,
@@ -144,6 +145,9 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         let [ax, ay] = &snapshot.body_acceleration;
         if !ax.is_empty() || !ay.is_empty() {
             world.set_body_acceleration(ax, ay)?;
+        }
+        if let Some(state) = snapshot.sleep {
+            world.restore_sleep(state)?;
         }
         world.clock = Clock {
             time: snapshot.time,
@@ -179,6 +183,8 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
             forces_valid: self.clock.forces_valid,
             max_overlap_ratio_seen: self.clock.max_overlap_ratio_seen,
             body_acceleration: self.model.body.xy.clone(),
+            sleep: self.model.sleep.as_ref().map(|s| s.state()),
+            next_particle_id: self.scene.particles.next_id(),
         }
     }
 
@@ -374,6 +380,11 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         );
         let p = &mut self.scene.particles;
         (p.fx, p.fy, p.torque) = saved;
-        StepStats { kernel, rebuilt }
+        StepStats {
+            kernel,
+            rebuilt,
+            fused: false,
+            ranges: self.work.partition.ranges(),
+        }
     }
 }

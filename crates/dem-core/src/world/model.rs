@@ -2,10 +2,9 @@
 //! and the body-acceleration field.
 //!
 //! What a [`Snapshot`](crate::snapshot::Snapshot) carries of it, said once: the body field
-//! (format 3 on); not the sleep state (a restored world has sleeping off until
-//! [`World::set_sleep`](crate::world::World::set_sleep)) and not the contact history (it
-//! restarts from zero, and [`World::from_snapshot`](crate::world::World::from_snapshot)
-//! warns for a law that has one).
+//! and the sleep state (format 3 on), not the contact history (it restarts from zero, and
+//! [`World::from_snapshot`](crate::world::World::from_snapshot) warns for a law that has
+//! one).
 
 use crate::contact_kernel::PairInput;
 use crate::error::DemError;

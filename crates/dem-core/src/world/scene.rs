@@ -1,5 +1,6 @@
 //! The scene and its clock: the state a [`Snapshot`](crate::snapshot::Snapshot) carries,
-//! together with the body-acceleration field of the model state (see `model.rs`).
+//! together with the body-acceleration field and the sleep state of the model state (see
+//! `model.rs`).
 
 use crate::params::SimParams;
 use crate::particles::Particles;

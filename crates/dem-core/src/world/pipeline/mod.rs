@@ -173,7 +173,12 @@ impl<H: Copy + Default + Send + Sync> StepWorkspace<H> {
         } else {
             NextDrift::StaysInList
         };
-        let stats = StepStats { kernel, rebuilt };
+        let stats = StepStats {
+            kernel,
+            rebuilt,
+            fused,
+            ranges: self.partition.ranges(),
+        };
         s.clock.tick(dt);
         s.diagnostics.last_stats = stats;
         let contacts = ContactSet {
