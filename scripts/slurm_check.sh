@@ -129,6 +129,8 @@ echo "bed snapshots identical between cluster and local"
 
 # 4. the fast preset (--fast): members side by side (--jobs 2) and one after the other on two
 # threads (--jobs 1 --threads 2) give the same summary outside provenance, which names the preset
+# (the quick beds run on one range whatever the pool: the thread split is tested in
+# tests/physics/t11_threads*.rs)
 for j in 2 1; do
   mkdir -p "$work/fast$j/beds" && cp "$work/local/beds/"*.snap "$work/fast$j/beds/"
 done

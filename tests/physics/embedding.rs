@@ -1,7 +1,6 @@
 //! What an embedding program reaches for, against closed forms and exact reruns: a kinematic
 //! wall (a piston at constant speed compressing a chain of disks), a body-acceleration field
-//! (a uniform one is changed gravity, bit for bit), `World: Clone` as an in-memory
-//! checkpoint, and particles added and removed without losing the others' contact history.
+//! (a uniform one is changed gravity, bit for bit), and particles added and removed without losing the others' contact history.
 
 use crate::common::*;
 use dem_core::prelude::*;
@@ -206,18 +205,9 @@ fn with_law_keeps_the_body_field() {
     assert_eq!((x.to_vec(), y.to_vec()), field);
 }
 
-#[test]
-fn a_clone_is_a_checkpoint_history_included() {
-    let mut a = small_bed(
-        CundallStrackLaw::paper_with_spring(),
-        Vector2::new(0.0, -9.81),
-    );
-    a.run(3000).unwrap();
-    let mut b = a.clone();
-    a.run(3000).unwrap();
-    b.run(3000).unwrap();
-    assert!(same_state(&a, &b));
-}
+// `World: Clone` as a checkpoint with history is tested where it can fail, against a
+// snapshot continuation that drops the history and differs:
+// `continuation::a_history_law_continues_from_a_clone_and_warns_from_a_snapshot`.
 
 /// A grain far from the others (resting alone 14 cm from the heap, index 0 so that the
 /// others are renumbered) is removed, or one is added far away, part way through a run with

@@ -6,6 +6,7 @@
 mod committed_campaign;
 mod committed_studies;
 mod common;
+mod continuation;
 mod cundall_strack;
 mod custom_law;
 mod embedding;
@@ -25,4 +26,5 @@ mod t05_single_grain;
 mod t06_friction;
 mod t11_determinism;
 mod t11_threads;
+mod t11_threads_scenes;
 mod wall_split;

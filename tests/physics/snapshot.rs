@@ -2,6 +2,7 @@
 
 use crate::common::*;
 use dem_core::prelude::*;
+use dem_core::snapshot::FORMAT_VERSION;
 use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
@@ -74,9 +75,9 @@ fn damaged_and_foreign_files_are_errors() {
             .unwrap_err()
             .to_string();
     assert!(e.contains("magic"), "{e}");
-    // a future version, and a format-3 payload labelled format 1 or 2 (the header decides
+    // a future version, and a current payload labelled format 1, 2 or 3 (the header decides
     // the decoder: a mislabelled file is an error, not a misread one)
-    for version in [4u32, 1, 2] {
+    for version in [FORMAT_VERSION + 1, 1, 2, 3] {
         let mut other = bytes.clone();
         other[8..12].copy_from_slice(&version.to_le_bytes());
         let e = Snapshot::<Pc04Law>::from_bytes(&other, p)
@@ -124,7 +125,10 @@ fn a_body_field_survives_a_snapshot_and_the_continuation_is_bit_identical() {
     let path = tmp("body_field.snap");
     first.snapshot().save(&path).unwrap();
     let bytes = std::fs::read(&path).unwrap();
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 3);
+    assert_eq!(
+        u32::from_le_bytes(bytes[8..12].try_into().unwrap()),
+        FORMAT_VERSION
+    );
     let loaded = Snapshot::<Pc04Law>::load(&path).unwrap();
     assert_eq!(loaded.body_acceleration[0].len(), 100);
     let mut resumed = World::from_snapshot(loaded, CellList::new()).unwrap();

@@ -2,8 +2,9 @@
 //! threads, gives the same bits everywhere — final positions, velocities and forces of every
 //! body, and every recorded sample (time series, Fig. 4 per-contact forces from the fast
 //! one-particle observation, Fig. 5 snapshots and a Fig. 1 picture from full observation) —
-//! for both integrators. The window includes the impact, so neighbour lists are rebuilt and
-//! both the fused and the unfused step paths are taken.
+//! for both integrators. The window includes the impact, so neighbour lists are rebuilt (the
+//! test asserts it). That 2 and 3 threads split the bed into that many ranges and take both
+//! the fused and the unfused step is asserted, step by step, in `t11_threads_scenes`.
 
 use dem_core::prelude::*;
 use dem_scenarios::bed_file::load_bed;

@@ -215,6 +215,10 @@ fn stripped(path: &Path) -> serde_json::Value {
     v
 }
 
+/// `--jobs 2` against `--jobs 1 --threads 2`: the jobs and the pool give the same member
+/// bits. The quick beds (about 800 grains) are below two ranges' worth of grains, so both
+/// run on one range: the thread split itself is carried by `tests/physics/t11_threads*.rs`
+/// on the 4 184-grain bed.
 #[test]
 fn jobs_are_bit_identical_and_compare_pairs_members() {
     let (a, b, c, cmp) = (tmp("jobs2"), tmp("jobs1"), tmp("dt4"), tmp("cmp"));
