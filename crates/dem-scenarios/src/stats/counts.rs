@@ -130,7 +130,7 @@ mod tests {
     fn run_level_ks_holds_its_size_where_the_pooled_one_does_not() {
         use rand::SeedableRng;
         let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-        let (trials, draws) = (100, 199);
+        let (trials, draws) = (1_000, 199);
         let (mut pooled_rejects, mut runs_rejects) = (0, 0);
         for _ in 0..trials {
             let runs = correlated_runs(&mut rng, 1.0);
@@ -143,14 +143,17 @@ mod tests {
             pooled_rejects += usize::from(ks_counts(&a, &b).expect("p") < 0.05);
             runs_rejects += usize::from(ks_runs_permuted(&pairs, draws).expect("p") < 0.05);
         }
-        // stationary by construction: a calibrated test rejects 5 % (binomial sd 2.2 %); the
-        // pooled test counts each force 11 times and rejects far more often
+        // stationary by construction: a calibrated test rejects 5 % (p < 0.05 at 199 draws
+        // is k ≤ 8 as far, a size of 4.5 %): 45 ± 6.6 of 1 000. The band [25, 72] holds a
+        // calibrated test 3 SD either way and fails one at 10 % nominal size (100 ± 9.5, 2.9 SD
+        // above 72) or one that never rejects (seed 7: 40 of 1 000); the pooled test counts each force 11 times and
+        // rejects far more often
         assert!(
-            runs_rejects <= 12,
+            (25..=72).contains(&runs_rejects),
             "run-level rejected {runs_rejects} of {trials}"
         );
         assert!(
-            pooled_rejects >= 80,
+            pooled_rejects >= 800,
             "pooled rejected only {pooled_rejects} of {trials}"
         );
         // a real change, forces 30 % larger at t3 in every run, is found at the resolution
@@ -166,5 +169,59 @@ mod tests {
             ks_runs_permuted(&pairs, draws)
         );
         assert_eq!(ks_runs_permuted(&pairs[..1], draws), None);
+    }
+
+    /// The exact permutation p of `pairs`: every one of the 2ⁿ swaps enumerated, the share
+    /// whose KS distance is at least the observed one.
+    fn enumerated_p(pairs: &[(&[u64], &[u64])]) -> f64 {
+        let split = |mask: usize| {
+            let pick = |second: bool| {
+                pool_counts(pairs.iter().enumerate().map(|(i, &(a, b))| {
+                    if ((mask >> i) & 1 == 1) != second {
+                        b
+                    } else {
+                        a
+                    }
+                }))
+            };
+            ks_distance(&pick(false), &pick(true))
+        };
+        let observed = split(0);
+        let swaps = 1usize << pairs.len();
+        let as_far = (0..swaps)
+            .filter(|&m| split(m) >= observed * (1.0 - 1e-12))
+            .count();
+        as_far as f64 / swaps as f64
+    }
+
+    #[test]
+    fn permutation_p_is_the_enumerated_one_on_small_ensembles() {
+        // three runs, each all in bin 0 at t2 and all in bin 1 at t3: D = 1. A swap of k runs
+        // gives D = |3 − 2k|/3, so only "none" and "all" (2 of 8) are as far: p = 1/4.
+        // Four such runs: 2 of 16, p = 1/8.
+        let (a, b): (&[u64], &[u64]) = (&[1, 0], &[0, 1]);
+        let draws = 99_999;
+        for (runs, exact) in [(3usize, 0.25), (4, 0.125)] {
+            let pairs = vec![(a, b); runs];
+            assert_eq!(enumerated_p(&pairs), exact);
+            let p = ks_runs_permuted(&pairs, draws).expect("p");
+            // Monte Carlo SD √(p(1−p)/draws) ≤ 0.0014: 4 SD
+            assert!(
+                (p - exact).abs() < 0.0055,
+                "{runs} runs: p {p}, exact {exact}"
+            );
+        }
+        // four runs of unequal sizes and shapes: the seeded draws estimate the enumerated p
+        let runs: [(&[u64], &[u64]); 4] = [
+            (&[5, 3, 1, 0], &[2, 4, 2, 1]),
+            (&[1, 1, 0, 0], &[0, 1, 1, 0]),
+            (&[7, 2, 2, 1], &[6, 3, 2, 2]),
+            (&[0, 2, 3, 1], &[1, 1, 2, 3]),
+        ];
+        let exact = enumerated_p(&runs);
+        assert!(exact > 0.1 && exact < 1.0, "{exact}");
+        let p = ks_runs_permuted(&runs, draws).expect("p");
+        let sd = (exact * (1.0 - exact) / draws as f64).sqrt();
+        assert!((p - exact).abs() < 4.0 * sd + 1e-5, "p {p}, exact {exact}");
     }
 }

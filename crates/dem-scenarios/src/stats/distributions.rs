@@ -223,4 +223,31 @@ mod tests {
         }
         assert!((incomplete_beta(2.0, 3.0, 0.4) - 0.5248).abs() < 1e-12);
     }
+
+    #[test]
+    fn ks_p_value_matches_the_kolmogorov_table() {
+        // Q_KS(λ) = 2 Σ (−1)^(k−1) exp(−2k²λ²): the table's 5 % and 1 % points, and
+        // Q_KS(1) = 1 − K(1) = 0.269 999 67 (Kolmogorov's distribution at 1)
+        let q = |lambda: f64| {
+            // equal samples of 10⁸: √n_e + 0.12 + 0.11/√n_e is √n_e to 2e-5 relative
+            let ne: f64 = 5e7;
+            let d = lambda / (ne.sqrt() + 0.12 + 0.11 / ne.sqrt());
+            ks_p_value(d, 100_000_000, 100_000_000)
+        };
+        assert!((q(1.358) - 0.050).abs() < 2e-4, "{}", q(1.358));
+        assert!((q(1.628) - 0.010).abs() < 1e-4, "{}", q(1.628));
+        assert!((q(1.0) - 0.269_999_67).abs() < 1e-6, "{}", q(1.0));
+        // Stephens' effective size, pinned: n_a = n_b = 8 gives n_e = 4 and λ = (2 + 0.12
+        // + 0.055) d, so d = 1.358/2.175 sits on the 5 % point; without the correction
+        // (λ = 2d = 1.2487) p would be 0.088, without the factor 2 of the series 0.025
+        let p = ks_p_value(1.358 / 2.175, 8, 8);
+        assert!((p - 0.050_03).abs() < 1e-4, "{p}");
+        // unequal samples: n_e = 12·36/48 = 9, λ = (3 + 0.12 + 0.11/3) d
+        let p = ks_p_value(1.628 / (3.12 + 0.11 / 3.0), 12, 36);
+        assert!((p - 0.009_98).abs() < 1e-4, "{p}");
+        // small λ: the shortcut returns 1, as the series does to 1e-5 at λ = 0.3
+        assert_eq!(ks_p_value(0.0, 50, 50), 1.0);
+        let p = ks_p_value(0.3 / (5.0 + 0.12 + 0.022), 50, 50);
+        assert!((p - 0.999_990_7).abs() < 1e-6, "{p}");
+    }
 }

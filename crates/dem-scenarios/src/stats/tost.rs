@@ -163,4 +163,37 @@ mod tests {
         // power at n = 30, SE 0.0055: 90 % CI half-width 0.0093 < 0.02
         assert!(at_zero as f64 / trials as f64 > 0.85, "power {at_zero}");
     }
+
+    #[test]
+    fn normal_tost_on_a_hand_worked_case() {
+        // dof = None (a bootstrap SE): normal quantiles. Mean 0.01, SE 0.02, δ = 0.05:
+        // p_lower = 1 − Φ(0.06/0.02 = 3) = 0.001 349 90, p_upper = Φ(−0.04/0.02 = −2)
+        // = 0.022 750 13; the 90 % interval 0.01 ± 1.644 854 × 0.02
+        let t = tost_from(0.01, 0.02, 40, None, 0.05).unwrap();
+        assert!((t.p_lower - 0.001_349_898).abs() < 1e-8, "{t:?}");
+        assert!((t.p_upper - 0.022_750_132).abs() < 1e-8, "{t:?}");
+        assert_eq!(t.p, t.p_upper);
+        assert!(t.equivalent);
+        assert!(
+            (t.ci90[0] - (0.01 - 1.644_853_627 * 0.02)).abs() < 1e-8,
+            "{t:?}"
+        );
+        assert!(
+            (t.ci90[1] - (0.01 + 1.644_853_627 * 0.02)).abs() < 1e-8,
+            "{t:?}"
+        );
+        // SD per pair = SE·√n; pairs for 80 % power (z₀.₉₅ + z₀.₉)² SE² n / δ²
+        assert!((t.sd - 0.02 * 40f64.sqrt()).abs() < 1e-12);
+        assert!((t.pairs_for_80_percent_power - 8.563_847 * 0.0004 * 40.0 / 0.0025).abs() < 1e-4);
+        // SE 0.03: p_upper = Φ(−4/3) = 0.091 211 22, not shown equivalent; a t with 5 dof
+        // would give P(T₅ ≤ −4/3) = 0.119 99, so the normal branch is the one taken
+        let t = tost_from(0.01, 0.03, 40, None, 0.05).unwrap();
+        assert!((t.p_upper - 0.091_211_22).abs() < 1e-7, "{t:?}");
+        assert!(!t.equivalent);
+        let t5 = tost_from(0.01, 0.03, 6, Some(5.0), 0.05).unwrap();
+        assert!((t5.p_upper - 0.119_99).abs() < 1e-4, "{t5:?}");
+        // non-finite or negative SE: no test
+        assert!(tost_from(0.0, -1.0, 5, None, 0.1).is_none());
+        assert!(tost_from(f64::NAN, 0.1, 5, None, 0.1).is_none());
+    }
 }
