@@ -288,6 +288,40 @@ mod tests {
         assert!(study.verdict.contains("Z"), "{}", study.verdict);
     }
 
+    /// Z with a scatter across the pairs (±0.4 % alternating, SE 0.001 512), so the t test
+    /// decides, not the zero-SE branch: shifts of −1.7 % and −1.8 % at ±2 % give t = 1.984
+    /// and 1.323 with 7 dof, p = 0.0438 (equivalent) and 0.1137 (not), and −5 % fails.
+    #[test]
+    fn the_t_test_decides_near_the_margin() {
+        let reference: Vec<BedState> = (1..=8)
+            .map(|s| bed(&format!("pc04_seed{s}"), 0.84, 4.0))
+            .collect();
+        let with_shift = |shift: f64| {
+            let candidate: Vec<BedState> = (1..=8)
+                .map(|s| {
+                    let wobble = if s % 2 == 0 { 0.004 } else { -0.004 };
+                    bed(&format!("pc04_seed{s}"), 0.84, 4.0 * (1.0 + shift + wobble))
+                })
+                .collect();
+            compare_beds(&reference, &candidate).observables[2]
+                .pooled
+                .unwrap()
+        };
+        let se = 0.004 * (8.0f64 / 7.0).sqrt() / 8.0f64.sqrt();
+        for (shift, p, equivalent) in [
+            (-0.017, 0.043_81, true),
+            (-0.018, 0.113_73, false),
+            (-0.05, 1.0, false),
+        ] {
+            let z = with_shift(shift);
+            approx::assert_relative_eq!(z.mean, shift, max_relative = 1e-9);
+            approx::assert_relative_eq!(z.se, se, max_relative = 1e-9);
+            assert_eq!(z.dof, Some(7.0));
+            assert!((z.p - p).abs() < 1e-4, "shift {shift}: {z:?}");
+            assert_eq!(z.equivalent, equivalent, "shift {shift}: {z:?}");
+        }
+    }
+
     #[test]
     fn unpaired_beds_are_left_out() {
         let reference = vec![bed("pc04_seed1", 0.84, 4.0)];

@@ -743,4 +743,266 @@ mod tests {
         assert!(o(0.03).with_floor(Some(0.05), 100).resolvable);
         assert!(!o(0.03).with_floor(None, 100).resolvable);
     }
+
+    use crate::reproduce::synthetic::{member, with_counts};
+
+    /// Reference and candidate members on the same beds and abscissae (the candidate at
+    /// 2 µs): `refs` and `cands` set one reading, per (v₀, value) pair.
+    fn hand_pairs(
+        values: &[(f64, f64, f64)],
+        set: fn(&mut MemberResult, f64),
+    ) -> (Vec<MemberResult>, Vec<MemberResult>) {
+        let (mut reference, mut candidate) = (Vec::new(), Vec::new());
+        for (k, &(v0, r, c)) in values.iter().enumerate() {
+            let mut a = member(Variant::Baseline, v0, k as u64 + 1, 0.0, 1e-6);
+            let mut b = member(Variant::Baseline, v0, k as u64 + 1, 0.0, 2e-6);
+            set(&mut a, r);
+            set(&mut b, c);
+            reference.push(a);
+            candidate.push(b);
+        }
+        (reference, candidate)
+    }
+
+    fn set_t_stop(m: &mut MemberResult, t: f64) {
+        m.summary.t_stop_s = t.is_finite().then_some(t);
+    }
+
+    /// t_stop on five hand-built pairs in two groups, and a sixth pair the candidate never
+    /// stops: the group means, the differences, the t test and the reference's scatter by hand.
+    #[test]
+    fn member_observable_on_hand_built_pairs() {
+        // 112 cm/s: reference 0.20, 0.22, 0.18 (mean 0.20), candidate +0.004, +0.002,
+        // +0.002: d = 0.02, 0.01, 0.01. 238 cm/s: reference 0.10, 0.12 (mean 0.11),
+        // candidate +0.0011, +0.0022: d = 0.01, 0.02
+        let (reference, candidate) = hand_pairs(
+            &[
+                (V112, 0.20, 0.204),
+                (V112, 0.22, 0.222),
+                (V112, 0.18, 0.182),
+                (2.38, 0.10, 0.1011),
+                (2.38, 0.12, 0.1222),
+                (2.38, 0.50, f64::NAN),
+            ],
+            set_t_stop,
+        );
+        let pairs = pairs(&reference, &candidate);
+        assert_eq!(pairs.len(), 6);
+        let obs = OBSERVABLES.iter().find(|o| o.key == "t_stop").unwrap();
+        let r = member_observable(obs, &pairs);
+        assert_eq!(r.left_out, 1);
+        // pooled d: mean 0.014, SD √(120e-6/4), SE 0.002 449 5; 4 dof; at δ = 0.02 the
+        // upper test has t = −2.449 49: p = P(T₄ ≤ −2.449 49) = 0.035 24, equivalent. A zero
+        // SE, or the normal law (p = 0.0072), would read otherwise
+        let t = r.pooled.expect("a test");
+        assert_eq!((t.n, t.dof), (5, Some(4.0)));
+        assert!((t.mean - 0.014).abs() < 1e-12, "{t:?}");
+        assert!((t.se - (30e-6f64 / 5.0).sqrt()).abs() < 1e-12, "{t:?}");
+        assert!((t.p_upper - 0.035_24).abs() < 1e-4, "{t:?}");
+        assert!(t.equivalent);
+        // per group: 0.013 33 ± 0.003 33 and 0.015 ± 0.005
+        let g = &r.per_group;
+        assert_eq!(g.len(), 2);
+        assert_eq!((g[0].n, g[1].n), (3, 2));
+        assert!((g[0].mean - 0.04 / 3.0).abs() < 1e-12 && (g[0].se - 1.0 / 300.0).abs() < 1e-12);
+        assert!((g[1].mean - 0.015).abs() < 1e-12 && (g[1].se - 0.005).abs() < 1e-12);
+        // the reference's own scatter, relative to its group mean: 112: 1.0, 1.1, 0.9
+        // (SS 0.02, 2 dof); 238: 0.909 09, 1.090 91 (SS 2/121, 1 dof): √((0.02 + 2/121)/3)
+        let sd: f64 = (0.02 + 2.0 / 121.0) / 3.0;
+        assert!(
+            (r.reference_run_sd.unwrap() - sd.sqrt()).abs() < 1e-12,
+            "{r:?}"
+        );
+        // uncorrelated pairs would need 8.5638 × 2 × 0.012 176 / 0.02² = 521 > 5: unresolvable
+        let need = r.decorrelated_pairs_for_80_percent_power.unwrap();
+        assert!((need - POWER_FACTOR * 2.0 * sd / 4e-4).abs() < 1e-9 && need > 500.0);
+        assert!(!r.resolvable);
+    }
+
+    /// An absolute observable (the PSD exponent) differs by c − r, its scatter unscaled.
+    #[test]
+    fn absolute_observable_and_its_floor() {
+        let set = |m: &mut MemberResult, e: f64| m.summary.psd_fits[0].exponent = e;
+        // d = 0.05, 0.03, 0.07, 0.05: mean 0.05, SD √(0.0008/3); reference 1.9, 2.0, 2.1,
+        // 2.0 (one group): SD √(0.02/3) = 0.081 65; 8.5638 × 2 × 0.006 667 / 0.01 = 11.4
+        // pairs > 4
+        let (reference, candidate) = hand_pairs(
+            &[
+                (V112, 1.9, 1.95),
+                (V112, 2.0, 2.03),
+                (V112, 2.1, 2.17),
+                (V112, 2.0, 2.05),
+            ],
+            set,
+        );
+        let obs = OBSERVABLES
+            .iter()
+            .find(|o| o.key == "psd_exponent")
+            .unwrap();
+        let r = member_observable(obs, &pairs(&reference, &candidate));
+        let t = r.pooled.unwrap();
+        assert!((t.mean - 0.05).abs() < 1e-12, "{t:?}");
+        assert!(
+            (t.se - (0.0008f64 / 3.0 / 4.0).sqrt()).abs() < 1e-12,
+            "{t:?}"
+        );
+        // upper t = (0.05 − 0.1)/0.008 165 = −6.12, 3 dof: p = 0.0044
+        assert!(
+            t.equivalent && t.p_upper < 0.005 && t.p_upper > 0.004,
+            "{t:?}"
+        );
+        assert!((r.reference_run_sd.unwrap() - (0.02f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert!(!r.resolvable);
+        // the same with a reference scatter a tenth as large: 0.114 pairs, resolvable
+        let (reference, candidate) = hand_pairs(
+            &[
+                (V112, 1.99, 2.04),
+                (V112, 2.0, 2.03),
+                (V112, 2.01, 2.08),
+                (V112, 2.0, 2.05),
+            ],
+            set,
+        );
+        let r = member_observable(obs, &pairs(&reference, &candidate));
+        assert!((r.reference_run_sd.unwrap() - (0.0002f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert!(r.resolvable);
+    }
+
+    /// Synthetic P(F) counts: `n` forces of a gamma law (shape 2, scale 5 mN: a peak at
+    /// 5 mN, an exponential tail), seeded.
+    fn gamma_counts(seed: u64, n: usize) -> Vec<u64> {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let f: Vec<f64> = (0..n)
+            .map(|_| {
+                let u: f64 = 1.0 - rng.random::<f64>();
+                let v: f64 = 1.0 - rng.random::<f64>();
+                -5e-3 * (u.ln() + v.ln())
+            })
+            .collect();
+        crate::analysis::force_pdf::force_counts(&f)
+    }
+
+    /// F*'s change on hand-built ensembles: the candidate's counts the reference's (no change
+    /// in any resample: zero SE), then shifted up by 4 bins (F* + 2 mN exactly: the
+    /// breakpoint scan and its fit move with the bins). Doubled counts would not do: the
+    /// tail's end is where a bin falls below 10 counts, so F* depends on the counts too.
+    #[test]
+    fn ensemble_f_star_on_hand_built_counts() {
+        let runs = 12;
+        let build = |shift: usize, scale: u64, v0: f64| {
+            let (mut reference, mut candidate) = (Vec::new(), Vec::new());
+            for k in 0..runs {
+                let c = gamma_counts(k as u64, 3_000);
+                let mut shifted = vec![0u64; shift];
+                shifted.extend(c.iter().map(|x| x * scale));
+                let t = [T2_S, T3_S];
+                let a = member(Variant::Baseline, v0, k as u64 + 1, 0.0, 1e-6);
+                let b = member(Variant::Baseline, v0, k as u64 + 1, 0.0, 2e-6);
+                reference.push(with_counts(a, &t, &[c.clone(), c.clone()]));
+                candidate.push(with_counts(b, &t, &[shifted.clone(), shifted]));
+            }
+            (reference, candidate)
+        };
+        let (reference, candidate) = build(0, 1, V112);
+        let (n, t, floor) = ensemble_f_star(&pairs(&reference, &candidate), T2_S, 0.05);
+        assert_eq!(n, runs);
+        let t = t.expect("a test");
+        assert_eq!((t.mean, t.se, t.dof), (0.0, 0.0, None));
+        assert!(t.equivalent);
+        // the reference's own F* scatter over resampled runs is not zero
+        assert!(floor.is_some_and(|sd| sd > 0.0), "{floor:?}");
+        assert!(
+            ensemble_f_star(&pairs(&reference, &candidate), T2_S, 0.05)
+                .1
+                .unwrap()
+                .p
+                == 0.0
+        );
+        let (reference, candidate) = build(4, 1, V112);
+        let pooled: Vec<Vec<u64>> = reference
+            .iter()
+            .map(|r| r.force_counts[0].counts.clone())
+            .collect();
+        let f_ref = crossover_breakpoint(&bins_from_counts(&pool_counts(
+            pooled.iter().map(|c| c.as_slice()),
+        )))
+        .expect("F*");
+        let (_, t, floor2) = ensemble_f_star(&pairs(&reference, &candidate), T3_S, 0.05);
+        let t = t.expect("a test");
+        assert!((t.mean - 2.0 / f_ref).abs() < 1e-12, "{t:?} F* {f_ref}");
+        // each resample reads 2 mN over its own reference F*: an SE above zero, normal law
+        assert!(t.se > 0.0 && t.dof.is_none(), "{t:?}");
+        assert_eq!(floor, floor2, "the floor reads the reference alone");
+        // only the 112 cm/s baseline counts; below 10 pairs there is no test
+        let (reference, candidate) = build(0, 1, 2.38);
+        assert_eq!(
+            ensemble_f_star(&pairs(&reference, &candidate), T2_S, 0.05),
+            (0, None, None)
+        );
+        let (reference, candidate) = build(0, 1, V112);
+        let nine = pairs(&reference, &candidate)[..9].to_vec();
+        assert_eq!(ensemble_f_star(&nine, T2_S, 0.05), (9, None, None));
+    }
+
+    /// The whole comparison on hand-built campaigns: t_stop shifted with a large scatter
+    /// (not shown equivalent, not resolvable), z_f shifted 0.5 % with a small one (equivalent,
+    /// resolvable), every other member observable identical (zero SE, decided by the mean),
+    /// F* with no counts (no test).
+    #[test]
+    fn compare_on_hand_built_campaigns() {
+        let (mut reference, mut candidate) = (Vec::new(), Vec::new());
+        for k in 0..12u64 {
+            let wobble = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let mut a = member(Variant::Baseline, V112, k + 1, 0.0, 1e-6);
+            let mut b = member(Variant::Baseline, V112, k + 1, 0.0, 2e-6);
+            a.summary.t_stop_s = Some(0.2 + 0.04 * wobble);
+            b.summary.t_stop_s = Some((0.2 + 0.04 * wobble) * 1.015 + 0.006 * wobble);
+            a.summary.depth_final_m = 0.1 + 1e-5 * wobble;
+            b.summary.depth_final_m = 0.1005 + 1e-5 * wobble + 2e-5 * (k % 3) as f64;
+            reference.push(a);
+            candidate.push(b);
+        }
+        // a candidate member with no partner is not paired
+        candidate.push(member(Variant::Baseline, V112, 99, 0.0, 2e-6));
+        let c = compare("dt2us", &reference, &candidate, false);
+        assert_eq!((c.pairs, c.dt_s), (12, 2e-6));
+        let get = |key: &str| c.observables.iter().find(|o| o.key == key).unwrap();
+        let t_stop = get("t_stop");
+        let t = t_stop.pooled.unwrap();
+        assert!(t.se > 0.0 && !t.equivalent, "{t:?}");
+        assert!(!t_stop.resolvable);
+        let z = get("depth_final");
+        let tz = z.pooled.unwrap();
+        assert!(
+            (tz.mean - 0.0052).abs() < 2e-4 && tz.se > 0.0 && tz.equivalent,
+            "{tz:?}"
+        );
+        assert!(z.resolvable);
+        let psd = get("psd_exponent");
+        assert_eq!(psd.pooled.unwrap().se, 0.0);
+        assert!(psd.pooled.unwrap().equivalent && psd.resolvable);
+        let f2 = get("f_star_t2");
+        assert!(f2.pooled.is_none() && !f2.resolvable);
+        // the pre-registered verdict fails on t_stop and on what the members never measured
+        // (no P(F): ⟨F⟩, contacts and F* untested); over the resolvable observables (those
+        // left out) the candidate passes
+        assert!(!c.every.passes);
+        let untested = [
+            "mean_force_t2",
+            "mean_force_t3",
+            "contacts_t2",
+            "contacts_t3",
+        ];
+        for key in untested {
+            assert!(get(key).pooled.is_none() && !get(key).resolvable, "{key}");
+        }
+        let mut failing = vec!["t_stop"];
+        failing.extend(untested);
+        failing.extend(["f_star_t2", "f_star_t3"]);
+        assert_eq!(c.every.failing, failing);
+        assert!(c.resolvable.passes, "{:?}", c.resolvable);
+        // max_overlap_ratio never decides, whatever its value
+        assert!(!get("max_overlap_ratio").decides);
+    }
 }

@@ -31,5 +31,7 @@ pub mod plan;
 pub mod provenance;
 pub mod result;
 pub mod sensitivity;
+#[cfg(test)]
+pub(crate) mod synthetic;
 pub mod table;
 pub mod variant;
