@@ -10,6 +10,8 @@
 mod alpha;
 mod context;
 mod criteria;
+#[cfg(test)]
+mod rows_tests;
 pub mod schema;
 mod speeds;
 mod variants;
