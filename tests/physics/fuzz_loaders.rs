@@ -171,7 +171,8 @@ fn snapshot_loader_never_panics() {
         ];
         let c = rng.random_range(0..13);
         columns.into_iter().nth(c).unwrap()[i] = v;
-        if rng.random_range(0..8) == 0 {
+        let short = rng.random_range(0..8) == 0;
+        if short {
             s.particles.species.pop();
         }
         let b = s.to_bytes().unwrap();
@@ -180,10 +181,32 @@ fn snapshot_loader_never_panics() {
                 .map_err(|e| e.to_string())
                 .and_then(|s| World::from_snapshot(s, CellList::new()).map_err(|e| e.to_string()))
         });
+        // what must be refused, judged here and not by the loader's own validation (which
+        // `World::from_snapshot` has already run): a column shorter than the others, a
+        // non-finite state, mass or size, and a radius, mass or inertia that is not positive
+        let state_or_size = [0, 1, 2, 3, 4, 8, 9, 11].contains(&c);
+        let positive = [8, 9, 11].contains(&c);
+        let must_refuse = short || (state_or_size && !v.is_finite()) || (positive && v <= 0.0);
+        assert!(
+            !(must_refuse && world.is_ok()),
+            "column {c} of particle {i} = {v} (species short: {short}) was loaded"
+        );
         if let Ok(w) = world {
-            w.particles()
-                .validate()
-                .expect("a loaded snapshot passes validation");
+            let p = w.particles();
+            for col in [
+                &p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.radius, &p.mass, &p.inertia,
+            ] {
+                assert!(
+                    col.iter().all(|x| x.is_finite()),
+                    "column {c} = {v} loaded non-finite"
+                );
+            }
+            assert!(p
+                .radius
+                .iter()
+                .chain(&p.mass)
+                .chain(&p.inertia)
+                .all(|&x| x > 0.0));
         }
     }
 }

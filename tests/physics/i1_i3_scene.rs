@@ -67,6 +67,8 @@ fn i1_bed_preparation_reaches_rest() {
     let top = m.surface.half_bulk_m;
     let layers = (top / layer).floor() as usize;
     assert!(layers >= 5, "{layers} layers below the surface");
+    // per layer (grains, large grains), for the joint checks after the loop
+    let mut counts: Vec<(f64, f64)> = Vec::new();
     for k in 0..layers {
         let (lo, hi) = (k as f64 * layer, (k + 1) as f64 * layer);
         let in_layer: Vec<usize> = (0..p.len())
@@ -83,7 +85,36 @@ fn i1_bed_preparation_reaches_rest() {
             (f - large).abs() < 3.0 * sigma,
             "large fraction {f:.3} in layer {lo:.3}-{hi:.3} m ({n} grains), overall {large:.3} ± {sigma:.3}"
         );
+        counts.push((n, n_large));
     }
+    // 3σ per layer alone lets a steady trend through (each layer 2σ off, the top rich and
+    // the bottom poor). Segregation is such a trend, so two joint checks that an unsegregated
+    // (binomial) bed passes: the layers' z² sum within the χ² law's mean + 3 SD (L + 3√(2L),
+    // about its 99 % point for 5–7 layers), and the upper half of the layers against the
+    // lower half within 2.5 σ of their difference (two-sided 1.2 %), which sees a trend
+    // of about 1σ per layer
+    let z2: f64 = counts
+        .iter()
+        .map(|&(n, nl)| (nl / n - large).powi(2) / (large * (1.0 - large) / n))
+        .sum();
+    let l = layers as f64;
+    assert!(
+        z2 < l + 3.0 * (2.0 * l).sqrt(),
+        "Σz² = {z2:.2} over {layers} layers"
+    );
+    let half = |part: &[(f64, f64)]| {
+        let (n, nl) = part
+            .iter()
+            .fold((0.0, 0.0), |(a, b), &(n, nl)| (a + n, b + nl));
+        (n, nl / n)
+    };
+    let ((n_lo, f_lo), (n_hi, f_hi)) = (half(&counts[..layers / 2]), half(&counts[layers / 2..]));
+    let sigma_diff = (large * (1.0 - large) * (1.0 / n_lo + 1.0 / n_hi)).sqrt();
+    assert!(
+        (f_hi - f_lo).abs() < 2.5 * sigma_diff,
+        "large fraction {f_hi:.3} above, {f_lo:.3} below (± {sigma_diff:.3})"
+    );
+    eprintln!("segregation: Σz² = {z2:.2} over {layers} layers, halves {f_lo:.3} / {f_hi:.3} ± {sigma_diff:.3}");
 }
 
 #[test]
@@ -186,9 +217,12 @@ fn drop_records_and_reports_bad_input() {
     );
 }
 
-/// The drop is generic over the contact law: `with_law` under the bed's own law is `new`, bit
-/// for bit; under PC04's law plus a Cundall–Strack spring it launches the same way (the
-/// impact speed is set before any contact) and then follows another trajectory.
+/// The drop is generic over the contact law and runs under the law it is given: `with_law`
+/// under the bed's own law is `new`, bit for bit; under another PC04 law (two-sided damping)
+/// it is `new` with that damping asked for, bit for bit, and not the bed's-law run (so the
+/// law argument is what runs, not the bed's); under PC04's law plus a Cundall–Strack spring
+/// it launches the same way (the impact speed is set before any contact, bit for bit) and
+/// then follows another trajectory.
 #[test]
 fn a_drop_runs_under_any_law() {
     let cfg = DropConfig {
@@ -197,16 +231,38 @@ fn a_drop_runs_under_any_law() {
         picture_times_s: vec![],
         ..DropConfig::default()
     };
-    let mut plain = DropRun::new(copy(bed()), cfg.clone()).unwrap();
-    plain.run(&mut Silent).unwrap();
-    let mut same = DropRun::with_law(copy(bed()), Pc04Law::paper(), cfg.clone()).unwrap();
-    same.run(&mut Silent).unwrap();
+    let run = |mut d: DropRun<_>| {
+        d.run(&mut Silent).unwrap();
+        d
+    };
+    let plain = run(DropRun::new(copy(bed()), cfg.clone()).unwrap());
+    let same = run(DropRun::with_law(copy(bed()), Pc04Law::paper(), cfg.clone()).unwrap());
     assert_eq!(plain.record().samples, same.record().samples);
+    assert_eq!(*same.world().law(), Pc04Law::paper());
+    // another law through with_law is what `new` runs when that law's damping is asked for
+    let two_sided = Pc04Law {
+        normal_damping: NormalDamping::TwoSided,
+        ..Pc04Law::paper()
+    };
+    let other = run(DropRun::with_law(copy(bed()), two_sided, cfg.clone()).unwrap());
+    let asked = DropConfig {
+        normal_damping: Some(NormalDamping::TwoSided),
+        ..cfg.clone()
+    };
+    let asked = run(DropRun::new(copy(bed()), asked).unwrap());
+    assert_eq!(*other.world().law(), two_sided);
+    assert_eq!(other.record().samples, asked.record().samples);
+    assert_ne!(other.record().samples, plain.record().samples);
     let mut cs =
         DropRun::with_law(copy(bed()), CundallStrackLaw::paper_with_spring(), cfg).unwrap();
     cs.run(&mut Silent).unwrap();
     let v = cs.record().impact_speed_m_per_s.unwrap();
     assert!((v / 2.38 - 1.0).abs() < 1e-3, "impact speed {v}");
+    assert_eq!(
+        v.to_bits(),
+        plain.record().impact_speed_m_per_s.unwrap().to_bits(),
+        "the launch does not depend on the law"
+    );
     let (a, b) = (plain.record(), cs.record());
     assert_eq!(a.samples.len(), b.samples.len());
     assert!(

@@ -61,6 +61,23 @@ fn every_simd_path_gives_the_same_bits() {
     simd::force(None).unwrap();
     assert_eq!(simd::active(), SimdPath::detected());
     eprintln!("bit-identical paths on this CPU: {compared:?}");
+    // the claim needs two paths compared: on an x86-64 CPU with AVX2 (every CI machine of
+    // this project) the AVX2 path, and AVX-512 where the CPU has it, must have been among
+    // them, read from the CPU here and not from `supported()`; elsewhere only the generic
+    // path exists and the test says so
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            assert!(compared.contains(&SimdPath::Avx2), "{compared:?}");
+            assert!(compared.len() >= 2, "{compared:?}");
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            assert!(compared.contains(&SimdPath::Avx512), "{compared:?}");
+        }
+    }
+    if compared.len() < 2 {
+        eprintln!("only the generic path exists on this CPU: nothing else to compare");
+    }
     // a path the CPU lacks is refused, not run
     for path in SimdPath::ALL.into_iter().filter(|p| !p.supported()) {
         assert!(simd::force(Some(path)).is_err());

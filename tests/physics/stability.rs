@@ -1,8 +1,9 @@
 //! Stability where methods fail (issue: speed against accuracy, item 7). On the committed,
 //! settled 4 184-grain bed, each integrator is driven just below and just past the time step
-//! where it fails (measured: half-step Verlet runs clean at 90 µs and fails at 100 µs,
-//! predicted-velocity Verlet runs clean at 60 µs and fails at 70 µs — below the 83 µs binary
-//! limit of the guard, which therefore warns); past it the run must stop with an error naming
+//! where it fails (measured: half-step Verlet runs without an error at 90 µs, the bed heated
+//! but bounded, and fails at 100 µs; predicted-velocity Verlet runs at 60 µs and fails at
+//! 70 µs — below the 83 µs binary limit of the guard, which therefore warns; each stays at
+//! rest by I1's criterion only at a much smaller step); past it the run must stop with an error naming
 //! particles, step and time, and no step before that may hand out a non-finite number. Far-
 //! field sleeping is pushed past its validity the same way: grains the projectile meets must
 //! wake, and a wake speed nothing can reach must stop the run, not let it pass through.
@@ -66,21 +67,35 @@ fn assert_stopped_with_names(err: Option<DemError>) {
     assert!(msg.contains("step") && msg.contains("t = "), "{msg}");
 }
 
+/// I1's criterion of a bed at rest: KE per grain below 1e-4 m₁ g d₁ = 2.2e-10 J (the
+/// committed bed starts at 0.95e-10 J).
+const AT_REST_J: f64 = 1e-4 * dem_scenarios::grains::M1_G_D1;
+
 #[test]
 fn half_step_verlet_past_its_limit_stops_and_below_it_runs_clean() {
     assert_stopped_with_names(run_bed(Integrator::HalfStepVelocity, 100.0).0);
+    // just below the limit it runs without an error and stays bounded, but not at rest: the
+    // step heats the bed (KE/N grows with dt, measured 1.5e-10 J at 30 µs, 1.4e-9 at 40,
+    // 2.5e-8 at 80 and 3.7e-7 J at 90 µs, grain speeds of ~0.1 m/s). The bound 5e-7 J
+    // (0.23 m₁ g d₁) holds that; the 1e-6 J it had let the bed heat 2.7× more
     let (err, ke) = run_bed(Integrator::HalfStepVelocity, 90.0);
     assert!(err.is_none(), "{err:?}");
-    // the bed stays at rest: KE per grain far below m₁ g d₁ = 2.2e-6 J
-    assert!(ke < 1e-6, "KE/N = {ke:e} J");
+    assert!(ke < 5e-7, "KE/N = {ke:e} J");
+    // at 30 µs the bed stays at rest by I1's criterion
+    let (err, ke) = run_bed(Integrator::HalfStepVelocity, 30.0);
+    assert!(err.is_none() && ke < AT_REST_J, "KE/N = {ke:e} J ({err:?})");
 }
 
 #[test]
 fn predicted_velocity_verlet_past_its_limit_stops_and_below_it_runs_clean() {
     assert_stopped_with_names(run_bed(Integrator::PredictedVelocity, 70.0).0);
+    // bounded but heated just below the limit (measured 1.6e-7 J at 60 µs, 1.5e-9 J at
+    // 20 µs); at rest by I1's criterion only at a few µs (1.1e-10 J at 5 µs)
     let (err, ke) = run_bed(Integrator::PredictedVelocity, 60.0);
     assert!(err.is_none(), "{err:?}");
-    assert!(ke < 1e-6, "KE/N = {ke:e} J");
+    assert!(ke < 2.5e-7, "KE/N = {ke:e} J");
+    let (err, ke) = run_bed(Integrator::PredictedVelocity, 5.0);
+    assert!(err.is_none() && ke < AT_REST_J, "KE/N = {ke:e} J ({err:?})");
 }
 
 #[test]

@@ -71,6 +71,12 @@ fn hertz_mindlin_bed_and_drop_write_the_pc04_outputs() {
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["status"], "completed");
+    // the bed's own law, named with the file's parameters (a silent PC04 drop would read
+    // "PC04 (normal damping on loading)")
+    assert_eq!(
+        summary["law"],
+        "Hertz-Mindlin (E = 2.000e8 Pa, nu = 0.3, e = 0.6, mu = 0.28)"
+    );
     assert!((summary["v_impact_m_per_s"].as_f64().unwrap() - 1.0).abs() < 1e-3);
     for f in [
         "timeseries.csv",

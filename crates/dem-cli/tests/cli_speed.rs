@@ -57,35 +57,46 @@ fn bench_reports_the_issue_keys() {
     // (100 warm-up + 200) run here through the library end in the same bits
     let (mut world, _) =
         dem_scenarios::bed_file::load_bed(&repo().join(BED), None).expect("the bed loads");
-    let step0 = world.step_count();
     let rebuilds0 = {
         world.run(100).unwrap();
         world.neighbors().rebuilds()
     };
+    let timed_here = std::time::Instant::now();
     world.run(200).unwrap();
+    let library_wall = timed_here.elapsed().as_secs_f64();
     assert_eq!(v["steps_taken"], 300);
-    assert_eq!(world.step_count() - step0, 300);
-    let crc = format!(
-        "{:08x}",
-        crc32fast::hash(&world.snapshot().to_bytes().unwrap())
-    );
-    assert_eq!(v["final_state_crc32"], crc.as_str(), "{v}");
+    let crc_of = |w: &dem_core::world::World<dem_core::law::Pc04Law>| {
+        format!("{:08x}", crc32fast::hash(&w.snapshot().to_bytes().unwrap()))
+    };
+    assert_eq!(v["final_state_crc32"], crc_of(&world).as_str(), "{v}");
     assert_eq!(
         v["rebuilds"].as_u64(),
         Some(world.neighbors().rebuilds() - rebuilds0),
         "rebuilds during the timed steps"
     );
-    // the timed steps lie inside the process's life: the rate is at least the one the
-    // process's own wall time gives for 4184 bodies x 200 steps
+    // the CRC tells the step count apart: one step more is another state (so the equal CRC
+    // above says 300 steps, not the test's own count)
+    world.run(1).unwrap();
+    assert_ne!(v["final_state_crc32"], crc_of(&world).as_str());
+    // the rate is the steps over the timed wall, and that wall covers the 200 steps: the
+    // same steps run here took `library_wall`; a bench that timed only its last step (or
+    // a tenth of them) would report under a twentieth of it. The factor 20 leaves room for
+    // the bench's 2 threads and a loaded machine; it is a bound on what was timed, not a
+    // speed
     let wall = v["wall_time_s"].as_f64().unwrap();
     assert!(
         wall > 0.0 && wall <= process_wall,
         "{wall} s vs process {process_wall} s"
     );
-    let rate = v["particle_steps_per_s"].as_f64().unwrap();
     assert!(
-        rate >= 4184.0 * 200.0 / process_wall,
-        "{rate} with {process_wall} s"
+        wall >= library_wall / 20.0,
+        "{wall} s timed for 200 steps that took {library_wall} s here"
+    );
+    let rate = v["particle_steps_per_s"].as_f64().unwrap();
+    let n = v["particles"].as_f64().unwrap();
+    assert!(
+        (rate * wall / (n * 200.0) - 1.0).abs() < 1e-9,
+        "{rate} with {wall} s"
     );
     // what a speed figure needs beside it
     for key in ["simd_path", "cpu_model", "integrator", "build"] {

@@ -338,7 +338,12 @@ mod tests {
         let c = kin(1e-6, 0.0, 1e-3);
         let mut s = TangentialSpring::default();
         let f = law.force_with_history(&c, &mut s, 1e-6);
-        let s_t = 8.0 * law.effective_shear_modulus() * (1.14e-3f64 * 1e-6).sqrt();
+        // glass, E = 63 GPa, ν = 0.23, by hand: G = E/(2(1 + ν)) = 25.609 756 GPa,
+        // G* = G/(2(2 − ν)) = 7.234 394 GPa, E* = E/(2(1 − ν²)) = 33.259 424 GPa; with
+        // R* = 1.14 mm and δ = 1 µm, S_t = 8 G* √(R* δ) = 1.954 090 MN/m
+        assert!((law.effective_shear_modulus() / 7_234_394_377.842_083 - 1.0).abs() < 1e-12);
+        assert!((law.effective_modulus() / 33_259_423_503.325_94 - 1.0).abs() < 1e-12);
+        let s_t = 1_954_090.138_287_539;
         assert!((s.stretch_m - 1e-9).abs() < 1e-24);
         assert!((f.tangential / (-s_t * 1e-9) - 1.0).abs() < 1e-12, "{f:?}");
         for _ in 0..10_000 {

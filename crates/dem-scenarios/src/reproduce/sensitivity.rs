@@ -373,9 +373,18 @@ mod tests {
         assert!(s.resolved && s.resolved_bonferroni);
         // one comparison: Bonferroni is the plain two-sided t quantile, 2.093 at 19 dof
         assert!((critical_t - 2.093).abs() < 1e-3, "{critical_t}");
-        // factor to PC04: 0.0064 = α(p0) f^e with α(p0) the levels' geometric mean
-        let a0 = (s.levels[0].alpha_s_per_cm.mean * s.levels[1].alpha_s_per_cm.mean).sqrt();
-        assert!((a0 * s.factor_for_pc04.powf(e) - 0.0064).abs() < 1e-12);
+        // factor to PC04, by hand: the levels' mean α are 0.0045·0.5^0.3·1.25 = 0.004 568 920
+        // (the beds' mean factor 1.25) and 0.0045·2^0.3·1.250 025 = 0.006 924 980 (the ±1 %
+        // scatter, 11 runs up and 9 down on the beds 1.1 and 1.3, 9 and 11 on 1.2 and 1.4);
+        // their geometric mean 0.005 624 916, and 0.0064 = 0.005 624 916 · f^0.3 gives
+        // f = 1.537 729 (the arithmetic mean of the levels would give 1.431 557)
+        assert!((s.levels[0].alpha_s_per_cm.mean - 0.004_568_919_729_5).abs() < 1e-14);
+        assert!((s.levels[1].alpha_s_per_cm.mean - 0.006_924_979_563_1).abs() < 1e-14);
+        assert!(
+            (s.factor_for_pc04 - 1.537_729_241_676_6).abs() < 1e-10,
+            "{}",
+            s.factor_for_pc04
+        );
     }
 
     #[test]
