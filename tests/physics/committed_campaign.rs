@@ -2,7 +2,8 @@
 //! one at full strength (`docs/results/reproduction_fast/`) and the sensitivity study
 //! (`docs/results/sensitivity/`) — are re-derivable from a clone:
 //! every member the plan names is there (the figure run compressed), and collecting them
-//! gives the committed `summary.json` outside `provenance`, bit for bit.
+//! gives the committed `summary.json` outside `provenance`, bit for bit, and the committed
+//! `README.md` (with the committed provenance), line for line.
 
 use std::path::Path;
 
@@ -67,12 +68,23 @@ fn the_sensitivity_campaign_is_committed_whole_and_recollects() {
             m.id
         );
     }
-    let summary = dem_scenarios::reproduce::sensitivity::summarize_sensitivity(
+    let mut summary = dem_scenarios::reproduce::sensitivity::summarize_sensitivity(
         &plan,
         &results,
         Provenance::default(),
     );
-    assert_is_the_committed_summary(&dir, serde_json::to_value(summary).unwrap());
+    assert_is_the_committed_summary(&dir, serde_json::to_value(&summary).unwrap());
+    // the README from it, with the committed provenance (the real run's machine and dates)
+    let text = std::fs::read_to_string(dir.root.join("summary.json")).unwrap();
+    let committed: dem_scenarios::reproduce::sensitivity::SensitivitySummary =
+        serde_json::from_str(&text).unwrap();
+    summary.provenance = committed.provenance;
+    let readme = dem_cli::sensitivity_report::readme(&summary, "fig_sensitivity");
+    let committed_readme = std::fs::read_to_string(dir.root.join("README.md")).unwrap();
+    assert!(
+        readme == committed_readme,
+        "docs/results/sensitivity/README.md no longer regenerates"
+    );
 }
 
 fn recollects(folder: &str) {
@@ -83,7 +95,8 @@ fn recollects(folder: &str) {
         "the figure run holds its data"
     );
     let summary = summarize_campaign(&plan, &results, Provenance::default());
-    assert_is_the_committed_summary(&dir, serde_json::to_value(summary).unwrap());
+    assert_is_the_committed_summary(&dir, serde_json::to_value(&summary).unwrap());
+    crate::committed_studies::assert_summary_readme_regenerates(&dir.root, summary);
 }
 
 /// The campaign's plan and every member's result, asserting that none is missing.
@@ -139,14 +152,16 @@ fn subsets_and_all(runs: &[Vec<u64>], f: impl Fn(&[u64]) -> Option<f64>) -> (f64
 
 #[test]
 fn the_likelihood_f_star_of_five_runs_estimates_that_of_fifty() {
-    // issue 16, item 4: on the committed ensembles of 50 runs, ten disjoint 5-run subsets
-    // average to the 50-run F* (within 3 SE) with the likelihood estimator at every speed;
-    // the breakpoint estimator (10-count cut) reads them low at some
+    // issue 16, item 4: on the committed ensembles of 50 runs (the first 50 where a speed
+    // has more), ten disjoint 5-run subsets average to the 50-run F* (within 3 SE) with the
+    // likelihood estimator at every such speed (listed below: the 1 µs campaign has 50 runs
+    // at 112 cm/s only); the breakpoint estimator (10-count cut) reads them low at some
     use dem_scenarios::analysis::force_pdf::crossover_breakpoint;
     use dem_scenarios::analysis::force_tail::crossover_likelihood;
     use dem_scenarios::reproduce::ensemble::{bins_from_counts, pool_counts};
     use dem_scenarios::reproduce::plan::Variant;
     let mut breakpoint_low = 0;
+    let mut checked: Vec<(&str, f64)> = Vec::new();
     for folder in [
         "docs/results/reproduction",
         "docs/results/reproduction_fast",
@@ -174,11 +189,24 @@ fn the_likelihood_f_star_of_five_runs_estimates_that_of_fifty() {
                 ml.0, ml.1, ml.2, bp.0, bp.1, bp.2
             );
             assert!((ml.0 - ml.2).abs() < 3.0 * ml.1, "{folder} {v0}: {ml:?}");
+            checked.push((folder, v0));
             if bp.2 - bp.0 > 3.0 * bp.1 {
                 breakpoint_low += 1;
             }
         }
     }
+    // what "every speed" covers: the speeds with 50 runs, which in the 1 µs campaign is
+    // 112 cm/s alone (5 runs elsewhere), in the fast one 112, 238, 300 and 400 cm/s
+    assert_eq!(
+        checked,
+        [
+            ("docs/results/reproduction", 1.12),
+            ("docs/results/reproduction_fast", 1.12),
+            ("docs/results/reproduction_fast", 2.38),
+            ("docs/results/reproduction_fast", 3.0),
+            ("docs/results/reproduction_fast", 4.0),
+        ]
+    );
     assert!(
         breakpoint_low >= 1,
         "the breakpoint estimator's dependence on the pool is gone"

@@ -1,4 +1,6 @@
-//! The `--fast` preset rests on the committed equivalence study: its step and integrator are
+//! The `--fast` preset rests on the equivalence study recomputed here from the committed
+//! members (`committed_studies::recomputed_coarse_dt_study`, which also asserts that it is the
+//! committed `equivalence.json` the preset names as its evidence): its step and integrator are
 //! those of a candidate there that holds every reference member and passes every observable
 //! the ensemble can resolve; the study's selection over those observables is its step, and
 //! its status says which rule selected it and that the pre-registered one selects none.
@@ -9,9 +11,11 @@ use dem_scenarios::step_preset::FAST;
 
 #[test]
 fn the_fast_preset_is_a_passing_candidate_of_the_committed_study() {
+    // the preset names the committed study as its evidence; its numbers are recomputed
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(FAST.evidence);
-    let text = std::fs::read_to_string(&path).expect("the preset's evidence is committed");
-    let study: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(path.is_file(), "the preset's evidence is committed");
+    assert_eq!(FAST.evidence, "docs/results/coarse_dt/equivalence.json");
+    let study = crate::committed_studies::recomputed_coarse_dt_study();
     let candidate = study["candidates"]
         .as_array()
         .unwrap()
