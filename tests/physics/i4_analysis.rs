@@ -124,6 +124,18 @@ fn ks_distinguishes_and_accepts() {
     let c = gaussian_core_exponential_tail(13.0, 3000, 9);
     assert!(ks_two_sample(&a, &b).unwrap().1 > 0.05);
     assert!(ks_two_sample(&a, &c).unwrap().1 < 1e-3);
+    // by hand: 1..8 against 4.5..11.5 (8 each) have D = 0.5 (at 4 and at 8); n_e = 4 gives
+    // λ = (2 + 0.12 + 0.055) · 0.5 = 1.0875 and Q_KS(λ) = 0.187 684; disjoint samples D = 1,
+    // Q_KS(2.175) = 1.5562e-4
+    let x: Vec<f64> = (1..=8).map(f64::from).collect();
+    let y: Vec<f64> = x.iter().map(|v| v + 3.5).collect();
+    let (d, p) = ks_two_sample(&x, &y).unwrap();
+    assert_eq!(d, 0.5);
+    assert!((p - 0.187_684).abs() < 1e-5, "{p}");
+    let far: Vec<f64> = x.iter().map(|v| v + 10.0).collect();
+    let (d, p) = ks_two_sample(&x, &far).unwrap();
+    assert_eq!(d, 1.0);
+    assert!((p - 1.5562e-4).abs() < 1e-7, "{p}");
 }
 
 /// An ensemble of `runs` runs of `forces` forces each (F_c = 10 mN), as per-run histograms.

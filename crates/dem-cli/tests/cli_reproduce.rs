@@ -381,6 +381,57 @@ fn jobs_are_bit_identical_and_compare_pairs_members() {
         .unwrap()
         .iter()
         .any(|o| o["pooled"]["mean"].as_f64().is_some_and(|m| m != 0.0)));
+    // and there the t test decides, not the zero-SE branch: z_f's pooled test is the TOST of
+    // the two pairs' differences recomputed here from the member files ((c − r) / the group's
+    // reference mean, 1 dof)
+    let read = |p: &PathBuf| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap()
+    };
+    let (refs, cands): (Vec<_>, Vec<_>) = (
+        member_files(&b).iter().map(read).collect(),
+        member_files(&c).iter().map(read).collect(),
+    );
+    assert_eq!(refs.len(), 2);
+    let group = |m: &serde_json::Value| {
+        (
+            m["member"]["variant"].clone(),
+            m["member"]["v0_m_per_s"].clone(),
+        )
+    };
+    let z = |m: &serde_json::Value| m["summary"]["depth_final_m"].as_f64().unwrap();
+    let d: Vec<f64> = refs
+        .iter()
+        .zip(&cands)
+        .map(|(r, c)| {
+            assert_eq!(r["member"]["id"], c["member"]["id"]);
+            let same: Vec<f64> = refs
+                .iter()
+                .filter(|x| group(x) == group(r))
+                .map(z)
+                .collect();
+            (z(c) - z(r)) / (same.iter().sum::<f64>() / same.len() as f64)
+        })
+        .collect();
+    let expected = dem_scenarios::reproduce::equivalence::tost(&d, 0.02).unwrap();
+    let zf = other["observables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["key"] == "depth_final")
+        .unwrap();
+    let close = |k: &str, x: f64| {
+        let v = zf["pooled"][k].as_f64().unwrap();
+        assert!(
+            (v - x).abs() <= 1e-12 * x.abs().max(1e-300),
+            "{k}: {v} vs {x}"
+        );
+    };
+    assert!(expected.se > 0.0, "{expected:?}");
+    close("mean", expected.mean);
+    close("se", expected.se);
+    close("p", expected.p);
+    assert_eq!(zf["pooled"]["dof"], 1.0);
+    assert_eq!(zf["pooled"]["equivalent"], expected.equivalent);
     let png = std::fs::read(cmp.join("equivalence.png")).unwrap();
     assert_eq!(&png[..4], b"\x89PNG");
     assert!(std::fs::read_to_string(cmp.join("README.md"))
