@@ -322,6 +322,38 @@ mod tests {
         }
     }
 
+    /// Beds that agree within a small scatter pass on every observable, and the verdict says
+    /// so with the pair count.
+    #[test]
+    fn agreeing_beds_pass() {
+        let reference: Vec<BedState> = (1..=8)
+            .map(|s| bed(&format!("pc04_seed{s}"), 0.84, 4.0))
+            .collect();
+        let candidate: Vec<BedState> = (1..=8)
+            .map(|s| {
+                let wobble = if s % 2 == 0 { 1e-4 } else { -1e-4 };
+                bed(
+                    &format!("pc04_seed{s}"),
+                    0.84 * (1.0 + wobble),
+                    4.0 * (1.0 - wobble),
+                )
+            })
+            .collect();
+        let study = compare_beds(&reference, &candidate);
+        assert_eq!(study.pairs.len(), 8);
+        assert!(study
+            .observables
+            .iter()
+            .all(|o| o.pooled.is_some_and(|t| t.equivalent)));
+        assert!(study.passes);
+        assert!(
+            study.verdict.contains("equivalent on every observable")
+                && study.verdict.contains("8 pairs"),
+            "{}",
+            study.verdict
+        );
+    }
+
     #[test]
     fn unpaired_beds_are_left_out() {
         let reference = vec![bed("pc04_seed1", 0.84, 4.0)];

@@ -945,6 +945,50 @@ mod tests {
         assert_eq!(ensemble_f_star(&nine, T2_S, 0.05), (9, None, None));
     }
 
+    /// The bootstrap's two spreads against what they must be: runs all alike, the candidate
+    /// shifted up by 4 bins, give the same change in every resample, so a zero SE (an SD
+    /// about a wrong centre would not be zero); runs that differ give a reference scatter
+    /// per run (SE·√n) near the scatter of the runs' own F*, a fact of the runs, not of the
+    /// resampling (SE/√n would be n times smaller).
+    #[test]
+    fn ensemble_f_star_spreads_against_their_closed_forms() {
+        let runs = 16;
+        let build = |seed: &dyn Fn(usize) -> u64| {
+            let (mut reference, mut candidate) = (Vec::new(), Vec::new());
+            for k in 0..runs {
+                let c = gamma_counts(seed(k), 3_000);
+                let mut shifted = vec![0u64; 4];
+                shifted.extend(c.iter().copied());
+                let t = [T2_S, T3_S];
+                let a = member(Variant::Baseline, V112, k as u64 + 1, 0.0, 1e-6);
+                let b = member(Variant::Baseline, V112, k as u64 + 1, 0.0, 2e-6);
+                reference.push(with_counts(a, &t, &[c.clone(), c.clone()]));
+                candidate.push(with_counts(b, &t, &[shifted.clone(), shifted]));
+            }
+            (reference, candidate)
+        };
+        let (reference, candidate) = build(&|_| 7);
+        let (_, t, floor) = ensemble_f_star(&pairs(&reference, &candidate), T2_S, 0.05);
+        let t = t.expect("a test");
+        assert!(t.mean > 0.05, "{t:?}");
+        assert!(t.se < 1e-12, "every resample is the same ensemble: {t:?}");
+        assert!(floor.is_some_and(|sd| sd < 1e-12), "{floor:?}");
+        // runs that differ: the per-run scatter of F*, relative to its mean
+        let (reference, candidate) = build(&|k| k as u64);
+        let own: Vec<f64> = reference
+            .iter()
+            .map(|r| crossover_breakpoint(&bins_from_counts(&r.force_counts[0].counts)).unwrap())
+            .collect();
+        let mean = own.iter().sum::<f64>() / runs as f64;
+        let sd = (own.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / (runs - 1) as f64).sqrt();
+        let (_, _, floor) = ensemble_f_star(&pairs(&reference, &candidate), T2_S, 0.05);
+        let ratio = floor.unwrap() / (sd / mean);
+        assert!(
+            (1.0 / 3.0..3.0).contains(&ratio),
+            "per-run scatter {ratio} x the runs' own"
+        );
+    }
+
     /// The whole comparison on hand-built campaigns: t_stop shifted with a large scatter
     /// (not shown equivalent, not resolvable), z_f shifted 0.5 % with a small one (equivalent,
     /// resolvable), every other member observable identical (zero SE, decided by the mean),

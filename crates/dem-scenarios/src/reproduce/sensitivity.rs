@@ -400,6 +400,74 @@ mod tests {
         assert_eq!(s.levels[1].bed_area_fraction.n, 4, "one φ per distinct bed");
     }
 
+    /// The knobs that also ran away from 238 cm/s are the speed knobs, each once, in order.
+    #[test]
+    fn speed_knobs_are_the_knobs_run_at_other_speeds() {
+        let mut readings = readings(Knob::Stiffness, 0.3, [0.84; 2]);
+        readings.extend(readings_at(Knob::GrainFriction, V112));
+        readings.extend(readings_at(Knob::GrainFriction, V238));
+        readings.extend(readings_at(Knob::Stiffness, V112));
+        let keys = [
+            (Knob::Stiffness, V238),
+            (Knob::GrainFriction, V112),
+            (Knob::GrainFriction, V238),
+            (Knob::Stiffness, V112),
+        ];
+        let (effects, critical_t) = effects(&keys, &readings);
+        assert_eq!(effects.len(), 4);
+        let summary = SensitivitySummary {
+            mode: MODE.into(),
+            comparisons: effects.len(),
+            effects,
+            critical_t,
+            pc04_alpha_s_per_cm: PC04_ALPHA_S_PER_CM,
+            members_planned: 0,
+            members_done: 0,
+            missing: vec![],
+            provenance: Provenance::default(),
+        };
+        assert_eq!(
+            summary.speed_knobs(),
+            vec![Knob::GrainFriction, Knob::Stiffness]
+        );
+    }
+
+    /// `readings` of `knob` moved to the speed `v0`, m/s.
+    fn readings_at(knob: Knob, v0: f64) -> Vec<RunReading> {
+        readings(knob, 0.3, [0.84; 2])
+            .into_iter()
+            .map(|r| RunReading {
+                v0_m_per_s: v0,
+                ..r
+            })
+            .collect()
+    }
+
+    /// A member's reading: α = (A/g)/(100 v₀) in s/cm, and the member's own coordinates.
+    #[test]
+    fn a_reading_is_alpha_per_centimetre_per_second() {
+        let mut r = crate::reproduce::synthetic::member(
+            crate::reproduce::variant::Variant::Baseline,
+            2.38,
+            3,
+            0.01,
+            1e-6,
+        );
+        r.member.change = Some(ModelChange {
+            knob: Knob::GrainFriction,
+            value: 0.5,
+        });
+        r.summary.accel_over_g_parabola = 0.0119;
+        let reading = RunReading::of(&r).unwrap();
+        assert!((reading.alpha_s_per_cm - 0.0119 / 238.0).abs() < 1e-18);
+        assert_eq!(
+            (reading.seed, reading.offset_m, reading.v0_m_per_s),
+            (3, 0.01, 2.38)
+        );
+        r.member.change = None;
+        assert!(RunReading::of(&r).is_none());
+    }
+
     #[test]
     fn a_change_of_law_has_a_change_but_no_elasticity() {
         let (effects, _) = effects(
