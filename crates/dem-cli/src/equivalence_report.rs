@@ -23,7 +23,10 @@ fn finished(dir: &Path) -> Result<(Vec<MemberResult>, usize, f64)> {
     let plan = c
         .load_plan()
         .with_context(|| format!("{}: not a campaign folder", dir.display()))?;
-    let results: Vec<MemberResult> = plan.members.iter().filter_map(|m| c.finished(m)).collect();
+    let mut results: Vec<MemberResult> = Vec::new();
+    for m in &plan.members {
+        results.extend(c.load_finished(m)?);
+    }
     Ok((results, plan.members.len(), plan.sizes.dt_s))
 }
 

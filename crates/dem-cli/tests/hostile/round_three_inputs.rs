@@ -2,9 +2,47 @@
 
 use std::path::Path;
 
-use super::Case;
+use super::{case, repo, Case};
 
 /// Appends this part's cases (their files made in `dir`).
 pub(super) fn cases(dir: &Path, cases: &mut Vec<Case>) {
-    let _ = (dir, cases);
+    malformed_members(dir, cases);
+}
+
+/// A one-member campaign in `dir/name` (the fast reproduction's plan and its member 0001),
+/// with `edit` applied to the member's JSON.
+fn campaign_with(dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) {
+    let src = repo().join("docs/results/reproduction_fast");
+    let member = "0001_baseline_v150_pc04_seed1_fast_x+0mm.json";
+    let out = dir.join(name);
+    std::fs::create_dir_all(out.join("members")).unwrap();
+    std::fs::copy(src.join("plan.json"), out.join("plan.json")).unwrap();
+    let text = std::fs::read_to_string(src.join("members").join(member)).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    edit(&mut json);
+    std::fs::write(out.join("members").join(member), json.to_string()).unwrap();
+}
+
+/// 7: a member whose arrays that go together differ in length is refused, naming the file
+/// and the field (`collect` indexed one by the other's length and panicked).
+fn malformed_members(dir: &Path, cases: &mut Vec<Case>) {
+    let d = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    let fields: [(&str, &str, &str); 3] = [
+        ("short_depth", "series", "depth_m"),
+        ("short_velocity", "series", "velocity_m_per_s"),
+        ("short_power", "spectrum", "power"),
+    ];
+    for (name, group, field) in fields {
+        campaign_with(dir, name, |m| {
+            m[group][field].as_array_mut().unwrap().truncate(10);
+        });
+        cases.push(case(
+            &["reproduce", "collect", "--out", &d(name)],
+            match field {
+                "depth_m" => "series.depth_m",
+                "velocity_m_per_s" => "series.velocity_m_per_s",
+                _ => "spectrum.power",
+            },
+        ));
+    }
 }

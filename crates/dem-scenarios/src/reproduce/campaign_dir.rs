@@ -79,14 +79,35 @@ impl CampaignDir {
         Ok(plan)
     }
     /// The finished result of `member`, if its file is complete and belongs to this member
-    /// (a half-written or foreign file counts as not done).
+    /// (a half-written or foreign file counts as not done; so does a malformed one, which
+    /// [`CampaignDir::load_finished`] reports).
     pub fn finished(&self, member: &Member) -> Option<MemberResult> {
+        self.load_finished(member).ok().flatten()
+    }
+    /// The finished result of `member` as [`CampaignDir::finished`] finds it, or the error
+    /// naming the file and the field when its arrays that go together differ in length.
+    pub fn load_finished(&self, member: &Member) -> Result<Option<MemberResult>, ScenarioError> {
         // a figure run written before it was compressed is still found
         let plain = self.members().join(format!("{}.json", member.id));
-        let bytes =
-            Self::read_result(&self.result(member)).or_else(|| Self::read_result(&plain))?;
-        let r: MemberResult = serde_json::from_slice(&bytes).ok()?;
-        (r.member == *member).then_some(r)
+        let (path, bytes) = match Self::read_result(&self.result(member)) {
+            Some(b) => (self.result(member), b),
+            None => match Self::read_result(&plain) {
+                Some(b) => (plain, b),
+                None => return Ok(None),
+            },
+        };
+        let Ok(r) = serde_json::from_slice::<MemberResult>(&bytes) else {
+            return Ok(None);
+        };
+        if r.member != *member {
+            return Ok(None);
+        }
+        r.check_lengths().map_err(|reason| ScenarioError::Parse {
+            path: path.display().to_string(),
+            line: 0,
+            reason,
+        })?;
+        Ok(Some(r))
     }
 }
 

@@ -263,7 +263,7 @@ pub fn ensure_member(
     member: &Member,
     progress: &mut dyn ProgressSink,
 ) -> Result<(MemberResult, bool), ScenarioError> {
-    if let Some(r) = dir.finished(member) {
+    if let Some(r) = dir.load_finished(member)? {
         return Ok((r, false));
     }
     let result = run_member(dir, member, progress)?;

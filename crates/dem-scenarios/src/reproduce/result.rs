@@ -84,3 +84,55 @@ pub struct MemberResult {
     /// Only for the member marked `figure_run`.
     pub figure: Option<FigureData>,
 }
+
+/// Ok if every `(name, length)` of `arrays` has the first one's length, else the message
+/// naming the two fields that differ.
+fn same_lengths(arrays: &[(&str, usize)]) -> Result<(), String> {
+    let Some(&(first, n)) = arrays.first() else {
+        return Ok(());
+    };
+    match arrays.iter().find(|&&(_, m)| m != n) {
+        Some(&(name, m)) => Err(format!(
+            "{name} holds {m} values but {first} holds {n} (they must have one length)"
+        )),
+        None => Ok(()),
+    }
+}
+
+impl MemberResult {
+    /// Ok if the arrays that go together have one length (the series' four columns, the
+    /// spectrum's frequencies and powers, the figure run's F_y record and each picture's
+    /// columns), else the message naming the field.
+    pub fn check_lengths(&self) -> Result<(), String> {
+        let s = &self.series;
+        same_lengths(&[
+            ("series.t_s", s.t_s.len()),
+            ("series.depth_m", s.depth_m.len()),
+            ("series.velocity_m_per_s", s.velocity_m_per_s.len()),
+            ("series.force_y_n", s.force_y_n.len()),
+        ])?;
+        if let Some(sp) = &self.spectrum {
+            same_lengths(&[
+                ("spectrum.frequency_hz", sp.frequency_hz.len()),
+                ("spectrum.power", sp.power.len()),
+            ])?;
+        }
+        let Some(fig) = &self.figure else {
+            return Ok(());
+        };
+        same_lengths(&[
+            ("figure.force_t_s", fig.force_t_s.len()),
+            ("figure.force_y_n", fig.force_y_n.len()),
+        ])?;
+        fig.pictures.iter().enumerate().try_for_each(|(k, p)| {
+            same_lengths(&[
+                ("x_m", p.x_m.len()),
+                ("y_m", p.y_m.len()),
+                ("radius_m", p.radius_m.len()),
+                ("species", p.species.len()),
+                ("force_sum_n", p.force_sum_n.len()),
+            ])
+            .map_err(|e| format!("figure.pictures[{k}].{e}"))
+        })
+    }
+}

@@ -22,11 +22,10 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<()> {
     let plan = dir
         .load_plan()
         .context("no campaign here: run `dem reproduce plan` or `dem reproduce` first")?;
-    let results: Vec<MemberResult> = plan
-        .members
-        .iter()
-        .filter_map(|m| dir.finished(m))
-        .collect();
+    let mut results: Vec<MemberResult> = Vec::new();
+    for m in &plan.members {
+        results.extend(dir.load_finished(m)?);
+    }
     if results.is_empty() {
         bail!(
             "no finished members in {}: run `dem reproduce member` (or sbatch {}) first",
