@@ -126,16 +126,44 @@ pub struct ThreadArgs {
 }
 
 impl ThreadArgs {
-    /// Sets up the global rayon pool with the requested threads; returns the count in use.
+    /// Sets up the global rayon pool with the requested threads (`--threads`, else
+    /// [`THREADS_ENV`], else every core up to [`MAX_THREADS`]); returns the count in use.
     pub fn install(&self) -> anyhow::Result<usize> {
-        let mut builder = rayon::ThreadPoolBuilder::new();
-        if let Some(t) = self.threads {
-            builder = builder.num_threads(t);
+        let threads = match self.threads {
+            Some(t) => t,
+            None => threads_from_env()?.unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_THREADS))
+            }),
+        };
+        match rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+        {
+            Ok(()) => {}
+            // a pool already built (e.g. by a test harness) is kept: that error has no source
+            Err(e) if std::error::Error::source(&e).is_none() => {}
+            Err(e) => anyhow::bail!("could not start {threads} worker threads: {e}"),
         }
-        // a pool already built (e.g. by a test harness) is kept
-        let _ = builder.build_global();
         Ok(rayon::current_num_threads())
     }
+}
+
+/// The environment variable rayon reads for its thread count.
+pub const THREADS_ENV: &str = "RAYON_NUM_THREADS";
+
+/// The thread count of [`THREADS_ENV`], checked like `--threads` (it bypassed the cap):
+/// None when it is unset or empty.
+pub fn threads_from_env() -> anyhow::Result<Option<usize>> {
+    let Some(raw) = std::env::var_os(THREADS_ENV) else {
+        return Ok(None);
+    };
+    let text = raw.to_string_lossy();
+    if text.trim().is_empty() {
+        return Ok(None);
+    }
+    thread_count(text.trim())
+        .map(Some)
+        .map_err(|e| anyhow::anyhow!("environment variable {THREADS_ENV} = '{text}': {e}"))
 }
 
 /// Far-field sleeping, a model reduction (off unless `--sleep`).

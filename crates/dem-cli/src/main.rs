@@ -41,15 +41,17 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     // before any work: a signal while a bed loads or relaxes still ends in a clean stop
     dem_cli::progress::install_stop_handler();
-    let result = dem_cli::machine::apply_simd_env().and_then(|()| match cli.command {
-        Command::Contact(a) => commands::contact::run(a),
-        Command::Bed(a) => commands::bed::run(a),
-        Command::Drop(a) => commands::drop::run(a),
-        Command::Run(a) => commands::run::run(a),
-        Command::Bench(a) => commands::bench::run(a),
-        Command::Chart { chart } => commands::chart::run(chart),
-        Command::Reproduce(a) => commands::reproduce::run(a),
-    });
+    let result = dem_cli::machine::apply_simd_env()
+        .and_then(|()| dem_cli::args::threads_from_env().map(drop))
+        .and_then(|()| match cli.command {
+            Command::Contact(a) => commands::contact::run(a),
+            Command::Bed(a) => commands::bed::run(a),
+            Command::Drop(a) => commands::drop::run(a),
+            Command::Run(a) => commands::run::run(a),
+            Command::Bench(a) => commands::bench::run(a),
+            Command::Chart { chart } => commands::chart::run(chart),
+            Command::Reproduce(a) => commands::reproduce::run(a),
+        });
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

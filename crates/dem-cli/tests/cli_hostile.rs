@@ -27,12 +27,23 @@ struct Case {
     args: Vec<String>,
     /// Substring the error message must contain (case-insensitive).
     expect: &'static str,
+    /// Environment variables set for this run (`NAME=value`).
+    env: Vec<String>,
 }
 
 fn case(args: &[&str], expect: &'static str) -> Case {
     Case {
         args: args.iter().map(|s| s.to_string()).collect(),
         expect,
+        env: Vec::new(),
+    }
+}
+
+/// A [`case`] run with the environment variables `env` (`NAME=value`) set.
+fn case_env(env: &[&str], args: &[&str], expect: &'static str) -> Case {
+    Case {
+        env: env.iter().map(|s| s.to_string()).collect(),
+        ..case(args, expect)
     }
 }
 
@@ -983,17 +994,19 @@ fn hostile_inputs_are_refused_cleanly() {
     let mut failures = Vec::new();
     for c in &cases {
         let quoted: Vec<String> = c.args.iter().map(|a| format!("'{a}'")).collect();
+        let env: Vec<String> = c.env.iter().map(|a| format!("'{a}'")).collect();
         let out = Command::new("sh")
             .arg("-c")
             .arg(format!(
-                "ulimit -v 4194304; exec '{}' {}",
+                "ulimit -v 4194304; exec env {} '{}' {}",
+                env.join(" "),
                 env!("CARGO_BIN_EXE_dem"),
                 quoted.join(" ")
             ))
             .output()
             .expect("sh runs");
         let stderr = String::from_utf8_lossy(&out.stderr);
-        let what = format!("dem {}", c.args.join(" "));
+        let what = format!("{} dem {}", c.env.join(" "), c.args.join(" "));
         match out.status.code() {
             None => failures.push(format!("{what}: killed by a signal")),
             Some(0) => failures.push(format!("{what}: accepted (exit 0)")),

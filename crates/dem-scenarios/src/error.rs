@@ -61,6 +61,16 @@ pub enum ScenarioError {
         #[source]
         source: Box<dem_core::error::DemError>,
     },
+    /// An environment variable whose value is not allowed.
+    #[error("environment variable {var} = '{value}': allowed {allowed}")]
+    Environment {
+        /// The variable.
+        var: String,
+        /// Its value.
+        value: String,
+        /// What it may hold.
+        allowed: String,
+    },
     /// Analysis could not be done on the given data.
     #[error("analysis: {0}")]
     Analysis(String),

@@ -10,18 +10,28 @@ pub const MAX_PARTICLES: usize = 2_000_000;
 /// day of a small scene.
 pub const MAX_STEPS: u64 = 2_000_000_000;
 
-fn cap(var: &str, default: u64) -> u64 {
-    std::env::var(var)
-        .ok()
-        .and_then(|v| v.trim().parse::<u64>().ok())
-        .filter(|&v| v > 0)
-        .unwrap_or(default)
+/// The cap set by the environment variable `var`, or `default` when it is unset; a value
+/// that is not a whole number ≥ 1 is an error naming the variable and the value (it was
+/// ignored, while the refusal told the user to set it).
+fn cap(var: &str, default: u64) -> Result<u64, ScenarioError> {
+    let Some(raw) = std::env::var_os(var) else {
+        return Ok(default);
+    };
+    let text = raw.to_string_lossy();
+    match text.trim().parse::<u64>() {
+        Ok(v) if v > 0 => Ok(v),
+        _ => Err(ScenarioError::Environment {
+            var: var.into(),
+            value: text.into_owned(),
+            allowed: format!("a whole number ≥ 1 (unset, the cap is {default})"),
+        }),
+    }
 }
 
 /// Checks a particle count given as a real number (as computed from sizes) against the cap;
 /// returns it as an integer.
 pub fn particle_count(field: &str, n: f64) -> Result<usize, ScenarioError> {
-    let limit = cap("DEM_MAX_PARTICLES", MAX_PARTICLES as u64);
+    let limit = cap("DEM_MAX_PARTICLES", MAX_PARTICLES as u64)?;
     if !(n.is_finite() && n >= 0.0 && n <= limit as f64) {
         return Err(ScenarioError::invalid(
             field,
@@ -36,7 +46,7 @@ pub fn particle_count(field: &str, n: f64) -> Result<usize, ScenarioError> {
 
 /// Checks the steps of simulating `duration_s` at `dt_s` against the cap; returns them.
 pub fn step_count(what: &str, duration_s: f64, dt_s: f64) -> Result<u64, ScenarioError> {
-    let limit = cap("DEM_MAX_STEPS", MAX_STEPS);
+    let limit = cap("DEM_MAX_STEPS", MAX_STEPS)?;
     let steps = (duration_s / dt_s).round();
     if !(steps.is_finite() && steps >= 0.0 && steps <= limit as f64) {
         return Err(ScenarioError::invalid(
@@ -54,7 +64,7 @@ pub fn step_count(what: &str, duration_s: f64, dt_s: f64) -> Result<u64, Scenari
 /// Checks a planned number of steps (e.g. a collision's budget times its phases) against the
 /// cap; returns it.
 pub fn planned_steps(what: &str, steps: f64) -> Result<u64, ScenarioError> {
-    let limit = cap("DEM_MAX_STEPS", MAX_STEPS);
+    let limit = cap("DEM_MAX_STEPS", MAX_STEPS)?;
     if !(steps.is_finite() && steps >= 0.0 && steps <= limit as f64) {
         return Err(ScenarioError::invalid(
             what,

@@ -2,11 +2,12 @@
 
 use std::path::Path;
 
-use super::{case, repo, Case};
+use super::{case, case_env, repo, Case};
 
 /// Appends this part's cases (their files made in `dir`).
 pub(super) fn cases(dir: &Path, cases: &mut Vec<Case>) {
     malformed_members(dir, cases);
+    environment(dir, cases);
 }
 
 /// A one-member campaign in `dir/name` (the fast reproduction's plan and its member 0001),
@@ -45,4 +46,44 @@ fn malformed_members(dir: &Path, cases: &mut Vec<Case>) {
             },
         ));
     }
+}
+
+/// 8: the environment's numbers are checked like the flags they stand for, naming the
+/// variable and the value (RAYON_NUM_THREADS bypassed the thread cap; caps that were not
+/// whole numbers were ignored while the refusal told the user to set them).
+fn environment(dir: &Path, cases: &mut Vec<Case>) {
+    let d = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    let bench = ["bench", "--bed", &d("bed.snap"), "--steps", "10"];
+    cases.push(case_env(
+        &["RAYON_NUM_THREADS=5000"],
+        &bench,
+        "RAYON_NUM_THREADS",
+    ));
+    cases.push(case_env(&["RAYON_NUM_THREADS=two"], &bench, "'two'"));
+    let contact = [
+        "contact",
+        "--mass-a",
+        "4.9e-5",
+        "--radius-a",
+        "2.28e-3",
+        "--wall",
+        "--speed",
+        "1",
+        "--dt",
+        "1e-6",
+    ];
+    cases.push(case_env(
+        &["RAYON_NUM_THREADS=-1"],
+        &contact,
+        "RAYON_NUM_THREADS",
+    ));
+    cases.push(case_env(&["DEM_MAX_STEPS=-5"], &contact, "DEM_MAX_STEPS"));
+    let long = ["run", &d("long_scene.toml"), "--out", &d("run_out_3")];
+    cases.push(case_env(&["DEM_MAX_STEPS=1e12"], &long, "'1e12'"));
+    let huge = ["run", &d("huge_lattice.toml"), "--out", &d("run_out_3")];
+    cases.push(case_env(
+        &["DEM_MAX_PARTICLES=lots"],
+        &huge,
+        "DEM_MAX_PARTICLES = 'lots'",
+    ));
 }
