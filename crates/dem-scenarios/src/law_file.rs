@@ -48,19 +48,43 @@ impl LawSpec {
     /// assert!(bad.to_string().contains("law.stiffness"));
     /// ```
     pub fn from_toml(text: &str, name: &str) -> Result<Self, ScenarioError> {
-        let spec: Self = toml::from_str(text).map_err(|e| {
-            let line = e.span().map_or(0, |s| {
-                text[..s.start.min(text.len())].lines().count().max(1)
-            });
+        // the tagged enum buffers the table and loses the spans (a type error was reported at
+        // line 0 with no field): `kind` is read first, then the law from the spanned table
+        let fail = |span: Option<std::ops::Range<usize>>, reason: String| {
+            let line = span.map_or(0, |s| line_of(text, s.start));
             ScenarioError::Parse {
                 path: name.into(),
                 line,
                 reason: format!(
-                    "{} (a law file needs kind = \"pc04\", \"cundall_strack\" or \"hertz_mindlin\" and that law's parameters)",
-                    e.message()
+                    "{reason} (a law file needs kind = \"pc04\", \"cundall_strack\" or \"hertz_mindlin\" and that law's parameters)"
                 ),
             }
-        })?;
+        };
+        let mut root =
+            toml::de::DeTable::parse(text).map_err(|e| fail(e.span(), e.message().to_string()))?;
+        let whole = root.span();
+        let kind = root.get_mut().remove("kind");
+        let fields = spanned_fields(root.get_ref());
+        let field_of = |e: &toml::de::Error| {
+            e.span()
+                .and_then(|s| fields.iter().find(|(_, f)| f.contains(&s.start)))
+                .map_or_else(String::new, |(k, _)| format!("{k}: "))
+        };
+        let de = toml::de::Deserializer::from(root);
+        let law = |e: toml::de::Error| fail(e.span(), format!("{}{}", field_of(&e), e.message()));
+        let spec = match kind.as_ref().map(|k| (k.get_ref(), k.span())) {
+            Some((toml::de::DeValue::String(k), _)) if k == "pc04" => {
+                Self::Pc04(Pc04Law::deserialize(de).map_err(law)?)
+            }
+            Some((toml::de::DeValue::String(k), _)) if k == "cundall_strack" => {
+                Self::CundallStrack(CundallStrackLaw::deserialize(de).map_err(law)?)
+            }
+            Some((toml::de::DeValue::String(k), _)) if k == "hertz_mindlin" => {
+                Self::HertzMindlin(HertzMindlinLaw::deserialize(de).map_err(law)?)
+            }
+            Some((_, span)) => return Err(fail(Some(span), "kind: unknown law".into())),
+            None => return Err(fail(Some(whole), "missing field `kind`".into())),
+        };
         spec.validate()?;
         Ok(spec)
     }
@@ -93,6 +117,25 @@ impl LawSpec {
     pub fn name(&self) -> String {
         crate::match_law!(LawSpec, self, |l| l.name())
     }
+}
+
+/// 1-based line of byte `at` of `text`.
+fn line_of(text: &str, at: usize) -> usize {
+    text[..at.min(text.len())].lines().count().max(1)
+}
+
+/// Every key of `table` and of its sub-tables (dotted), with the span of its value.
+fn spanned_fields(table: &toml::de::DeTable<'_>) -> Vec<(String, std::ops::Range<usize>)> {
+    let mut out = Vec::new();
+    for (key, value) in table {
+        if let toml::de::DeValue::Table(sub) = value.get_ref() {
+            for (k, span) in spanned_fields(sub) {
+                out.push((format!("{}.{k}", key.get_ref()), span));
+            }
+        }
+        out.push((key.get_ref().to_string(), value.span()));
+    }
+    out
 }
 
 #[cfg(test)]
@@ -142,6 +185,15 @@ mod tests {
                 "law.poisson_ratio",
             ),
             ("kind = \"pc04\"\nstiffness = -5.0\n", "law.stiffness"),
+            // a type error names its line and field (it said line 0, no field)
+            (
+                "kind = \"pc04\"\n\nstiffness = \"soft\"\n",
+                "law.toml:3: stiffness: invalid type",
+            ),
+            (
+                "kind = \"cundall_strack\"\n[base]\nfriction = true\n",
+                "law.toml:3: base.friction: invalid type",
+            ),
         ] {
             let e = LawSpec::from_toml(text, "law.toml")
                 .unwrap_err()

@@ -8,6 +8,7 @@ use super::{case, case_env, repo, Case};
 pub(super) fn cases(dir: &Path, cases: &mut Vec<Case>) {
     malformed_members(dir, cases);
     environment(dir, cases);
+    messages(dir, cases);
 }
 
 /// A one-member campaign in `dir/name` (the fast reproduction's plan and its member 0001),
@@ -85,5 +86,21 @@ fn environment(dir: &Path, cases: &mut Vec<Case>) {
         &["DEM_MAX_PARTICLES=lots"],
         &huge,
         "DEM_MAX_PARTICLES = 'lots'",
+    ));
+}
+
+/// 9: messages that name the line, the field or the flag the user wrote.
+fn messages(dir: &Path, cases: &mut Vec<Case>) {
+    let d = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    // a law file's type error names its line and field (it said line 0, no field)
+    std::fs::write(
+        dir.join("law_type.toml"),
+        "kind = \"pc04\"\nstiffness = \"soft\"\n",
+    )
+    .unwrap();
+    let bench_law = ["bench", "--bed", &d("bed.snap"), "--steps", "10", "--law"];
+    cases.push(case(
+        &[&bench_law[..], &[&d("law_type.toml")]].concat(),
+        "law_type.toml:2: stiffness",
     ));
 }
