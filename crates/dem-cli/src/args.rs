@@ -33,6 +33,64 @@ pub fn non_negative(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A number in `0 ..= max` (`what` names the range's reason in the message).
+fn at_most(s: &str, max: f64, what: &str) -> Result<f64, String> {
+    let v = non_negative(s)?;
+    if v <= max {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{} is out of range: must be >= 0 and <= {max:e} ({what})",
+            dem_core::error::readable(v)
+        ))
+    }
+}
+
+/// A friction coefficient for a flag: 0 ..= [`dem_core::law::MAX_LAW_PARAMETER`] (checked
+/// here, so that the message names the flag, not the law field it becomes).
+pub fn friction_coefficient(s: &str) -> Result<f64, String> {
+    at_most(
+        s,
+        dem_core::law::MAX_LAW_PARAMETER,
+        "a law parameter's bound",
+    )
+}
+
+/// A tangential-to-normal stiffness ratio for a flag: 0 ..= 1e3 (the Cundall–Strack law's
+/// bound, checked here so that the message names the flag).
+pub fn stiffness_ratio(s: &str) -> Result<f64, String> {
+    at_most(s, 1e3, "the Cundall-Strack law's bound")
+}
+
+/// The error of a run under `--fast`, where "choose dt <= …" cannot be followed (the preset
+/// fixes the step): a step above the stability limit says to leave `--fast` out instead.
+pub fn under_fast(e: anyhow::Error) -> anyhow::Error {
+    use dem_core::error::DemError;
+    use dem_scenarios::error::ScenarioError;
+    let too_large = |d: &DemError| match d {
+        DemError::TimeStepTooLarge { limit, .. } => Some(*limit),
+        _ => None,
+    };
+    let limit = e.chain().find_map(|c| {
+        c.downcast_ref::<DemError>()
+            .and_then(too_large)
+            .or_else(|| match c.downcast_ref::<ScenarioError>()? {
+                ScenarioError::Core(d) => too_large(d),
+                ScenarioError::Drop { source, .. } => too_large(source),
+                _ => None,
+            })
+    });
+    match limit {
+        Some(limit) => anyhow::anyhow!(
+            "--fast's step ({} s, the fast preset's) exceeds this law's stability limit {} s: the preset was validated for PC04's law only; leave out --fast and give --dt <= {} s",
+            dem_core::error::readable(dem_scenarios::step_preset::FAST.dt_s),
+            dem_core::error::readable(limit),
+            dem_core::error::readable(limit)
+        ),
+        None => e,
+    }
+}
+
 /// Normal-damping variant as a CLI value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum DampingArg {

@@ -274,12 +274,26 @@ impl<L: ContactLaw> BedConfig<L> {
         nonneg("relax_max_s", self.relax_max_s)?;
         nonneg("relax_ke_over_m1gd1", self.relax_ke_over_m1gd1)?;
         nonneg("initial_speed_m_per_s", self.initial_speed_m_per_s)?;
-        nonneg(
+        // the bounds of the law each becomes, named here (they were reported as law.*)
+        let at_most = |name: &str, v: f64, max: f64| {
+            nonneg(name, v)?;
+            if v <= max {
+                Ok(())
+            } else {
+                Err(ScenarioError::invalid(
+                    &format!("bed.{name}"),
+                    v,
+                    format!(">= 0 and <= {max:e}"),
+                ))
+            }
+        };
+        at_most(
             "settle_tangential_stiffness_ratio",
             self.settle_tangential_stiffness_ratio,
+            1e3,
         )?;
         if let Some(mu) = self.settle_friction {
-            nonneg("settle_friction", mu)?;
+            at_most("settle_friction", mu, dem_core::law::MAX_LAW_PARAMETER)?;
         }
         if !(self.pitch_factor >= 1.0 && self.pitch_factor.is_finite()) {
             return Err(ScenarioError::invalid(
@@ -529,7 +543,8 @@ mod tests {
 
     #[test]
     fn a_preparation_friction_is_validated_and_optional() {
-        for bad in [-0.1, f64::NAN, f64::INFINITY] {
+        // 1e300 was taken here and refused later as law.friction
+        for bad in [-0.1, f64::NAN, f64::INFINITY, 1e300] {
             let config = BedConfig {
                 settle_friction: Some(bad),
                 ..BedConfig::pc04(1)

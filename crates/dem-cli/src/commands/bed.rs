@@ -15,7 +15,7 @@ use dem_scenarios::law_file::LawSpec;
 use dem_scenarios::step_preset::{PresetRecord, FAST};
 use serde::Serialize;
 
-use crate::args::{non_negative, positive, time_step, ThreadArgs};
+use crate::args::{friction_coefficient, positive, stiffness_ratio, time_step, ThreadArgs};
 use crate::figures::force_chains::force_chain_picture;
 use crate::output_paths::check_outputs;
 use crate::progress::Bar;
@@ -47,12 +47,12 @@ pub struct BedArgs {
     /// Settle with static friction: a Cundall-Strack tangential spring k_t = RATIO x k during
     /// collapse and drag (LAMMPS's usual ratio: 0.2857 = 2/7), for a looser bed; the final
     /// relaxation uses the paper's law. 0 (default): the paper's law throughout.
-    #[arg(long, value_parser = non_negative, default_value_t = 0.0, value_name = "RATIO")]
+    #[arg(long, value_parser = stiffness_ratio, default_value_t = 0.0, value_name = "RATIO")]
     settle_tangential_spring: f64,
     /// Coulomb coefficient during collapse and drag (default: the paper's 0.28 throughout);
     /// with --settle-tangential-spring a higher one holds looser arches. The final
     /// relaxation uses the paper's 0.28.
-    #[arg(long, value_parser = non_negative, value_name = "MU")]
+    #[arg(long, value_parser = friction_coefficient, value_name = "MU")]
     settle_friction: Option<f64>,
     /// Run the final relaxation under the collapse's law too (spring and --settle-friction),
     /// so that a loose bed comes to rest as prepared; the saved bed carries the paper's law.
@@ -122,6 +122,12 @@ fn discrepancy_note<L>(config: &BedConfig<L>, m: &BedMetrics) -> String {
 
 /// Runs the command.
 pub fn run(a: BedArgs) -> Result<()> {
+    let fast = a.fast;
+    run_args(a).map_err(|e| if fast { crate::args::under_fast(e) } else { e })
+}
+
+/// [`run`] before its `--fast` message.
+fn run_args(a: BedArgs) -> Result<()> {
     a.threads.install()?;
     let config = match (a.width_d1, a.height_d1) {
         (Some(w), Some(h)) => BedConfig {

@@ -80,6 +80,12 @@ pub struct DropArgs {
 
 /// Runs the command.
 pub fn run(a: DropArgs) -> Result<()> {
+    let fast = a.fast;
+    run_args(a).map_err(|e| if fast { crate::args::under_fast(e) } else { e })
+}
+
+/// [`run`] before its `--fast` message.
+fn run_args(a: DropArgs) -> Result<()> {
     a.threads.install()?;
     // the output folder is checked before the run, and no output may replace the bed
     writable_dir(&a.out, "--out")?;

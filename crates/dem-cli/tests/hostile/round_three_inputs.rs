@@ -103,4 +103,117 @@ fn messages(dir: &Path, cases: &mut Vec<Case>) {
         &[&bench_law[..], &[&d("law_type.toml")]].concat(),
         "law_type.toml:2: stiffness",
     ));
+    // a flag out of range is named as the flag, not as the law field it becomes
+    let bed =
+        |out: &str| ["bed", "--width-d1", "10", "--height-d1", "6", "--out", out].map(String::from);
+    let with = |base: [String; 7], extra: &[&str]| -> Vec<String> {
+        base.into_iter()
+            .chain(extra.iter().map(|s| s.to_string()))
+            .collect()
+    };
+    let push = |cases: &mut Vec<Case>, args: Vec<String>, expect: &'static str| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        cases.push(case(&args, expect));
+    };
+    push(
+        cases,
+        with(bed(&d("sf.snap")), &["--settle-friction", "1e300"]),
+        "--settle-friction",
+    );
+    push(
+        cases,
+        with(bed(&d("sf.snap")), &["--settle-tangential-spring", "1e300"]),
+        "--settle-tangential-spring",
+    );
+    // --fast fixes the step: "choose dt <= ..." cannot be followed
+    std::fs::write(
+        dir.join("stiff_law.toml"),
+        "kind = \"pc04\"\nstiffness = 1e7\n",
+    )
+    .unwrap();
+    push(
+        cases,
+        with(
+            bed(&d("fast_law.snap")),
+            &["--fast", "--law", &d("stiff_law.toml")],
+        ),
+        "leave out --fast",
+    );
+    cases.push(case(
+        &[
+            "drop",
+            "--bed",
+            &d("bed.snap"),
+            "--v0",
+            "1",
+            "--fast",
+            "--law",
+            &d("stiff_law.toml"),
+            "--out",
+            &d("drop_fast"),
+            "--no-vtk",
+        ],
+        "leave out --fast",
+    ));
+    // a campaign folder planned under another law says so
+    std::fs::write(dir.join("hm_law.toml"), "kind = \"hertz_mindlin\"\n").unwrap();
+    campaign_with(dir, "plan_pc04", |_| {});
+    cases.push(case(
+        &[
+            "reproduce",
+            "plan",
+            "--out",
+            &d("plan_pc04"),
+            "--fast",
+            "--law",
+            &d("hm_law.toml"),
+        ],
+        "the law differs",
+    ));
+    // --speed-knobs without --sensitivity (beside a subcommand clap's `requires` is not
+    // checked) and a knob named twice
+    cases.push(case(
+        &[
+            "reproduce",
+            "--out",
+            &d("knobs_quick"),
+            "--quick",
+            "--speed-knobs",
+            "k",
+        ],
+        "--speed-knobs",
+    ));
+    cases.push(case(
+        &[
+            "reproduce",
+            "plan",
+            "--out",
+            &d("knobs_twice"),
+            "--sensitivity",
+            "--speed-knobs",
+            "k,mass,k",
+        ],
+        "twice",
+    ));
+    // compare of campaigns under two laws names both
+    campaign_with(dir, "cmp_ref", |_| {});
+    campaign_with(dir, "cmp_hm", |_| {});
+    let plan_path = dir.join("cmp_hm/plan.json");
+    let mut plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan_path).unwrap()).unwrap();
+    plan["sizes"]["law"] = serde_json::json!({ "kind": "hertz_mindlin" });
+    std::fs::write(&plan_path, plan.to_string()).unwrap();
+    cases.push(case(
+        &[
+            "reproduce",
+            "compare",
+            "--reference",
+            &d("cmp_ref"),
+            "--candidate",
+            &d("cmp_hm"),
+            "--out",
+            &d("cmp_out"),
+        ],
+        "Hertz-Mindlin",
+    ));
 }
