@@ -62,6 +62,23 @@ pub struct TimeStepArgs {
 impl TimeStepArgs {
     /// The plan sizes of the chosen mode at this step (and law).
     pub(super) fn sizes(&self, quick: bool) -> Result<PlanSizes> {
+        // clap's `requires` is not checked when the flags sit beside a subcommand
+        if !self.speed_knobs.is_empty() && !self.sensitivity {
+            anyhow::bail!(
+                "--speed-knobs is only read by a sensitivity campaign: add --sensitivity, or drop --speed-knobs"
+            );
+        }
+        if let Some(k) = self
+            .speed_knobs
+            .iter()
+            .enumerate()
+            .find_map(|(i, k)| self.speed_knobs[..i].contains(k).then_some(k))
+        {
+            anyhow::bail!(
+                "--speed-knobs names {} twice (each knob is planned once)",
+                k.name()
+            );
+        }
         let base = if quick {
             PlanSizes::quick()
         } else if self.strength {

@@ -62,15 +62,63 @@ fn write_plan(out: &Path, plan: &Plan) -> Result<()> {
         write_atomic(&dir.plan(), serde_json::to_string_pretty(plan)?.as_bytes())?;
     } else if old != *plan {
         bail!(
-            "{} holds a different campaign ({} mode, {} members, dt {} s, {:?}): use another --out, or delete it to start over",
+            "{} holds a different campaign ({} mode, {} members, dt {} s, {:?}; {}): use another --out, or delete it to start over",
             out.display(),
             old.sizes.mode,
             old.members.len(),
             old.sizes.dt_s,
-            old.sizes.integrator
+            old.sizes.integrator,
+            plan_differences(&old, plan).join("; ")
         );
     }
     Ok(())
+}
+
+/// What differs between the plan in the folder (`old`) and the one asked for, setting by
+/// setting: `law: PC04 there, Hertz–Mindlin … asked`; the members when the settings agree.
+fn plan_differences(old: &Plan, new: &Plan) -> Vec<String> {
+    let law = |p: &Plan| {
+        p.sizes
+            .law
+            .as_ref()
+            .map_or_else(|| "PC04's (no --law)".to_string(), |l| l.name())
+    };
+    let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) = (
+        serde_json::to_value(&old.sizes),
+        serde_json::to_value(&new.sizes),
+    ) else {
+        return vec!["the settings differ".into()];
+    };
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let shown = |v: Option<&serde_json::Value>| {
+        let text = v.map_or_else(|| "none".to_string(), |v| v.to_string());
+        if text.chars().count() > 60 {
+            format!("{}…", text.chars().take(60).collect::<String>())
+        } else {
+            text
+        }
+    };
+    let mut out: Vec<String> = keys
+        .into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| match k.as_str() {
+            "law" if law(old) != law(new) => {
+                format!("the law differs: {} there, {} asked", law(old), law(new))
+            }
+            "law" => format!(
+                "the law file differs: {} there, {} asked",
+                a.get(k).map_or_else(String::new, |v| v.to_string()),
+                b.get(k).map_or_else(String::new, |v| v.to_string())
+            ),
+            _ => format!("{k}: {} there, {} asked", shown(a.get(k)), shown(b.get(k))),
+        })
+        .collect();
+    if out.is_empty() {
+        out.push("the settings agree but the members differ".into());
+    }
+    out
 }
 
 /// The Slurm script of `plan`: one array task per member, each `exe reproduce member` on
