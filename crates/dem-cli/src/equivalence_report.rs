@@ -18,6 +18,34 @@ use crate::figures::equivalence::write_equivalence_figure;
 /// Where the margins were fixed before the study.
 pub const MARGINS_FILE: &str = "docs/coarse_dt_margins.md";
 
+/// The law a campaign's plan names (PC04's when it names none), for the messages.
+fn law_name(plan: &dem_scenarios::reproduce::plan::Plan) -> String {
+    plan.sizes
+        .law
+        .as_ref()
+        .map_or_else(|| "PC04's law (no --law)".into(), |l| l.name())
+}
+
+/// Refuses a candidate whose law differs from the reference's: the comparison tests a time
+/// step, and under another law every difference would be the law's.
+fn same_law(reference: &Path, candidate: &Path) -> Result<()> {
+    let law = |dir: &Path| -> Result<String> {
+        let plan = CampaignDir::new(dir)
+            .load_plan()
+            .with_context(|| format!("{}: not a campaign folder", dir.display()))?;
+        Ok(law_name(&plan))
+    };
+    let (r, c) = (law(reference)?, law(candidate)?);
+    if r != c {
+        bail!(
+            "{} ran under {c} but the reference {} under {r}: compare tests a time step, so both must run one law",
+            candidate.display(),
+            reference.display()
+        );
+    }
+    Ok(())
+}
+
 fn finished(dir: &Path) -> Result<(Vec<MemberResult>, usize, f64)> {
     let c = CampaignDir::new(dir);
     let plan = c
@@ -57,6 +85,7 @@ pub fn compare(
         .map(|d| (d, false))
         .chain(controls.iter().map(|d| (d, true)));
     for (dir, control) in all {
+        same_law(reference, dir)?;
         let (cand, _, _) = finished(dir)?;
         if cand.is_empty() {
             bail!("{}: the candidate has no finished members", dir.display());
