@@ -10,6 +10,33 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A number in `lo ..= hi` for a flag, its unit and the reason of the range in the message
+/// (so that the flag is named before any quantity derived from it is).
+fn within(s: &str, lo: f64, hi: f64, why: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{} is out of range: must be {lo:e} ..= {hi:e} ({why})",
+            dem_core::error::readable(v)
+        ))
+    }
+}
+
+/// An impact or approach speed, m/s: 1e-6 ..= 1e3 (PC04's are 1.12 to 4 m/s; a soft-sphere
+/// contact means nothing near the grains' sound speed, and below 1 µm/s the overlap is lost
+/// in round-off).
+pub fn impact_speed(s: &str) -> Result<f64, String> {
+    within(s, 1e-6, 1e3, "m/s")
+}
+
+/// A normal stiffness, N/m: 1e-6 ..= [`dem_core::law::MAX_LAW_PARAMETER`] (below, a contact
+/// of these grains lasts longer than any run).
+pub fn stiffness(s: &str) -> Result<f64, String> {
+    within(s, 1e-6, dem_core::law::MAX_LAW_PARAMETER, "N/m")
+}
+
 /// A time step, s: finite, from 1e-10 s (below it a run is billions of steps long and
 /// round-off swamps the motion) to 1 s.
 pub fn time_step(s: &str) -> Result<f64, String> {
@@ -131,7 +158,7 @@ impl From<IntegratorArg> for dem_core::integrate::Integrator {
 #[derive(Clone, Debug, clap::Args)]
 pub struct LawArgs {
     /// Normal stiffness k, N/m.
-    #[arg(long, default_value_t = 3.2e3, value_parser = positive)]
+    #[arg(long, default_value_t = 3.2e3, value_parser = stiffness)]
     pub stiffness: f64,
     /// Normal damping rate γ_n, 1/s.
     #[arg(long, default_value_t = 1.0e4, value_parser = non_negative)]

@@ -28,7 +28,7 @@ pub struct ContactArgs {
     #[arg(long, conflicts_with_all = ["mass_b", "radius_b"])]
     wall: bool,
     /// Approach speed, m/s.
-    #[arg(long, value_parser = positive, value_name = "M_PER_S")]
+    #[arg(long, value_parser = crate::args::impact_speed, value_name = "M_PER_S")]
     speed: f64,
     /// Time step, s.
     #[arg(long, value_parser = time_step, value_name = "S")]

@@ -30,7 +30,7 @@ pub struct DropArgs {
     #[arg(long, value_name = "FILE")]
     bed: PathBuf,
     /// Speed at first contact, m/s.
-    #[arg(long, value_parser = positive, value_name = "M_PER_S")]
+    #[arg(long, value_parser = crate::args::impact_speed, value_name = "M_PER_S")]
     v0: f64,
     /// Output folder.
     #[arg(long, value_name = "DIR")]

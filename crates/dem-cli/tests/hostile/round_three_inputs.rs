@@ -9,6 +9,7 @@ pub(super) fn cases(dir: &Path, cases: &mut Vec<Case>) {
     malformed_members(dir, cases);
     environment(dir, cases);
     messages(dir, cases);
+    left_from_rounds_one_and_two(dir, cases);
 }
 
 /// A one-member campaign in `dir/name` (the fast reproduction's plan and its member 0001),
@@ -215,5 +216,89 @@ fn messages(dir: &Path, cases: &mut Vec<Case>) {
             &d("cmp_out"),
         ],
         "Hertz-Mindlin",
+    ));
+}
+
+/// Left from rounds one and two: numbers named where they enter, a snapshot of only its
+/// magic bytes, CSV grains outside the box or of an unknown type, a 3-vector in a scene.
+fn left_from_rounds_one_and_two(dir: &Path, cases: &mut Vec<Case>) {
+    let d = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    let contact = [
+        "contact",
+        "--mass-a",
+        "4.9e-5",
+        "--radius-a",
+        "2.28e-3",
+        "--wall",
+        "--dt",
+        "1e-6",
+    ];
+    for (extra, expect) in [
+        (&["--speed", "1e308"][..], "--speed"),
+        (&["--speed", "5e-324"], "--speed"),
+        (&["--speed", "1", "--stiffness", "5e-324"], "--stiffness"),
+    ] {
+        cases.push(case(&[&contact[..], extra].concat(), expect));
+    }
+    cases.push(case(
+        &[
+            "drop",
+            "--bed",
+            &d("bed.snap"),
+            "--v0",
+            "1e308",
+            "--out",
+            &d("drop_v0"),
+            "--no-vtk",
+        ],
+        "--v0",
+    ));
+    std::fs::write(dir.join("magic_only.snap"), dem_core::snapshot::MAGIC).unwrap();
+    cases.push(case(
+        &["bench", "--bed", &d("magic_only.snap"), "--steps", "10"],
+        "truncated",
+    ));
+    let header = "id,type,diameter_m,mass_kg,x_m,y_m\n";
+    let row = |id: u32, kind: u32, y: &str| {
+        format!(
+            "{id},{kind},0.00456,4.9e-5,{},{y}\n",
+            0.05 + 0.005 * id as f64
+        )
+    };
+    let beds = [
+        (
+            "grain_1000m.csv",
+            format!(
+                "{header}{}{}{}",
+                row(1, 1, "0.003"),
+                row(2, 1, "0.003"),
+                row(3, 1, "1000")
+            ),
+            "grain_1000m.csv:4: bed grain y_m = 1000",
+        ),
+        (
+            "grain_under.csv",
+            format!("{header}{}{}", row(1, 1, "0.003"), row(2, 1, "-0.01")),
+            "below the floor",
+        ),
+        (
+            "type_three.csv",
+            format!("{header}{}{}", row(1, 1, "0.003"), row(2, 3, "0.003")),
+            "type_three.csv:3: type 3",
+        ),
+    ];
+    for (name, text, expect) in beds {
+        std::fs::write(dir.join(name), text).unwrap();
+        cases.push(case(&["bench", "--bed", &d(name), "--steps", "10"], expect));
+    }
+    let scene = std::fs::read_to_string(repo().join("examples/scenes/pour_into_box.toml")).unwrap();
+    std::fs::write(
+        dir.join("gravity_3d.toml"),
+        scene.replace("[0.0, -9.81]", "[0.0, -9.81, 5.0]"),
+    )
+    .unwrap();
+    cases.push(case(
+        &["run", &d("gravity_3d.toml"), "--out", &d("run_out_4")],
+        "gravity_m_per_s2",
     ));
 }
