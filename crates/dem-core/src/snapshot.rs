@@ -243,6 +243,15 @@ fn err(path: &Path, reason: impl Into<String>) -> DemError {
 
 /// The header checked (magic, version, length, checksum): the format version and the payload.
 fn checked_payload<'b>(bytes: &'b [u8], path: &Path) -> Result<(u32, &'b [u8]), DemError> {
+    if bytes.len() < HEADER_LEN && bytes.starts_with(MAGIC) {
+        return Err(err(
+            path,
+            format!(
+                "truncated: {} bytes, shorter than the {HEADER_LEN}-byte header",
+                bytes.len()
+            ),
+        ));
+    }
     if bytes.len() < HEADER_LEN || &bytes[..8] != MAGIC {
         return Err(err(path, "not a dem snapshot (bad magic bytes)"));
     }
