@@ -12,7 +12,9 @@ use serde::Serialize;
 
 use crate::error::ScenarioError;
 use crate::grains::PC04_WIDTH;
-use crate::import::parse_bed_bytes;
+use crate::import::parse_bed_bytes_lines;
+use dem_core::error::readable;
+use dem_core::particles::Particles;
 
 /// Largest bed file read, bytes: the largest snapshot file.
 pub const MAX_BED_FILE_BYTES: u64 = dem_core::snapshot::MAX_FILE_BYTES;
@@ -134,7 +136,8 @@ pub fn load_any_bed(
         };
         return Ok((bed, BedSource::Snapshot));
     }
-    let mut particles = parse_bed_bytes(&bytes, &path.display().to_string())?;
+    let (mut particles, lines) = parse_bed_bytes_lines(&bytes, &path.display().to_string())?;
+    check_rest_in_box(&particles, &lines, &path.display().to_string())?;
     let x_min = (0..particles.len())
         .map(|i| particles.x[i] - particles.radius[i])
         .fold(f64::MAX, f64::min);
@@ -160,4 +163,51 @@ pub fn load_any_bed(
         SimParams::default(),
     )?;
     Ok((LoadedBed::Pc04(world), BedSource::Csv))
+}
+
+/// Refuses a CSV bed grain that is not at rest in the open box (floor y = 0): one below the
+/// floor, or one more than 10 grain diameters above every grain under it (a bed's grains
+/// rest on each other: a grain 1000 m up became the bed's surface). `lines[i]` is grain i's
+/// line of `name`.
+fn check_rest_in_box(p: &Particles, lines: &[usize], name: &str) -> Result<(), ScenarioError> {
+    let r_min = p.radius.iter().copied().fold(f64::MAX, f64::min);
+    let d_max = 2.0 * p.max_radius();
+    // grains settled against a wall overlap it (LAMMPS's bed: 28 µm = 1.2 % of r₁); allow 5 %
+    let slack = 0.05 * r_min;
+    let at = |i: usize, reason: String| ScenarioError::Parse {
+        path: name.into(),
+        line: lines[i],
+        reason,
+    };
+    if let Some(i) = (0..p.len()).find(|&i| p.y[i] - p.radius[i] < -slack) {
+        return Err(at(
+            i,
+            format!(
+                "bed grain y_m = {} m: grain {} is below the floor at y = 0 (its radius {} m)",
+                readable(p.y[i]),
+                p.id[i],
+                readable(p.radius[i])
+            ),
+        ));
+    }
+    let mut order: Vec<usize> = (0..p.len()).collect();
+    order.sort_by(|&a, &b| (p.y[a] - p.radius[a]).total_cmp(&(p.y[b] - p.radius[b])));
+    let mut top = 0.0f64;
+    for i in order {
+        let bottom = p.y[i] - p.radius[i];
+        if bottom > top + 10.0 * d_max {
+            return Err(at(
+                i,
+                format!(
+                    "bed grain y_m = {} m: grain {} is {} m above every grain under it (the grains of a bed rest on each other: at most 10 grain diameters, {} m)",
+                    readable(p.y[i]),
+                    p.id[i],
+                    readable(bottom - top),
+                    readable(10.0 * d_max)
+                ),
+            ));
+        }
+        top = top.max(p.y[i] + p.radius[i]);
+    }
+    Ok(())
 }

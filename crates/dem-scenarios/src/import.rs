@@ -126,6 +126,12 @@ fn parse_row(t: &str) -> Result<(u32, ParticleSpec), String> {
         .ok()
         .filter(|&k| k >= 1)
         .ok_or_else(|| format!("type '{}' is not an integer in 1..65535", cols[1]))?;
+    // the bed's species are its two grain sizes (species 2 is the projectile's)
+    if kind > 2 {
+        return Err(format!(
+            "type {kind} is not a bed grain type (1: small grains, 2: large grains)"
+        ));
+    }
     let diameter = num(2, "diameter_m")?;
     let mass = num(3, "mass_kg")?;
     if !DIAMETER_RANGE_M.contains(&diameter) {
@@ -162,7 +168,32 @@ fn parse_row(t: &str) -> Result<(u32, ParticleSpec), String> {
 
 /// Parses bed CSV text from any reader; `name` is used in error messages.
 pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, ScenarioError> {
+    parse_bed_csv_lines(reader, name).map(|(p, _)| p)
+}
+
+/// As [`parse_bed_bytes`], with the line of each particle (in the particles' order), for
+/// messages about a grain.
+pub(crate) fn parse_bed_bytes_lines(
+    bytes: &[u8],
+    name: &str,
+) -> Result<(Particles, Vec<usize>), ScenarioError> {
+    if bytes.starts_with(&[0x1f, 0x8b]) {
+        parse_bed_csv_lines(
+            BufReader::new(flate2::read::MultiGzDecoder::new(bytes)),
+            name,
+        )
+    } else {
+        parse_bed_csv_lines(bytes, name)
+    }
+}
+
+/// As [`parse_bed_csv`], with the line of each particle.
+fn parse_bed_csv_lines(
+    reader: impl BufRead,
+    name: &str,
+) -> Result<(Particles, Vec<usize>), ScenarioError> {
     let mut particles = Particles::new();
+    let mut lines = Vec::new();
     let err = |(line, reason): LineError| ScenarioError::Parse {
         path: name.to_string(),
         line,
@@ -193,11 +224,12 @@ pub fn parse_bed_csv(reader: impl BufRead, name: &str) -> Result<Particles, Scen
         limit.map_err(|e| err((line_no, e.to_string())))?;
         let i = particles.push(spec)?;
         particles.id[i] = id;
+        lines.push(line_no);
     }
     if particles.is_empty() {
         return Err(err((0, "no particles found".into())));
     }
-    Ok(particles)
+    Ok((particles, lines))
 }
 
 #[cfg(test)]
@@ -266,6 +298,14 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("type '0'"), "{e}");
+        // a type beyond the bed's two was read as the projectile's species
+        let e = parse_bed_csv(
+            format!("{}1,3,0.00456,4.9e-5,0.1,0.2\n", ROWS[0]).as_bytes(),
+            "t",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("t:2:") && e.contains("type 3"), "{e}");
     }
 
     /// Sizes, masses and positions are bounded at the edge, and the message prints a number
