@@ -39,6 +39,36 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ScenarioError;
 
+/// A 2-vector of a scene: exactly two numbers (the TOML reader dropped any beyond the
+/// array's length, so `[0.0, -9.81, 5.0]` lost its third component silently).
+fn xy<'de, D: serde::Deserializer<'de>>(d: D, name: &str) -> Result<[f64; 2], D::Error> {
+    let v = <Vec<f64> as Deserialize>::deserialize(d)?;
+    <[f64; 2]>::try_from(v.as_slice()).map_err(|_| {
+        serde::de::Error::custom(format!(
+            "{name} needs exactly 2 numbers [x, y], found {}",
+            v.len()
+        ))
+    })
+}
+
+/// One [`xy`] reader per field, each naming its field.
+macro_rules! xy_fields {
+    ($($f:ident => $name:literal),* $(,)?) => {$(
+        fn $f<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+            xy(d, $name)
+        }
+    )*};
+}
+
+xy_fields!(
+    xy_gravity => "gravity_m_per_s2",
+    xy_wall_point => "walls.point",
+    xy_wall_normal => "walls.normal",
+    xy_particle_position => "particles.position",
+    xy_particle_velocity => "particles.velocity",
+    xy_lattice_origin => "lattices.origin",
+);
+
 fn default_gravity() -> [f64; 2] {
     [0.0, -9.81]
 }
@@ -61,7 +91,7 @@ pub struct SceneFile {
     /// Simulated duration, s.
     pub duration_s: f64,
     /// Gravity vector, m/s².
-    #[serde(default = "default_gravity")]
+    #[serde(default = "default_gravity", deserialize_with = "xy_gravity")]
     pub gravity_m_per_s2: [f64; 2],
     /// Integration scheme ("HalfStepVelocity" or "PredictedVelocity").
     #[serde(default)]
@@ -100,8 +130,10 @@ pub struct SceneFile {
 #[serde(deny_unknown_fields)]
 pub struct WallEntry {
     /// Point, m.
+    #[serde(deserialize_with = "xy_wall_point")]
     pub point: [f64; 2],
     /// Inward normal (normalised on load).
+    #[serde(deserialize_with = "xy_wall_normal")]
     pub normal: [f64; 2],
 }
 
@@ -110,9 +142,10 @@ pub struct WallEntry {
 #[serde(deny_unknown_fields)]
 pub struct ParticleEntry {
     /// Centre, m.
+    #[serde(deserialize_with = "xy_particle_position")]
     pub position: [f64; 2],
     /// Velocity, m/s.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "xy_particle_velocity")]
     pub velocity: [f64; 2],
     /// Angular velocity, rad/s.
     #[serde(default)]
@@ -134,6 +167,7 @@ pub struct ParticleEntry {
 #[serde(deny_unknown_fields)]
 pub struct LatticeEntry {
     /// Centre of the first disk, m.
+    #[serde(deserialize_with = "xy_lattice_origin")]
     pub origin: [f64; 2],
     /// Disks per row.
     pub columns: usize,
