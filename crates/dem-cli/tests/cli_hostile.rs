@@ -19,6 +19,10 @@ mod round_three_files;
 #[path = "hostile/round_three_inputs.rs"]
 mod round_three_inputs;
 
+/// Cases in the corpus (docs/testing.md gives the number): issue 8's 61, issue 18's
+/// `round_two` 33, round three's files part none yet and inputs part 27.
+const CORPUS_CASES: usize = 121;
+
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -988,7 +992,17 @@ fn hostile_inputs_are_refused_cleanly() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let cases = corpus(&dir);
-    assert!(cases.len() >= 40, "corpus of {} cases", cases.len());
+    // the exact size, so that a case lost (a hook not called, a loop that stops early) fails
+    // here; the FIFO case needs mkfifo
+    let fifo = {
+        use std::os::unix::fs::FileTypeExt;
+        std::fs::symlink_metadata(dir.with_extension("fifo")).is_ok_and(|m| m.file_type().is_fifo())
+    };
+    assert_eq!(
+        cases.len(),
+        CORPUS_CASES - usize::from(!fifo),
+        "corpus size (docs/testing.md gives it)"
+    );
     // every input file, to check that none is modified
     let before: Vec<(PathBuf, Vec<u8>)> = walk(&dir);
     let mut failures = Vec::new();
