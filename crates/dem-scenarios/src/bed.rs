@@ -281,7 +281,7 @@ impl<L: ContactLaw> BedConfig<L> {
                 Ok(())
             } else {
                 Err(ScenarioError::invalid(
-                    &format!("bed.{name}"),
+                    format!("bed.{name}"),
                     v,
                     format!(">= 0 and <= {max:e}"),
                 ))
