@@ -10,15 +10,15 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
-/// A number in `lo ..= hi` for a flag, its unit and the reason of the range in the message
-/// (so that the flag is named before any quantity derived from it is).
+/// A number in `lo ..= hi` (`lo` > 0) for a flag, its unit in the message (so that the flag
+/// is named before any quantity derived from it is).
 fn within(s: &str, lo: f64, hi: f64, why: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
     if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(v)
     } else {
         Err(format!(
-            "{} is out of range: must be {lo:e} ..= {hi:e} ({why})",
+            "{} is out of range: must be a finite number > 0, {lo:e} ..= {hi:e} ({why})",
             dem_core::error::readable(v)
         ))
     }
