@@ -10,6 +10,33 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A number in `lo ..= hi` (`lo` > 0) for a flag, its unit in the message (so that the flag
+/// is named before any quantity derived from it is).
+fn within(s: &str, lo: f64, hi: f64, why: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{} is out of range: must be a finite number > 0, {lo:e} ..= {hi:e} ({why})",
+            dem_core::error::readable(v)
+        ))
+    }
+}
+
+/// An impact or approach speed, m/s: 1e-6 ..= 1e3 (PC04's are 1.12 to 4 m/s; a soft-sphere
+/// contact means nothing near the grains' sound speed, and below 1 µm/s the overlap is lost
+/// in round-off).
+pub fn impact_speed(s: &str) -> Result<f64, String> {
+    within(s, 1e-6, 1e3, "m/s")
+}
+
+/// A normal stiffness, N/m: 1e-6 ..= [`dem_core::law::MAX_LAW_PARAMETER`] (below, a contact
+/// of these grains lasts longer than any run).
+pub fn stiffness(s: &str) -> Result<f64, String> {
+    within(s, 1e-6, dem_core::law::MAX_LAW_PARAMETER, "N/m")
+}
+
 /// A time step, s: finite, from 1e-10 s (below it a run is billions of steps long and
 /// round-off swamps the motion) to 1 s.
 pub fn time_step(s: &str) -> Result<f64, String> {
@@ -30,6 +57,64 @@ pub fn non_negative(s: &str) -> Result<f64, String> {
         Ok(v)
     } else {
         Err(format!("{v} is out of range: must be a finite number >= 0"))
+    }
+}
+
+/// A number in `0 ..= max` (`what` names the range's reason in the message).
+fn at_most(s: &str, max: f64, what: &str) -> Result<f64, String> {
+    let v = non_negative(s)?;
+    if v <= max {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{} is out of range: must be >= 0 and <= {max:e} ({what})",
+            dem_core::error::readable(v)
+        ))
+    }
+}
+
+/// A friction coefficient for a flag: 0 ..= [`dem_core::law::MAX_LAW_PARAMETER`] (checked
+/// here, so that the message names the flag, not the law field it becomes).
+pub fn friction_coefficient(s: &str) -> Result<f64, String> {
+    at_most(
+        s,
+        dem_core::law::MAX_LAW_PARAMETER,
+        "a law parameter's bound",
+    )
+}
+
+/// A tangential-to-normal stiffness ratio for a flag: 0 ..= 1e3 (the Cundall–Strack law's
+/// bound, checked here so that the message names the flag).
+pub fn stiffness_ratio(s: &str) -> Result<f64, String> {
+    at_most(s, 1e3, "the Cundall-Strack law's bound")
+}
+
+/// The error of a run under `--fast`, where "choose dt <= …" cannot be followed (the preset
+/// fixes the step): a step above the stability limit says to leave `--fast` out instead.
+pub fn under_fast(e: anyhow::Error) -> anyhow::Error {
+    use dem_core::error::DemError;
+    use dem_scenarios::error::ScenarioError;
+    let too_large = |d: &DemError| match d {
+        DemError::TimeStepTooLarge { limit, .. } => Some(*limit),
+        _ => None,
+    };
+    let limit = e.chain().find_map(|c| {
+        c.downcast_ref::<DemError>()
+            .and_then(too_large)
+            .or_else(|| match c.downcast_ref::<ScenarioError>()? {
+                ScenarioError::Core(d) => too_large(d),
+                ScenarioError::Drop { source, .. } => too_large(source),
+                _ => None,
+            })
+    });
+    match limit {
+        Some(limit) => anyhow::anyhow!(
+            "--fast's step ({} s, the fast preset's) exceeds this law's stability limit {} s: the preset was validated for PC04's law only; leave out --fast and give --dt <= {} s",
+            dem_core::error::readable(dem_scenarios::step_preset::FAST.dt_s),
+            dem_core::error::readable(limit),
+            dem_core::error::readable(limit)
+        ),
+        None => e,
     }
 }
 
@@ -73,7 +158,7 @@ impl From<IntegratorArg> for dem_core::integrate::Integrator {
 #[derive(Clone, Debug, clap::Args)]
 pub struct LawArgs {
     /// Normal stiffness k, N/m.
-    #[arg(long, default_value_t = 3.2e3, value_parser = positive)]
+    #[arg(long, default_value_t = 3.2e3, value_parser = stiffness)]
     pub stiffness: f64,
     /// Normal damping rate γ_n, 1/s.
     #[arg(long, default_value_t = 1.0e4, value_parser = non_negative)]
@@ -126,16 +211,44 @@ pub struct ThreadArgs {
 }
 
 impl ThreadArgs {
-    /// Sets up the global rayon pool with the requested threads; returns the count in use.
+    /// Sets up the global rayon pool with the requested threads (`--threads`, else
+    /// [`THREADS_ENV`], else every core up to [`MAX_THREADS`]); returns the count in use.
     pub fn install(&self) -> anyhow::Result<usize> {
-        let mut builder = rayon::ThreadPoolBuilder::new();
-        if let Some(t) = self.threads {
-            builder = builder.num_threads(t);
+        let threads = match self.threads {
+            Some(t) => t,
+            None => threads_from_env()?.unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_THREADS))
+            }),
+        };
+        match rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+        {
+            Ok(()) => {}
+            // a pool already built (e.g. by a test harness) is kept: that error has no source
+            Err(e) if std::error::Error::source(&e).is_none() => {}
+            Err(e) => anyhow::bail!("could not start {threads} worker threads: {e}"),
         }
-        // a pool already built (e.g. by a test harness) is kept
-        let _ = builder.build_global();
         Ok(rayon::current_num_threads())
     }
+}
+
+/// The environment variable rayon reads for its thread count.
+pub const THREADS_ENV: &str = "RAYON_NUM_THREADS";
+
+/// The thread count of [`THREADS_ENV`], checked like `--threads` (it bypassed the cap):
+/// None when it is unset or empty.
+pub fn threads_from_env() -> anyhow::Result<Option<usize>> {
+    let Some(raw) = std::env::var_os(THREADS_ENV) else {
+        return Ok(None);
+    };
+    let text = raw.to_string_lossy();
+    if text.trim().is_empty() {
+        return Ok(None);
+    }
+    thread_count(text.trim())
+        .map(Some)
+        .map_err(|e| anyhow::anyhow!("environment variable {THREADS_ENV} = '{text}': {e}"))
 }
 
 /// Far-field sleeping, a model reduction (off unless `--sleep`).

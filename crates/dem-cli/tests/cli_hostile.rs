@@ -19,6 +19,10 @@ mod round_three_files;
 #[path = "hostile/round_three_inputs.rs"]
 mod round_three_inputs;
 
+/// Cases in the corpus (docs/testing.md gives the number): issue 8's 61, issue 18's
+/// `round_two` 33, round three's files part none yet and inputs part 27.
+const CORPUS_CASES: usize = 121;
+
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -27,12 +31,23 @@ struct Case {
     args: Vec<String>,
     /// Substring the error message must contain (case-insensitive).
     expect: &'static str,
+    /// Environment variables set for this run (`NAME=value`).
+    env: Vec<String>,
 }
 
 fn case(args: &[&str], expect: &'static str) -> Case {
     Case {
         args: args.iter().map(|s| s.to_string()).collect(),
         expect,
+        env: Vec::new(),
+    }
+}
+
+/// A [`case`] run with the environment variables `env` (`NAME=value`) set.
+fn case_env(env: &[&str], args: &[&str], expect: &'static str) -> Case {
+    Case {
+        env: env.iter().map(|s| s.to_string()).collect(),
+        ..case(args, expect)
     }
 }
 
@@ -977,23 +992,35 @@ fn hostile_inputs_are_refused_cleanly() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let cases = corpus(&dir);
-    assert!(cases.len() >= 40, "corpus of {} cases", cases.len());
+    // the exact size, so that a case lost (a hook not called, a loop that stops early) fails
+    // here; the FIFO case needs mkfifo
+    let fifo = {
+        use std::os::unix::fs::FileTypeExt;
+        std::fs::symlink_metadata(dir.with_extension("fifo")).is_ok_and(|m| m.file_type().is_fifo())
+    };
+    assert_eq!(
+        cases.len(),
+        CORPUS_CASES - usize::from(!fifo),
+        "corpus size (docs/testing.md gives it)"
+    );
     // every input file, to check that none is modified
     let before: Vec<(PathBuf, Vec<u8>)> = walk(&dir);
     let mut failures = Vec::new();
     for c in &cases {
         let quoted: Vec<String> = c.args.iter().map(|a| format!("'{a}'")).collect();
+        let env: Vec<String> = c.env.iter().map(|a| format!("'{a}'")).collect();
         let out = Command::new("sh")
             .arg("-c")
             .arg(format!(
-                "ulimit -v 4194304; exec '{}' {}",
+                "ulimit -v 4194304; exec env {} '{}' {}",
+                env.join(" "),
                 env!("CARGO_BIN_EXE_dem"),
                 quoted.join(" ")
             ))
             .output()
             .expect("sh runs");
         let stderr = String::from_utf8_lossy(&out.stderr);
-        let what = format!("dem {}", c.args.join(" "));
+        let what = format!("{} dem {}", c.env.join(" "), c.args.join(" "));
         match out.status.code() {
             None => failures.push(format!("{what}: killed by a signal")),
             Some(0) => failures.push(format!("{what}: accepted (exit 0)")),

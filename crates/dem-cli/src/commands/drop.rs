@@ -30,7 +30,7 @@ pub struct DropArgs {
     #[arg(long, value_name = "FILE")]
     bed: PathBuf,
     /// Speed at first contact, m/s.
-    #[arg(long, value_parser = positive, value_name = "M_PER_S")]
+    #[arg(long, value_parser = crate::args::impact_speed, value_name = "M_PER_S")]
     v0: f64,
     /// Output folder.
     #[arg(long, value_name = "DIR")]
@@ -80,6 +80,12 @@ pub struct DropArgs {
 
 /// Runs the command.
 pub fn run(a: DropArgs) -> Result<()> {
+    let fast = a.fast;
+    run_args(a).map_err(|e| if fast { crate::args::under_fast(e) } else { e })
+}
+
+/// [`run`] before its `--fast` message.
+fn run_args(a: DropArgs) -> Result<()> {
     a.threads.install()?;
     // the output folder is checked before the run, and no output may replace the bed
     writable_dir(&a.out, "--out")?;
