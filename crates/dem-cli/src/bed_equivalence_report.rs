@@ -30,6 +30,7 @@ fn measure(path: &Path, key: &str) -> Result<BedState> {
 /// Pairs every `KEY_SUFFIX.snap` of `candidate` with `KEY.snap` of `reference`, compares
 /// them and writes the study into `out`.
 pub fn compare(reference: &Path, candidate: &Path, suffix: &str, out: &Path) -> Result<BedStudy> {
+    crate::output_paths::comparison_out(out, &[reference, candidate])?;
     let mut stems: Vec<String> = std::fs::read_dir(candidate)
         .with_context(|| format!("reading {}", candidate.display()))?
         .filter_map(|e| e.ok())

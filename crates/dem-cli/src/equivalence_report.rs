@@ -41,6 +41,10 @@ pub fn compare(
     controls: &[PathBuf],
     out: &Path,
 ) -> Result<()> {
+    let compared: Vec<&Path> = std::iter::once(reference)
+        .chain(candidates.iter().chain(controls).map(PathBuf::as_path))
+        .collect();
+    crate::output_paths::comparison_out(out, &compared)?;
     let (reference_results, planned, reference_dt) = finished(reference)?;
     if reference_results.is_empty() {
         bail!(

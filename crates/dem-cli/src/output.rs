@@ -73,7 +73,8 @@ impl DropAnalysis {
 }
 
 fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+    dem_scenarios::files::write_atomic(path, text.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// Writes the CSV and JSON outputs (cheap, always done first so a plotting failure loses

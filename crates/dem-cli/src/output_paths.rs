@@ -45,8 +45,10 @@ pub fn writable_dir(dir: &Path, flag: &str) -> Result<()> {
     }
     std::fs::create_dir_all(dir)
         .with_context(|| format!("{flag} {}: cannot create the folder", dir.display()))?;
+    // a file of its own (created new, so a link planted under the probe's name is never
+    // followed), renamed onto the probe name and removed
     let probe = dir.join(format!(".dem-write-check-{}", std::process::id()));
-    std::fs::write(&probe, b"")
+    dem_scenarios::files::create_fresh(&probe)
         .with_context(|| format!("{flag} {}: cannot write into this folder", dir.display()))?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
@@ -60,6 +62,13 @@ pub fn check_outputs(outputs: &[(&Path, &str)], inputs: &[&Path]) -> Result<()> 
         if path.is_dir() {
             bail!(
                 "{what} {}: is an existing folder, a file is expected",
+                path.display()
+            );
+        }
+        // an output is never written through a link planted where it goes
+        if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+            bail!(
+                "{what} {}: is a symbolic link: refusing to write through it or replace it",
                 path.display()
             );
         }
@@ -98,6 +107,28 @@ pub fn check_outputs(outputs: &[(&Path, &str)], inputs: &[&Path]) -> Result<()> 
     Ok(())
 }
 
+/// Refuses a comparison's `--out` that is a campaign folder (it holds a `plan.json`: its
+/// README and summary would be replaced) or one of the compared folders.
+pub fn comparison_out(out: &Path, compared: &[&Path]) -> Result<()> {
+    if out.join("plan.json").exists() {
+        bail!(
+            "--out {}: is a campaign folder (it holds plan.json); a comparison would replace its README.md: choose a folder of its own",
+            out.display()
+        );
+    }
+    if let Some(input) = compared
+        .iter()
+        .find(|c| canonical(c) == canonical(out) || same_file(c, out))
+    {
+        bail!(
+            "--out {}: is the compared folder {}; a comparison would replace its files: choose a folder of its own",
+            out.display(),
+            input.display()
+        );
+    }
+    Ok(())
+}
+
 /// Writes `DIR/manifest.json`: exactly the files of this run, so that files left in the
 /// folder by an earlier run are told apart.
 pub fn write_manifest(dir: &Path, status: &str, files: &[PathBuf]) -> Result<()> {
@@ -112,7 +143,7 @@ pub fn write_manifest(dir: &Path, status: &str, files: &[PathBuf]) -> Result<()>
         .collect();
     let json = serde_json::json!({ "status": status, "files": names });
     let path = dir.join("manifest.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&json)?)
+    dem_scenarios::files::write_atomic(&path, serde_json::to_string_pretty(&json)?.as_bytes())
         .with_context(|| format!("writing {}", path.display()))
 }
 

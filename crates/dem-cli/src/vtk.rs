@@ -49,7 +49,8 @@ fn write_vtp(path: &Path, frame: &Frame<'_>) -> Result<()> {
         let _ = write!(s, "{} ", i + 1);
     }
     s.push_str("\n</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n");
-    std::fs::write(path, s).with_context(|| format!("writing {}", path.display()))
+    dem_scenarios::files::write_atomic(path, s.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// Writes `frames` as `DIR/NAME_k.vtp` and the collection `DIR/NAME.pvd`; returns the .pvd path.
@@ -68,6 +69,7 @@ pub fn write_series(dir: &Path, name: &str, frames: &[Frame<'_>]) -> Result<Path
     }
     pvd.push_str("</Collection>\n</VTKFile>\n");
     let path = dir.join(format!("{name}.pvd"));
-    std::fs::write(&path, pvd).with_context(|| format!("writing {}", path.display()))?;
+    dem_scenarios::files::write_atomic(&path, pvd.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
     Ok(path)
 }

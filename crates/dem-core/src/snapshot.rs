@@ -385,8 +385,12 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
         Ok(s)
     }
 
-    /// Writes atomically: a temporary file beside `path`, fsync, then rename.
+    /// Writes atomically: a temporary file beside `path` that this call alone created
+    /// (`create_new`, a name unique to the process and the call, so a link planted beside
+    /// `path` is never followed and two savers never share one), fsync, then rename. A
+    /// destination that is a symbolic link or not a regular file is refused.
     pub fn save(&self, path: &Path) -> Result<(), DemError> {
+        static SAVES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let bytes = self.to_bytes()?;
         let io = |source| DemError::Io {
             path: path.display().to_string(),
@@ -395,23 +399,48 @@ impl<L: ContactLaw + Serialize + DeserializeOwned> Snapshot<L> {
         let file_name = path
             .file_name()
             .ok_or_else(|| err(path, "path has no file name"))?;
-        // a rename would replace whatever is there: only ever a regular file
-        if std::fs::metadata(path).is_ok_and(|m| !m.file_type().is_file()) {
-            return Err(err(
-                path,
-                "exists and is not a regular file (a folder, FIFO, device or socket): refusing to replace it",
-            ));
+        // a rename would replace whatever is there: only ever a regular file, never a link
+        if let Ok(m) = std::fs::symlink_metadata(path) {
+            if m.file_type().is_symlink() {
+                return Err(err(
+                    path,
+                    "is a symbolic link: refusing to write through it or replace it",
+                ));
+            }
+            if !m.file_type().is_file() {
+                return Err(err(
+                    path,
+                    "exists and is not a regular file (a folder, FIFO, device or socket): refusing to replace it",
+                ));
+            }
         }
-        let mut tmp_name = std::ffi::OsString::from(".");
-        tmp_name.push(file_name);
-        tmp_name.push(".tmp");
-        let tmp = path.with_file_name(tmp_name);
-        {
-            let mut f = std::fs::File::create(&tmp).map_err(io)?;
-            f.write_all(&bytes).map_err(io)?;
-            f.sync_all().map_err(io)?;
+        let (mut f, tmp) = loop {
+            let nanos = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.subsec_nanos());
+            let call = SAVES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let mut tmp_name = std::ffi::OsString::from(".");
+            tmp_name.push(file_name);
+            tmp_name.push(format!(".{}.{call}.{nanos}.tmp", std::process::id()));
+            let tmp = path.with_file_name(tmp_name);
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&tmp)
+            {
+                Ok(f) => break (f, tmp),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && call < 1 << 20 => {}
+                Err(e) => return Err(io(e)),
+            }
+        };
+        let written = f
+            .write_all(&bytes)
+            .and_then(|()| f.sync_all())
+            .and_then(|()| std::fs::rename(&tmp, path));
+        if written.is_err() {
+            let _ = std::fs::remove_file(&tmp);
         }
-        std::fs::rename(&tmp, path).map_err(io)
+        written.map_err(io)
     }
 
     /// Reads and validates a snapshot file.

@@ -17,6 +17,7 @@ mod csv_stream;
 pub mod drop;
 pub mod drop_summary;
 pub mod error;
+pub mod files;
 pub mod grains;
 pub mod import;
 pub mod law_dispatch;

@@ -204,7 +204,7 @@ where
         config,
     };
     let json = serde_json::to_string_pretty(&report)?;
-    std::fs::write(&json_path, &json)
+    dem_scenarios::files::write_atomic(&json_path, json.as_bytes())
         .with_context(|| format!("writing {}", json_path.display()))?;
     if !report.rest_criterion_met {
         eprintln!(

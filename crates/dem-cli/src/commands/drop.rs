@@ -154,18 +154,19 @@ fn execute<L: ContactLaw>(a: &DropArgs, mut drop: DropRun<L>) -> Result<()> {
     // replaces it: a run killed without warning (SIGKILL) keeps both
     let create = |name: &str| -> Result<Box<dyn std::io::Write + Send>> {
         let path = a.out.join(name);
-        let file =
-            std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        let file = dem_scenarios::files::create_fresh(&path)
+            .with_context(|| format!("creating {}", path.display()))?;
         Ok(Box::new(std::io::BufWriter::new(file)))
     };
     drop.stream_samples(create(TIMESERIES_CSV)?);
     drop.stream_projectile_contacts(create(PROJECTILE_CONTACTS_CSV)?);
     drop.stream_force_samples(create(FORCE_SAMPLES_CSV)?);
-    std::fs::write(
-        a.out.join(SUMMARY_JSON),
+    dem_scenarios::files::write_atomic(
+        &a.out.join(SUMMARY_JSON),
         serde_json::to_string_pretty(&serde_json::json!({
             "status": "interrupted: the run did not finish (killed before it could write its summary); timeseries.csv, projectile_contacts.csv and force_samples.csv hold what was recorded up to the last simulated millisecond"
-        }))?,
+        }))?
+        .as_bytes(),
     )
     .with_context(|| format!("writing {}", a.out.join(SUMMARY_JSON).display()))?;
     let mut bar = Bar::new(a.json);

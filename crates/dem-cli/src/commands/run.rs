@@ -185,7 +185,7 @@ impl Recorder {
     /// Writes `energy.csv` and (with VTK) `vtk/scene.pvd` with its frames into `out`.
     fn write(&self, out: &Path) -> Result<()> {
         let energy_path = out.join("energy.csv");
-        std::fs::write(&energy_path, &self.energy)
+        dem_scenarios::files::write_atomic(&energy_path, self.energy.as_bytes())
             .with_context(|| format!("writing {}", energy_path.display()))?;
         if !self.vtk {
             return Ok(());

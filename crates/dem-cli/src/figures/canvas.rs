@@ -4,7 +4,8 @@
 use std::path::Path;
 use std::sync::Once;
 
-use anyhow::Result;
+use anyhow::{Context as _, Result};
+use image::ImageEncoder as _;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -42,10 +43,35 @@ where
     Ok(())
 }
 
-/// Writes `drawing` as the bitmap `path` of `size` px.
+/// Writes `drawing` as the bitmap `path` of `size` px: drawn in memory, encoded as PNG the
+/// way `BitMapBackend::new(path)` encodes it, and written by the one writer that never
+/// follows a link ([`dem_scenarios::files::write_atomic`]).
 pub fn save_png(path: &Path, size: (u32, u32), drawing: &impl Drawing) -> Result<()> {
     ensure_font();
-    present(BitMapBackend::new(path, size).into_drawing_area(), drawing)
+    let (w, h) = size;
+    let mut pixels = vec![0u8; 3 * w as usize * h as usize];
+    present(
+        BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area(),
+        drawing,
+    )?;
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(&pixels, w, h, image::ColorType::Rgb8)
+        .with_context(|| format!("encoding {}", path.display()))?;
+    dem_scenarios::files::write_atomic(path, &png)
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+/// Writes `drawing` as the SVG document `path` of `size` px (drawn in memory, written by
+/// [`dem_scenarios::files::write_atomic`]).
+fn save_svg(path: &Path, size: (u32, u32), drawing: &impl Drawing) -> Result<()> {
+    let mut text = String::new();
+    present(
+        SVGBackend::with_string(&mut text, size).into_drawing_area(),
+        drawing,
+    )?;
+    dem_scenarios::files::write_atomic(path, text.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// Writes `drawing` as `DIR/STEM.png` and `DIR/STEM.svg` of `size` px.
@@ -56,10 +82,7 @@ pub fn save_png_and_svg(
     drawing: &impl Drawing,
 ) -> Result<()> {
     save_png(&dir.join(format!("{stem}.png")), size, drawing)?;
-    present(
-        SVGBackend::new(&dir.join(format!("{stem}.svg")), size).into_drawing_area(),
-        drawing,
-    )
+    save_svg(&dir.join(format!("{stem}.svg")), size, drawing)
 }
 
 /// A figure's title line, in a strip across the top.

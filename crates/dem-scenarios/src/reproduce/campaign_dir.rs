@@ -76,6 +76,11 @@ impl CampaignDir {
                 reason: "the plan has no members (make it again with `dem reproduce plan`)".into(),
             });
         }
+        check_member_ids(&plan).map_err(|reason| ScenarioError::Parse {
+            path: path.display().to_string(),
+            line: 0,
+            reason,
+        })?;
         Ok(plan)
     }
     /// The finished result of `member`, if its file is complete and belongs to this member
@@ -88,6 +93,21 @@ impl CampaignDir {
         let r: MemberResult = serde_json::from_slice(&bytes).ok()?;
         (r.member == *member).then_some(r)
     }
+}
+
+/// Every member id is a file name (it is joined to `members/`: no `..`, no separator, no
+/// absolute path, see [`crate::files::check_file_name`]).
+fn check_member_ids(plan: &Plan) -> Result<(), String> {
+    for (k, m) in plan.members.iter().enumerate() {
+        crate::files::check_file_name(&m.id).map_err(|why| {
+            format!(
+                "members[{k}].id {:?} {why}: a member id names its result file in members/ \
+                 (make the plan again with `dem reproduce plan`)",
+                m.id
+            )
+        })?;
+    }
+    Ok(())
 }
 
 /// The ids of `plan`'s members without a result among `finished`, in plan order.

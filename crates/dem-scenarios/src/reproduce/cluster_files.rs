@@ -1,10 +1,7 @@
 //! Files that processes on several nodes of a cluster write side by side: atomic writes with
 //! a temporary name unique per host and process, the host name, and a lock file's holder.
 
-use std::io::Write as _;
 use std::path::Path;
-
-use crate::error::ScenarioError;
 
 /// This machine's host name (`/proc/sys/kernel/hostname`, else `$HOSTNAME`, else
 /// "localhost"), for names and locks that must be unique across the nodes of a cluster.
@@ -57,45 +54,8 @@ impl LockOwner {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file unique to this process beside it,
-/// fsync, rename. Concurrent writers of the same content (two Slurm tasks preparing one bed)
-/// cannot corrupt each other.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ScenarioError> {
-    let parent = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).map_err(|e| ScenarioError::io(parent, e))?;
-    let name = path
-        .file_name()
-        .map_or("out".into(), |n| n.to_string_lossy().into_owned());
-    // a rename would replace whatever is there: only ever a regular file
-    if std::fs::metadata(path).is_ok_and(|m| !m.file_type().is_file()) {
-        return Err(ScenarioError::io(
-            path,
-            std::io::Error::other(
-                "exists and is not a regular file (a folder, FIFO, device or socket): refusing to replace it",
-            ),
-        ));
-    }
-    // unique to this process on this host: tasks on two nodes of a shared file system may
-    // have the same PID
-    let tmp = parent.join(format!(
-        ".{name}.{}.{}.tmp",
-        host_name(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(|e| ScenarioError::io(path, e))
-}
+/// Writes `bytes` to `path` atomically, never through a link (see [`crate::files`]).
+pub use crate::files::write_atomic;
 
 #[cfg(test)]
 mod lock_tests {

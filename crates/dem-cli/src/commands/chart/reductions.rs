@@ -152,10 +152,10 @@ pub(super) fn reductions(a: ReductionArgs) -> Result<()> {
         reductions: &verdicts,
     };
     let json = a.out.join("reductions.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&report)?)
+    dem_scenarios::files::write_atomic(&json, serde_json::to_string_pretty(&report)?.as_bytes())
         .with_context(|| format!("writing {}", json.display()))?;
     let table = table(&verdicts);
-    std::fs::write(a.out.join("reductions.md"), &table)
+    dem_scenarios::files::write_atomic(&a.out.join("reductions.md"), table.as_bytes())
         .with_context(|| format!("writing {}", a.out.join("reductions.md").display()))?;
     print!("{table}");
     Ok(())

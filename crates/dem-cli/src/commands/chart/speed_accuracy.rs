@@ -124,7 +124,7 @@ pub(super) fn speed_accuracy(a: SpeedAccuracyArgs) -> Result<()> {
         Integrator::PredictedVelocity,
     );
     let json = a.out.join("speed_accuracy.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&chart)?)
+    dem_scenarios::files::write_atomic(&json, serde_json::to_string_pretty(&chart)?.as_bytes())
         .with_context(|| format!("writing {}", json.display()))?;
     write_speed_accuracy_plots(&a.out, &chart).context("drawing the chart")?;
     print_chart(&a.out, &chart, threads, started);

@@ -38,7 +38,8 @@ struct Running<'a> {
 
 fn spawn(out: &Path, member: &Member, log: &Path) -> Result<Child> {
     let exe = std::env::current_exe().context("locating the dem binary")?;
-    let file = std::fs::File::create(log).with_context(|| format!("creating {}", log.display()))?;
+    let file = dem_scenarios::files::create_fresh(log)
+        .with_context(|| format!("creating {}", log.display()))?;
     let err = file.try_clone()?;
     Command::new(exe)
         .args(["reproduce", "member", "--out"])

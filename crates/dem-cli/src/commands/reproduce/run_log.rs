@@ -78,10 +78,7 @@ fn finished(dir: &CampaignDir, members: &[&Member]) -> usize {
 /// Appends `run` to the campaign's run log (one JSON object a line).
 fn append_run(dir: &CampaignDir, run: &CampaignRun) -> Result<()> {
     let path = dir.runs_log();
-    let mut f = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
+    let mut f = dem_scenarios::files::open_append(&path)
         .with_context(|| format!("opening {}", path.display()))?;
     writeln!(f, "{}", serde_json::to_string(run)?)
         .with_context(|| format!("writing {}", path.display()))
