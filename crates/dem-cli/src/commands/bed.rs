@@ -235,7 +235,8 @@ fn side_files(a: &BedArgs) -> Result<(PathBuf, PathBuf)> {
             ),
             (&json_path, "the report (--out with extension .json)"),
         ],
-        &[],
+        // the law file is the command's one input
+        &a.law.iter().map(PathBuf::as_path).collect::<Vec<_>>(),
     )?;
     Ok((picture, json_path))
 }

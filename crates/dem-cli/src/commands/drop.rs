@@ -88,7 +88,10 @@ pub fn run(a: DropArgs) -> Result<()> {
         .iter()
         .map(|p| (p.as_path(), "an output of dem drop"))
         .collect();
-    check_outputs(&named, &[&a.bed])?;
+    // the law file is an input as much as the bed
+    let mut inputs: Vec<&std::path::Path> = vec![&a.bed];
+    inputs.extend(a.law.as_deref());
+    check_outputs(&named, &inputs)?;
     let law = a.law.as_deref().map(LawSpec::load).transpose()?;
     let (bed, source) = load_any_bed(&a.bed, a.width)
         .with_context(|| format!("loading bed {}", a.bed.display()))?;

@@ -106,6 +106,42 @@ pub(super) fn cases(dir: &Path, cases: &mut Vec<Case>) {
         ],
         "campaign folder",
     ));
+    // 2: the law file is an input: an output named like it is refused
+    let hertz = "kind = \"hertz_mindlin\"\nyoungs_modulus = 2e8\npoisson_ratio = 0.3\nrestitution = 0.6\nfriction = 0.5\n";
+    std::fs::create_dir_all(dir.join("law_out")).unwrap();
+    std::fs::write(dir.join("law_out/summary.json"), hertz).unwrap();
+    cases.push(case(
+        &[
+            "drop",
+            "--bed",
+            &d("bed.snap"),
+            "--v0",
+            "2",
+            "--duration",
+            "0.001",
+            "--law",
+            &d("law_out/summary.json"),
+            "--out",
+            &d("law_out"),
+            "--no-vtk",
+        ],
+        "also an input",
+    ));
+    std::fs::write(dir.join("law_bed.json"), hertz).unwrap();
+    cases.push(case(
+        &[
+            "bed",
+            "--width-d1",
+            "10",
+            "--height-d1",
+            "6",
+            "--law",
+            &d("law_bed.json"),
+            "--out",
+            &d("law_bed.snap"),
+        ],
+        "also an input",
+    ));
 }
 
 /// A fresh scratch folder for one test.
