@@ -50,6 +50,17 @@ fn main() -> std::process::ExitCode {
         Command::Chart { chart } => commands::chart::run(chart),
         Command::Reproduce(a) => commands::reproduce::run(a),
     });
+    // a command that finished although a stop was requested still did not do what it was
+    // asked to do to the end: never exit 0 after Ctrl-C, SIGTERM or SIGHUP
+    let result = result.and_then(|()| {
+        if dem_cli::progress::stop_requested() {
+            Err(anyhow::anyhow!(
+                "stopped by a signal (Ctrl-C, SIGTERM or SIGHUP): the command did not finish"
+            ))
+        } else {
+            Ok(())
+        }
+    });
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

@@ -26,6 +26,16 @@ pub fn stop_requested() -> bool {
     STOP.load(Ordering::SeqCst)
 }
 
+/// An error if a stop was requested: for loops that do not report through a [`Bar`] (a
+/// bench, the collisions of `dem contact`, a chart's runs, a campaign's collection) to call
+/// between their pieces. `during` says what was stopped.
+pub fn check_stop(during: &str) -> anyhow::Result<()> {
+    if stop_requested() {
+        anyhow::bail!("stopped by a signal (Ctrl-C, SIGTERM or SIGHUP) during {during}");
+    }
+    Ok(())
+}
+
 /// A progress sink that draws one bar per phase (simulated milliseconds) and stops the run
 /// on Ctrl-C so that its outputs are still written.
 pub struct Bar {

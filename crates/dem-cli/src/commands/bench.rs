@@ -152,7 +152,14 @@ where
     world.run(WARM_UP_STEPS)?;
     let rebuilds0 = world.neighbors().rebuilds();
     let start = Instant::now();
-    world.run(a.steps)?;
+    // in pieces, so that Ctrl-C or SIGTERM stops the bench (the steps are the same)
+    let mut left = a.steps;
+    while left > 0 {
+        crate::progress::check_stop("the bench")?;
+        let piece = left.min(256);
+        world.run(piece)?;
+        left -= piece;
+    }
     let wall = start.elapsed().as_secs_f64();
     let n = world.particles().len();
     let report = BenchReport {

@@ -98,6 +98,7 @@ pub fn run(a: ContactArgs) -> Result<()> {
     )?;
     let mut outcomes = Vec::new();
     for k in 0..a.phases {
+        crate::progress::check_stop("the collisions")?;
         outcomes.push(collision(k).run(&law)?);
     }
     let n = outcomes.len() as f64;

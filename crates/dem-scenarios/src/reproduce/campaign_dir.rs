@@ -46,6 +46,21 @@ impl CampaignDir {
         self.members().join(format!("{}.{ext}", member.id))
     }
 
+    /// The bed snapshot `member` drops on: `beds/KEY.snap`, or under a law file's law its own
+    /// `beds/KEY_law-CRC.snap` (CRC-32 of the law's JSON), prepared under that law. The one
+    /// name the preparation, the bed lock and the pool all look for.
+    pub fn bed_file(&self, member: &Member) -> Result<PathBuf, ScenarioError> {
+        let key = member.bed.key();
+        let Some(spec) = &member.law else {
+            return Ok(self.beds().join(format!("{key}.snap")));
+        };
+        let json = serde_json::to_vec(spec)
+            .map_err(|e| ScenarioError::Analysis(format!("serialising the law: {e}")))?;
+        Ok(self
+            .beds()
+            .join(format!("{key}_law-{:08x}.snap", crc32fast::hash(&json))))
+    }
+
     /// Reads a result file, decompressing a `.gz` one.
     fn read_result(path: &Path) -> Option<Vec<u8>> {
         let bytes = std::fs::read(path).ok()?;

@@ -46,6 +46,8 @@ fn cached<T: Serialize + DeserializeOwned>(path: &Path, make: impl FnOnce() -> T
             return Ok(v);
         }
     }
+    // before each run: Ctrl-C or SIGTERM stops the chart (the runs done stay cached)
+    crate::progress::check_stop("the chart's runs")?;
     let v = make();
     write_atomic(path, serde_json::to_string_pretty(&v)?.as_bytes())?;
     Ok(v)

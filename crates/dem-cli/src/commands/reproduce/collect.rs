@@ -22,11 +22,11 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<()> {
     let plan = dir
         .load_plan()
         .context("no campaign here: run `dem reproduce plan` or `dem reproduce` first")?;
-    let results: Vec<MemberResult> = plan
-        .members
-        .iter()
-        .filter_map(|m| dir.finished(m))
-        .collect();
+    let mut results: Vec<MemberResult> = Vec::new();
+    for m in &plan.members {
+        crate::progress::check_stop("the collection (nothing written)")?;
+        results.extend(dir.finished(m));
+    }
     if results.is_empty() {
         bail!(
             "no finished members in {}: run `dem reproduce member` (or sbatch {}) first",
@@ -39,6 +39,7 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<()> {
         return collect_sensitivity(out, &plan, &results, provenance);
     }
     let summary = summarize_campaign(&plan, &results, provenance);
+    crate::progress::check_stop("the collection (nothing written)")?;
     write_atomic(
         &out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),

@@ -110,9 +110,17 @@ impl<'a> Pool<'a> {
         })
     }
 
-    /// Whether the snapshot of the bed `key` is there.
+    /// The bed file `m` drops on (its law's own under a law file), as the key of the
+    /// bed being prepared.
+    fn bed_key(&self, m: &Member) -> String {
+        self.dir
+            .bed_file(m)
+            .map_or_else(|_| m.bed.key(), |p| p.display().to_string())
+    }
+
+    /// Whether the snapshot of the bed `key` ([`Self::bed_key`]) is there.
     fn bed_exists(&self, key: &str) -> bool {
-        self.dir.beds().join(format!("{key}.snap")).exists()
+        Path::new(key).exists()
     }
 
     /// Starts pending members until `jobs` run. A member waits while a running child
@@ -120,7 +128,7 @@ impl<'a> Pool<'a> {
     fn start_ready(&mut self, jobs: usize) -> Result<()> {
         while self.running.len() < jobs.max(1) {
             let ready = self.pending.iter().position(|m| {
-                let key = m.bed.key();
+                let key = self.bed_key(m);
                 self.bed_exists(&key)
                     || !self
                         .running
@@ -131,7 +139,7 @@ impl<'a> Pool<'a> {
             let Some(m) = self.pending.remove(k) else {
                 break;
             };
-            let key = m.bed.key();
+            let key = self.bed_key(m);
             let preparing = (!self.bed_exists(&key)).then_some(key);
             let log = self.logs.join(format!("{}.log", m.id));
             let child = match spawn(self.out, m, &log) {
