@@ -392,33 +392,66 @@ fn quick_speed_accuracy_chart_regenerates_from_its_cache() {
 #[test]
 fn reductions_chart_gives_a_verdict_per_reduction() {
     let dir = tmp("reductions");
+    // three different beds (the committed one, and it without its 30 or 60 highest grains),
+    // each saved under one name, bed.snap, in a folder of its own: the runs are keyed by the
+    // beds' contents, so no run is a cache hit of another bed's
+    let beds: Vec<String> = (0..3)
+        .map(|k| {
+            let (mut world, _) =
+                dem_scenarios::bed_file::load_bed(&repo().join(BED), None).unwrap();
+            let mut ys = world.particles().y.clone();
+            ys.sort_by(|a, b| b.total_cmp(a));
+            let cut = ys[30 * k];
+            if k > 0 {
+                world.remove_particles(|i, p| p.y[i] >= cut).unwrap();
+            }
+            let path = dir.join(format!("bed{k}/bed.snap"));
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            world.snapshot().save(&path).unwrap();
+            path.to_string_lossy().into_owned()
+        })
+        .collect();
+    let out_dir = dir.join("chart");
     let out = dem_ok(&[
         "chart",
         "reductions",
         "--out",
-        dir.to_str().unwrap(),
+        out_dir.to_str().unwrap(),
         "--bed",
-        BED,
+        &beds[0],
         "--bed",
-        BED,
+        &beds[1],
         "--bed",
-        BED,
+        &beds[2],
         "--duration",
-        "0.02",
+        "0.01",
     ]);
     assert!(
         out.contains("| sleep |") && out.contains("| dt2 |"),
         "{out}"
     );
     let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("reductions.json")).unwrap())
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("reductions.json")).unwrap())
             .unwrap();
+    // the full model's runs are three runs: on three beds, three results
+    let full = v["full_model"].as_array().unwrap();
+    assert_eq!(full.len(), 3);
+    let depth = |k: usize| full[k][0]["depth_final_m"].as_f64().unwrap();
+    assert!(
+        depth(0) != depth(1) && depth(1) != depth(2) && depth(0) != depth(2),
+        "final depths {} {} {}",
+        depth(0),
+        depth(1),
+        depth(2)
+    );
     let reductions = v["reductions"].as_array().unwrap();
     assert_eq!(reductions.len(), 3);
     let tolerance = v["tolerance"].as_f64().unwrap();
     for r in reductions {
         let runs = r["runs"].as_array().unwrap();
         assert_eq!(runs.len(), 3);
+        let named: Vec<&str> = runs.iter().map(|x| x["bed"].as_str().unwrap()).collect();
+        assert_eq!(named, beds.iter().map(String::as_str).collect::<Vec<_>>());
         // each largest change is the worst run's (NaN, written null, where a run lacks it)
         let mut within = true;
         for key in [

@@ -8,7 +8,7 @@ mod speed_accuracy;
 
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{Context as _, Result};
 use dem_core::integrate::Integrator;
 use dem_core::law::Pc04Law;
 use dem_scenarios::reproduce::member::write_atomic;
@@ -37,6 +37,25 @@ pub fn run(command: ChartCommand) -> Result<()> {
         ChartCommand::SpeedAccuracy(a) => speed_accuracy::speed_accuracy(a),
         ChartCommand::Reductions(a) => reductions::reductions(a),
     }
+}
+
+/// The part of a cached run's file name that names its bed: `STEM-CRC`, CRC the CRC-32 of
+/// the bed file's bytes, so that two beds under one name are two beds. A --bed that cannot be
+/// read is an error naming it.
+fn bed_tag(bed: &Path) -> Result<String> {
+    let bytes =
+        std::fs::read(bed).with_context(|| format!("--bed {}: cannot read it", bed.display()))?;
+    let stem = bed
+        .file_stem()
+        .map_or("bed".into(), |s| s.to_string_lossy().into_owned());
+    Ok(format!("{stem}-{:08x}", crc32fast::hash(&bytes)))
+}
+
+/// The part of a cached run's file name that stands for every other parameter that changes
+/// the run (`params`, e.g. `v0=2.38 duration=0.25`): `p` and their CRC-32, so that another
+/// --v0 or --duration is another run.
+fn params_tag(params: &str) -> String {
+    format!("p{:08x}", crc32fast::hash(params.as_bytes()))
 }
 
 /// Loads a cached result, or computes and caches it (atomic write).

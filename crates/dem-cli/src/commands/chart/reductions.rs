@@ -174,15 +174,21 @@ fn run_all(
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let mut points: Vec<Vec<DropPoint>> = Vec::new();
+    // every bed is read and loaded before the first run (a missing or bad --bed is an
+    // error naming it, never a row of NaN); runs are keyed by the bed's bytes and by every
+    // parameter that changes them
+    let mut tags = Vec::new();
     for bed_path in &a.beds {
-        let stem = bed_path
-            .file_stem()
-            .map_or("bed".into(), |s| s.to_string_lossy().into_owned());
+        load_bed(bed_path, None).with_context(|| format!("--bed {}", bed_path.display()))?;
+        tags.push(super::bed_tag(bed_path)?);
+    }
+    let params = super::params_tag(&format!("v0={:e} duration={:e}", a.v0, a.duration));
+    let mut points: Vec<Vec<DropPoint>> = Vec::new();
+    for (bed_path, tag) in a.beds.iter().zip(&tags) {
         let mut row = Vec::new();
         for c in configs {
-            bar.set_message(format!("{stem} {}", c.name));
-            let path = runs_dir.join(format!("{stem}_{}.json", c.name));
+            bar.set_message(format!("{tag} {}", c.name));
+            let path = runs_dir.join(format!("{tag}_{}_{params}.json", c.name));
             row.push(cached(&path, || drop_on(bed_path, c, a.v0, a.duration))?);
             bar.inc(1);
         }

@@ -143,7 +143,8 @@ fn binary_and_gas(plan: &Plan, runs_dir: &Path) -> Result<(Vec<BinaryPoint>, Vec
             for pair in chart_pairs() {
                 binary.push(binary_point(&law, &pair, dt, i, plan.phases));
             }
-            let path = runs_dir.join(format!("gas_{}_{dt_us}us.json", tag(i)));
+            let params = super::params_tag(&format!("gas_s={:e}", plan.gas_s));
+            let path = runs_dir.join(format!("gas_{}_{dt_us}us_{params}.json", tag(i)));
             gas.push(cached(&path, || gas_point(dt, i, plan.gas_s))?);
         }
     }
@@ -209,15 +210,14 @@ fn run_drops(jobs: Vec<DropJob>, runs_dir: &Path, v0: f64, drop_s: f64) -> Resul
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let mut drops: Vec<DropPoint> = Vec::new();
+    // keyed by the bed's bytes and by every parameter that changes a run
+    let params = super::params_tag(&format!("v0={v0:e} duration={drop_s:e}"));
     for j in jobs {
         let (model, dt_us, i, x) = (j.model.as_str(), j.dt_us, j.integrator, j.x);
         bar.set_message(format!("{model} {} {dt_us} µs x = {x:.3} m", tag(i)));
-        let bed_tag = j
-            .bed
-            .file_stem()
-            .map_or("bed".into(), |s| s.to_string_lossy().into_owned());
+        let bed_tag = super::bed_tag(&j.bed)?;
         let path = runs_dir.join(format!(
-            "drop_{model}_{}_{dt_us}us_x{:.0}mm_{bed_tag}.json",
+            "drop_{model}_{}_{dt_us}us_x{:.0}mm_{bed_tag}_{params}.json",
             tag(i),
             x * 1e3
         ));
