@@ -57,6 +57,11 @@ impl LoadedBed {
         crate::match_law!(LoadedBed, self, |w| w.particles())
     }
 
+    /// The bed's walls.
+    pub fn walls(&self) -> &[dem_core::walls::Wall] {
+        crate::match_law!(LoadedBed, self, |w| w.walls())
+    }
+
     /// The same scene under `law` ([`World::with_law`]).
     pub fn with_law<L: ContactLaw>(self, law: L) -> Result<World<L>, ScenarioError> {
         Ok(crate::match_law!(LoadedBed, self, |w| w.with_law(law)?))

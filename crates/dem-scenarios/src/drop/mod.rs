@@ -75,6 +75,14 @@ impl<L: ContactLaw> DropRun<L> {
         config: DropConfig,
     ) -> Result<Self, ScenarioError> {
         config.validate()?;
+        // the drop measures against a resting box: a bed whose walls move is not one
+        if let Some(w) = bed.walls().iter().find(|w| w.velocity.norm() != 0.0) {
+            return Err(ScenarioError::invalid(
+                "bed wall velocity (m/s)",
+                w.velocity.norm(),
+                "0 (a bed's walls at rest; this bed's walls move)",
+            ));
+        }
         if bed.particles().species.contains(&SPECIES_PROJECTILE) {
             return Err(ScenarioError::invalid(
                 "bed",

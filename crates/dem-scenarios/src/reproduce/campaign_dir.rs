@@ -91,7 +91,7 @@ impl CampaignDir {
                 reason: "the plan has no members (make it again with `dem reproduce plan`)".into(),
             });
         }
-        check_member_ids(&plan).map_err(|reason| ScenarioError::Parse {
+        check_members(&plan).map_err(|reason| ScenarioError::Parse {
             path: path.display().to_string(),
             line: 0,
             reason,
@@ -110,17 +110,58 @@ impl CampaignDir {
     }
 }
 
-/// Every member id is a file name (it is joined to `members/`: no `..`, no separator, no
-/// absolute path, see [`crate::files::check_file_name`]).
-fn check_member_ids(plan: &Plan) -> Result<(), String> {
+/// The plan's members are what its mode plans: every id a file name (it is joined to
+/// `members/`: no `..`, no separator, no absolute path, see
+/// [`crate::files::check_file_name`]) and no id twice, `members[i].index == i`, the mode one
+/// of the four, and the sensitivity study's members (and only its) changing the model.
+fn check_members(plan: &Plan) -> Result<(), String> {
+    use crate::reproduce::plan::{FULL_MODE, QUICK_MODE, STRENGTH_MODE};
+    let again = "make the plan again with `dem reproduce plan`";
+    let mode = plan.sizes.mode.as_str();
+    let modes = [
+        FULL_MODE,
+        STRENGTH_MODE,
+        QUICK_MODE,
+        crate::reproduce::knob::MODE,
+    ];
+    if !modes.contains(&mode) {
+        return Err(format!(
+            "sizes.mode {mode:?} is not a campaign mode (one of {}; {again})",
+            modes.join(", ")
+        ));
+    }
+    let sensitivity = mode == crate::reproduce::knob::MODE;
+    let mut ids = std::collections::HashMap::new();
     for (k, m) in plan.members.iter().enumerate() {
         crate::files::check_file_name(&m.id).map_err(|why| {
             format!(
-                "members[{k}].id {:?} {why}: a member id names its result file in members/ \
-                 (make the plan again with `dem reproduce plan`)",
+                "members[{k}].id {:?} {why}: a member id names its result file in members/ ({again})",
                 m.id
             )
         })?;
+        if let Some(first) = ids.insert(m.id.as_str(), k) {
+            return Err(format!(
+                "members[{first}] and members[{k}] have one id {:?}: their results would overwrite each other ({again})",
+                m.id
+            ));
+        }
+        if m.index != k {
+            return Err(format!(
+                "members[{k}].index = {}: a member's index is its place in the plan ({again})",
+                m.index
+            ));
+        }
+        if m.change.is_some() != sensitivity {
+            return Err(format!(
+                "members[{k}] ({}) {} the model but sizes.mode is {mode:?} ({again})",
+                m.id,
+                if sensitivity {
+                    "does not change"
+                } else {
+                    "changes"
+                }
+            ));
+        }
     }
     Ok(())
 }

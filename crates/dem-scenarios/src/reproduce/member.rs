@@ -5,7 +5,7 @@ use std::io::Write as _;
 
 use crate::analysis::force_pdf::force_counts;
 use crate::analysis::psd::Spectrum;
-use crate::bed_file::{load_any_bed, load_bed};
+use crate::bed_file::{load_any_bed, load_bed, LoadedBed};
 use crate::bed_metrics::bed_metrics;
 use crate::drop::{DropConfig, DropRun, ForcePicture};
 use crate::drop_summary::{force_spectrum, summarize_with_spectrum};
@@ -34,19 +34,91 @@ pub fn member_bed(
     member: &Member,
     progress: &mut dyn ProgressSink,
 ) -> Result<dem_core::world::World<dem_core::law::Pc04Law>, ScenarioError> {
-    let path = dir.beds().join(format!("{}.snap", member.bed.key()));
+    let path = dir.bed_file(member)?;
+    let config = member.bed.config();
     if path.exists() {
-        if let Ok((world, _)) = load_bed(&path, None) {
-            return Ok(world);
+        // a bed file that reads is used only if it is the planned bed (one that does not
+        // read, e.g. cut short, is prepared again)
+        match load_any_bed(&path, None) {
+            Ok((LoadedBed::Pc04(world), _)) => {
+                planned_bed(&path, &config, world.particles(), world.walls())?;
+                if *world.law() != config.law {
+                    return Err(not_planned(
+                        &path,
+                        format!(
+                            "its law ({:?}) is not the planned bed's ({:?})",
+                            world.law(),
+                            config.law
+                        ),
+                    ));
+                }
+                return Ok(world);
+            }
+            Ok((other, _)) => {
+                return Err(not_planned(
+                    &path,
+                    format!(
+                        "it was prepared under {}, the plan's bed under PC04's law",
+                        other.law_name()
+                    ),
+                ))
+            }
+            Err(_) => {}
         }
     }
-    let config = member.bed.config();
     config.validate()?;
     let world = config.prepare(progress)?;
     write_atomic(&path, &world.snapshot().to_bytes()?)?;
     // every member starts from the saved bed, also the one that prepared it (counters such
     // as the list rebuilds are not part of a snapshot)
     Ok(load_bed(&path, None)?.0)
+}
+
+/// The error for a bed file that is not the plan's bed.
+fn not_planned(path: &std::path::Path, why: String) -> ScenarioError {
+    ScenarioError::Parse {
+        path: path.display().to_string(),
+        line: 0,
+        reason: format!(
+            "not the planned bed ({why}): a file of another bed saved under this name; remove it to prepare the planned one"
+        ),
+    }
+}
+
+/// Refuses a bed of another size than `config` plans: another number of grains or another
+/// box width (the distance between its side walls).
+fn planned_bed<L>(
+    path: &std::path::Path,
+    config: &crate::bed::BedConfig<L>,
+    particles: &Particles,
+    walls: &[dem_core::walls::Wall],
+) -> Result<(), ScenarioError> {
+    let planned = config.n_small + config.n_large;
+    if particles.len() != planned {
+        return Err(not_planned(
+            path,
+            format!("{} grains, the plan's bed has {planned}", particles.len()),
+        ));
+    }
+    let side = |sign: f64| {
+        walls
+            .iter()
+            .filter(|w| w.normal.x * sign > 0.5)
+            .map(|w| w.point.x)
+            .next()
+    };
+    let width = side(-1.0).zip(side(1.0)).map(|(right, left)| right - left);
+    if !width.is_some_and(|w| (w - config.width_m).abs() <= 1e-9 * config.width_m) {
+        return Err(not_planned(
+            path,
+            format!(
+                "a box {} m wide, the plan's bed is {} m wide",
+                width.map_or("of unknown width".into(), |w| format!("{w}")),
+                config.width_m
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn coarse<L: ContactLaw>(run: &DropRun<L>) -> CoarseSeries {
@@ -173,15 +245,22 @@ fn run_member_under_law(
     spec: LawSpec,
     progress: &mut dyn ProgressSink,
 ) -> Result<MemberResult, ScenarioError> {
-    let json = serde_json::to_vec(&spec)
-        .map_err(|e| ScenarioError::Analysis(format!("serialising the law: {e}")))?;
-    let path = dir.beds().join(format!(
-        "{}_law-{:08x}.snap",
-        member.bed.key(),
-        crc32fast::hash(&json)
-    ));
-    if !path.exists() || load_any_bed(&path, None).is_err() {
-        let config = member.bed.config();
+    let path = dir.bed_file(member)?;
+    let config = member.bed.config();
+    if let Ok((bed, _)) = load_any_bed(&path, None) {
+        // a bed file that reads is used only if it is the planned bed
+        planned_bed(&path, &config, bed.particles(), bed.walls())?;
+        if bed.law_name() != spec.name() {
+            return Err(not_planned(
+                &path,
+                format!(
+                    "it was prepared under {}, the plan's bed under {}",
+                    bed.law_name(),
+                    spec.name()
+                ),
+            ));
+        }
+    } else {
         let bytes = crate::match_law!(LawSpec, spec, |l| config
             .with_law(l)
             .prepare(progress)?

@@ -84,23 +84,69 @@ fn append_run(dir: &CampaignDir, run: &CampaignRun) -> Result<()> {
         .with_context(|| format!("writing {}", path.display()))
 }
 
-/// The campaign's run log; lines that do not parse are skipped with a warning.
+/// The campaign's run log; a line that is not a run record (not UTF-8, not the JSON of one)
+/// is skipped with a warning naming its line, and every other line is kept.
 pub(super) fn read_runs(dir: &CampaignDir) -> Vec<CampaignRun> {
     let path = dir.runs_log();
-    let Ok(text) = std::fs::read_to_string(&path) else {
+    let Ok(bytes) = std::fs::read(&path) else {
         return Vec::new();
     };
-    text.lines()
-        .filter(|l| !l.trim().is_empty())
-        .filter_map(|l| match serde_json::from_str(l) {
-            Ok(r) => Some(r),
-            Err(e) => {
+    bytes
+        .split(|&b| b == b'\n')
+        .enumerate()
+        .filter_map(|(k, line)| {
+            let parsed = std::str::from_utf8(line)
+                .map_err(|e| e.to_string())
+                .and_then(|l| {
+                    if l.trim().is_empty() {
+                        Ok(None)
+                    } else {
+                        serde_json::from_str(l).map(Some).map_err(|e| e.to_string())
+                    }
+                });
+            parsed.unwrap_or_else(|e| {
                 eprintln!(
-                    "warning: {}: a line that is not a run record ({e}), skipped",
-                    path.display()
+                    "warning: {}:{}: not a run record ({e}), skipped",
+                    path.display(),
+                    k + 1
                 );
                 None
-            }
+            })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A line of runs.jsonl that is not UTF-8 costs that line (named in a warning), not
+    /// every run record of the campaign.
+    #[test]
+    fn a_bad_byte_in_the_run_log_costs_one_line() {
+        let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let log = std::fs::read(repo.join("docs/results/reproduction_fast/runs.jsonl")).unwrap();
+        let lines: Vec<&[u8]> = log
+            .split(|&b| b == b'\n')
+            .filter(|l| !l.is_empty())
+            .collect();
+        assert!(lines.len() >= 3);
+        let mut bad = lines[1].to_vec();
+        bad.insert(12, 0xff);
+        let root = std::env::temp_dir().join(format!("dem-run-log-{}", std::process::id()));
+        std::fs::create_dir_all(&root).unwrap();
+        let dir = CampaignDir::new(&root);
+        std::fs::write(dir.runs_log(), [lines[0], &bad, lines[2], b""].join(&b'\n')).unwrap();
+        let runs = read_runs(&dir);
+        let _ = std::fs::remove_dir_all(&root);
+        assert_eq!(runs.len(), 2);
+        let whole: Vec<CampaignRun> = [lines[0], lines[2]]
+            .iter()
+            .map(|l| serde_json::from_slice(l).unwrap())
+            .collect();
+        assert_eq!(
+            serde_json::to_string(&runs).unwrap(),
+            serde_json::to_string(&whole).unwrap()
+        );
+    }
 }
