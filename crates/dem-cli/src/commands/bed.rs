@@ -210,7 +210,7 @@ where
         config,
     };
     let json = serde_json::to_string_pretty(&report)?;
-    std::fs::write(&json_path, &json)
+    dem_scenarios::files::write_atomic(&json_path, json.as_bytes())
         .with_context(|| format!("writing {}", json_path.display()))?;
     if !report.rest_criterion_met {
         eprintln!(
@@ -241,7 +241,8 @@ fn side_files(a: &BedArgs) -> Result<(PathBuf, PathBuf)> {
             ),
             (&json_path, "the report (--out with extension .json)"),
         ],
-        &[],
+        // the law file is the command's one input
+        &a.law.iter().map(PathBuf::as_path).collect::<Vec<_>>(),
     )?;
     Ok((picture, json_path))
 }

@@ -8,7 +8,7 @@ mod speed_accuracy;
 
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{Context as _, Result};
 use dem_core::integrate::Integrator;
 use dem_core::law::Pc04Law;
 use dem_scenarios::reproduce::member::write_atomic;
@@ -39,6 +39,25 @@ pub fn run(command: ChartCommand) -> Result<()> {
     }
 }
 
+/// The part of a cached run's file name that names its bed: `STEM-CRC`, CRC the CRC-32 of
+/// the bed file's bytes, so that two beds under one name are two beds. A --bed that cannot be
+/// read is an error naming it.
+fn bed_tag(bed: &Path) -> Result<String> {
+    let bytes =
+        std::fs::read(bed).with_context(|| format!("--bed {}: cannot read it", bed.display()))?;
+    let stem = bed
+        .file_stem()
+        .map_or("bed".into(), |s| s.to_string_lossy().into_owned());
+    Ok(format!("{stem}-{:08x}", crc32fast::hash(&bytes)))
+}
+
+/// The part of a cached run's file name that stands for every other parameter that changes
+/// the run (`params`, e.g. `v0=2.38 duration=0.25`): `p` and their CRC-32, so that another
+/// --v0 or --duration is another run.
+fn params_tag(params: &str) -> String {
+    format!("p{:08x}", crc32fast::hash(params.as_bytes()))
+}
+
 /// Loads a cached result, or computes and caches it (atomic write).
 fn cached<T: Serialize + DeserializeOwned>(path: &Path, make: impl FnOnce() -> T) -> Result<T> {
     if let Ok(text) = std::fs::read_to_string(path) {
@@ -46,6 +65,8 @@ fn cached<T: Serialize + DeserializeOwned>(path: &Path, make: impl FnOnce() -> T
             return Ok(v);
         }
     }
+    // before each run: Ctrl-C or SIGTERM stops the chart (the runs done stay cached)
+    crate::progress::check_stop("the chart's runs")?;
     let v = make();
     write_atomic(path, serde_json::to_string_pretty(&v)?.as_bytes())?;
     Ok(v)

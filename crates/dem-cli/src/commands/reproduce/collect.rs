@@ -24,6 +24,7 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<()> {
         .context("no campaign here: run `dem reproduce plan` or `dem reproduce` first")?;
     let mut results: Vec<MemberResult> = Vec::new();
     for m in &plan.members {
+        crate::progress::check_stop("the collection (nothing written)")?;
         results.extend(dir.load_finished(m)?);
     }
     if results.is_empty() {
@@ -38,6 +39,7 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<()> {
         return collect_sensitivity(out, &plan, &results, provenance);
     }
     let summary = summarize_campaign(&plan, &results, provenance);
+    crate::progress::check_stop("the collection (nothing written)")?;
     write_atomic(
         &out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
