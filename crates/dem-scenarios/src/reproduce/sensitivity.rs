@@ -443,6 +443,74 @@ mod tests {
             .collect()
     }
 
+    /// The planned pairs of an effect are the plan's pairs at its own speed: 20 at 238 cm/s
+    /// and 20 at each speed knob's other speed (the plan has 40 high-level stiffness members
+    /// away from 238 cm/s), whatever ran.
+    #[test]
+    fn planned_pairs_count_the_plan_at_the_effects_speed() {
+        use crate::reproduce::plan::{Plan, PlanSizes};
+        let plan = Plan::new(
+            PlanSizes {
+                sensitivity_speed_knobs: vec![Knob::Stiffness],
+                ..PlanSizes::sensitivity()
+            }
+            .with_preset(&crate::step_preset::FAST),
+        );
+        // half of the stiffness pairs ran at every speed: α up 10 % at the high level
+        let results: Vec<MemberResult> = plan
+            .members
+            .iter()
+            .filter(|m| m.change.is_some_and(|c| c.knob == Knob::Stiffness))
+            .filter(|m| m.bed.seed % 2 == 1)
+            .map(|m| {
+                let mut r = crate::reproduce::synthetic::member(
+                    m.variant,
+                    m.v0_m_per_s,
+                    m.bed.seed,
+                    m.impact_offset_m,
+                    m.dt_s,
+                );
+                r.member = m.clone();
+                let high = m.change.unwrap().value == Knob::Stiffness.levels()[1];
+                r.summary.accel_over_g_parabola = if high { 0.66 } else { 0.6 };
+                r
+            })
+            .collect();
+        let summary = summarize_sensitivity(&plan, &results, Provenance::default());
+        let stiffness: Vec<&KnobEffect> = summary
+            .effects
+            .iter()
+            .filter(|e| e.knob == Knob::Stiffness)
+            .collect();
+        assert_eq!(stiffness.len(), 3, "238 cm/s and the two other speeds");
+        for e in stiffness {
+            assert_eq!(e.planned_pairs, 20, "{} cm/s", e.v0_cm_per_s);
+            assert!(
+                e.pairs > 0 && e.pairs < 20,
+                "{} cm/s: {} pairs ran",
+                e.v0_cm_per_s,
+                e.pairs
+            );
+        }
+    }
+
+    /// A knob with no effect at all (both levels read the same α in every pair: a zero
+    /// change with a zero SE) is not resolved.
+    #[test]
+    fn no_effect_is_not_resolved() {
+        let flat: Vec<RunReading> = readings(Knob::Stiffness, 0.3, [0.84; 2])
+            .into_iter()
+            .map(|r| RunReading {
+                alpha_s_per_cm: 0.0045,
+                ..r
+            })
+            .collect();
+        let (effects, _) = effects(&[(Knob::Stiffness, V238)], &flat);
+        let s = &effects[0];
+        assert_eq!((s.log_ratio, s.log_ratio_se), (0.0, 0.0));
+        assert!(!s.resolved && !s.resolved_bonferroni);
+    }
+
     /// A member's reading: α = (A/g)/(100 v₀) in s/cm, and the member's own coordinates.
     #[test]
     fn a_reading_is_alpha_per_centimetre_per_second() {
