@@ -202,7 +202,7 @@ fn sleeping_and_moving_walls_are_refused_at_construction_in_a_snapshot_and_in_a_
         Err(e) => unsupported(e),
         Ok(_) => panic!("a snapshot with sleeping and a moving wall was accepted"),
     }
-    // a sleeping drop on a bed whose wall moves
+    // a sleeping drop on a bed whose wall moves: refused
     let mut bed = small_settled_bed();
     bed.set_wall_velocity(2, moving).unwrap();
     let config = DropConfig {
@@ -216,7 +216,11 @@ fn sleeping_and_moving_walls_are_refused_at_construction_in_a_snapshot_and_in_a_
         .err()
         .expect("refused")
         .to_string();
-    assert!(e.contains("moving wall"), "{e}");
+    // (a drop refuses a bed whose walls move, sleeping or not)
+    assert!(
+        e.contains("wall velocity") && e.contains("walls move"),
+        "{e}"
+    );
 }
 
 /// An inject-and-remove run (an embedding user's hopper): every id is unique at every moment

@@ -99,11 +99,32 @@ fn same_lengths(arrays: &[(&str, usize)]) -> Result<(), String> {
     }
 }
 
+/// Most P(F) bins a member may hold: 20 000 bins of
+/// [`BIN_MN`](crate::analysis::force_pdf::BIN_MN) are contact forces up to 10 N, seven times
+/// the largest of the committed campaigns (2 754 bins, 1.4 N at 400 cm/s). The breakpoint and
+/// likelihood analyses are quadratic in the populated bins: a member file with far more
+/// (200 000) would keep `collect` busy for ever, so it is refused by name instead.
+pub const MAX_FORCE_BINS: usize = 20_000;
+
 impl MemberResult {
     /// Ok if the arrays that go together have one length (the series' four columns, the
     /// spectrum's frequencies and powers, the figure run's F_y record and each picture's
-    /// columns), else the message naming the field.
+    /// columns) and no P(F) holds more than [`MAX_FORCE_BINS`] bins, else the message naming
+    /// the field.
     pub fn check_lengths(&self) -> Result<(), String> {
+        if let Some((k, c)) = self
+            .force_counts
+            .iter()
+            .enumerate()
+            .find(|(_, c)| c.counts.len() > MAX_FORCE_BINS)
+        {
+            return Err(format!(
+                "force_counts[{k}].counts holds {} bins (t = {} s); at most {MAX_FORCE_BINS} \
+                 (contact forces up to 10 N) are analysed",
+                c.counts.len(),
+                c.t_s
+            ));
+        }
         let s = &self.series;
         same_lengths(&[
             ("series.t_s", s.t_s.len()),
@@ -134,5 +155,33 @@ impl MemberResult {
             ])
             .map_err(|e| format!("figure.pictures[{k}].{e}"))
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reproduce::synthetic::{member, with_counts};
+    use crate::reproduce::variant::Variant;
+
+    /// A member with 200 000 P(F) bins (it kept `collect` busy for ever) is refused naming
+    /// the field; the largest committed size and the bound itself pass.
+    #[test]
+    fn a_force_pdf_beyond_the_bound_is_refused_by_name() {
+        let r = member(Variant::Baseline, 1.12, 1, 0.0, 1e-6);
+        for (bins, ok) in [(2_754, true), (MAX_FORCE_BINS, true), (200_000, false)] {
+            let counts = vec![vec![1u64; bins]];
+            let m = with_counts(r.clone(), &[0.02], &counts);
+            match m.check_lengths() {
+                Ok(()) => assert!(ok, "{bins} bins accepted"),
+                Err(e) => {
+                    assert!(!ok, "{bins} bins refused: {e}");
+                    assert!(
+                        e.contains("force_counts[0].counts holds 200000 bins"),
+                        "{e}"
+                    );
+                }
+            }
+        }
     }
 }
