@@ -82,22 +82,20 @@ struct PayloadV3<L> {
     snapshot: SnapshotV3<L>,
 }
 
+/// Format 3's snapshot: format 2's fields, then the body field (bincode writes a nested
+/// struct as its fields in order, so this reads the flat layout format 3 wrote).
 #[derive(Deserialize)]
 struct SnapshotV3<L> {
-    particles: Particles,
-    walls: Vec<Wall>,
-    law: L,
-    params: SimParams,
-    time: f64,
-    step: u64,
-    forces_valid: bool,
-    max_overlap_ratio_seen: f64,
+    common: SnapshotV2<L>,
     body_acceleration: [Vec<f64>; 2],
 }
 
 impl<L> PayloadV3<L> {
     fn upgrade(self) -> Payload<L> {
-        let s = self.snapshot;
+        let SnapshotV3 {
+            common: s,
+            body_acceleration,
+        } = self.snapshot;
         Payload {
             law_type: self.law_type,
             snapshot: Snapshot {
@@ -109,7 +107,7 @@ impl<L> PayloadV3<L> {
                 step: s.step,
                 forces_valid: s.forces_valid,
                 max_overlap_ratio_seen: s.max_overlap_ratio_seen,
-                body_acceleration: s.body_acceleration,
+                body_acceleration,
                 sleep: None,
                 next_particle_id: 0,
             },
@@ -137,24 +135,16 @@ struct SnapshotV2<L> {
 }
 
 impl<L> PayloadV2<L> {
+    /// Format 3 without a body field.
     fn upgrade(self) -> Payload<L> {
-        let s = self.snapshot;
-        Payload {
+        PayloadV3 {
             law_type: self.law_type,
-            snapshot: Snapshot {
-                particles: s.particles,
-                walls: s.walls,
-                law: s.law,
-                params: s.params,
-                time: s.time,
-                step: s.step,
-                forces_valid: s.forces_valid,
-                max_overlap_ratio_seen: s.max_overlap_ratio_seen,
+            snapshot: SnapshotV3 {
+                common: self.snapshot,
                 body_acceleration: Default::default(),
-                sleep: None,
-                next_particle_id: 0,
             },
         }
+        .upgrade()
     }
 }
 
@@ -195,12 +185,13 @@ struct SimParamsV1 {
 }
 
 impl<L> PayloadV1<L> {
+    /// Format 2 with the walls at rest and the default impact speed.
     fn upgrade(self) -> Payload<L> {
         let s = self.snapshot;
         let p = s.params;
-        Payload {
+        PayloadV2 {
             law_type: self.law_type,
-            snapshot: Snapshot {
+            snapshot: SnapshotV2 {
                 particles: s.particles,
                 walls: s
                     .walls
@@ -226,11 +217,9 @@ impl<L> PayloadV1<L> {
                 step: s.step,
                 forces_valid: s.forces_valid,
                 max_overlap_ratio_seen: s.max_overlap_ratio_seen,
-                body_acceleration: Default::default(),
-                sleep: None,
-                next_particle_id: 0,
             },
         }
+        .upgrade()
     }
 }
 
