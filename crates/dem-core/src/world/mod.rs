@@ -380,11 +380,13 @@ impl<L: ContactLaw, B: BroadPhase> World<L, B> {
         );
         let p = &mut self.scene.particles;
         (p.fx, p.fy, p.torque) = saved;
+        // an observed evaluation runs on one range; an unobserved one on the pool's share
+        let ranges = self.work.ranges_for::<L, O>(Pass::Evaluate, p.len());
         StepStats {
             kernel,
             rebuilt,
             fused: false,
-            ranges: self.work.partition.ranges(),
+            ranges,
         }
     }
 }

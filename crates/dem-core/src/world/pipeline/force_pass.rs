@@ -104,7 +104,11 @@ impl<H: Copy + Default + Send + Sync> StepWorkspace<H> {
     }
 
     /// Ranges (threads) a pass of kind `pass` over `n` particles is cut into.
-    fn ranges_for<L: ContactLaw, O: ContactObserver>(&self, pass: Pass, n: usize) -> usize {
+    pub(crate) fn ranges_for<L: ContactLaw, O: ContactObserver>(
+        &self,
+        pass: Pass,
+        n: usize,
+    ) -> usize {
         // A law with history runs on one range whatever was asked: its per-contact state
         // lives in one list and is advanced by the one job that sees all contacts (the
         // multi-range jobs get none).
