@@ -2,8 +2,8 @@
 //! bit with a moving wall and with far-field sleeping (the sleep state is in the snapshot); a
 //! law with per-contact history is continued from a clone bit for bit, and from a snapshot
 //! with a warning and a different run (its history is not saved, and it matters); sleeping
-//! and moving walls exclude each other in every way a world can be made (construction,
-//! either order of the setters, a snapshot, a drop); particle ids are never reused, not after
+//! is refused with walls built moving and in a snapshot that holds both (the two setter
+//! orders are in `embedding.rs`), and a drop refuses a bed whose walls move; particle ids are never reused, not after
 //! removals and not across snapshots; a body field follows its grains through edits.
 
 use crate::common::*;
@@ -60,11 +60,12 @@ where
 
 #[test]
 fn a_moving_wall_continues_bit_identically() {
+    // the settled bed's right wall pushes into the grains beside it
     let moving = |w: &mut World<Pc04Law>| w.set_wall_velocity(2, Vector2::new(-0.05, 0.0)).unwrap();
-    let mut straight = cluster(Pc04Law::paper());
+    let mut straight = small_settled_bed();
     moving(&mut straight);
     straight.run(5000).unwrap();
-    let mut first = cluster(Pc04Law::paper());
+    let mut first = small_settled_bed();
     moving(&mut first);
     first.run(2000).unwrap();
     let mut resumed = through_file(&first, "moving_wall.snap");
@@ -72,11 +73,15 @@ fn a_moving_wall_continues_bit_identically() {
     resumed.run(3000).unwrap();
     assert!(bits(&resumed) == bits(&straight));
     // the wall moved on after the load: 5000 steps at 0.05 m/s
-    let travelled = straight.walls()[2].point.x - cluster(Pc04Law::paper()).walls()[2].point.x;
+    let travelled = straight.walls()[2].point.x - small_settled_bed().walls()[2].point.x;
     assert!(
         (travelled + 0.05 * 5000.0 * straight.params().dt).abs() < 1e-12,
         "{travelled}"
     );
+    // and it pushed grains: the bed at rest differs
+    let mut at_rest = small_settled_bed();
+    at_rest.run(5000).unwrap();
+    assert_ne!(at_rest.particles().x, straight.particles().x);
 }
 
 /// A drop scene whose bed falls asleep: a striker falls onto the settled bed while it
@@ -176,7 +181,7 @@ fn a_history_law_continues_from_a_clone_and_warns_from_a_snapshot() {
 }
 
 #[test]
-fn sleeping_and_moving_walls_are_refused_at_construction_in_a_snapshot_and_in_a_drop() {
+fn sleeping_is_refused_with_walls_built_moving_and_in_a_snapshot_with_both() {
     let moving = Vector2::new(-0.01, 0.0);
     let unsupported = |e: DemError| {
         assert!(
@@ -221,6 +226,15 @@ fn sleeping_and_moving_walls_are_refused_at_construction_in_a_snapshot_and_in_a_
         e.contains("wall velocity") && e.contains("walls move"),
         "{e}"
     );
+    let mut bed = small_settled_bed();
+    bed.set_wall_velocity(2, moving).unwrap();
+    let awake = DropConfig {
+        duration_s: 1e-3,
+        pdf_times_s: vec![],
+        picture_times_s: vec![],
+        ..DropConfig::default()
+    };
+    assert!(DropRun::new(bed, awake).is_err());
 }
 
 /// An inject-and-remove run (an embedding user's hopper): every id is unique at every moment

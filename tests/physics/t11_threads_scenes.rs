@@ -3,9 +3,10 @@
 //! 3 threads give the same bits with a moving wall, a non-uniform body field, grains added and
 //! removed mid-run, far-field sleeping, Hertz–Mindlin and Cundall–Strack. Every scene is
 //! stepped here, step by step, and its [`StepStats`] say what was exercised: with 2 and 3
-//! threads the memoryless scenes ran on that many ranges and took both the fused and the
-//! unfused step; the laws with per-contact history run on one range whatever the pool (their
-//! history is advanced by one job), which is asserted rather than assumed.
+//! threads the memoryless scenes ran on that many ranges (and, but for the sleeping one, took
+//! both the fused and the unfused step); the laws with per-contact history run on one range
+//! whatever the pool (their history is advanced by one job), which is asserted rather than
+//! assumed: for them the comparison shows that the pool size does not leak in, not a split.
 
 use dem_core::law::CundallStrackLaw;
 use dem_core::law::HertzMindlinLaw;
@@ -200,7 +201,9 @@ fn sleeping_is_bit_identical_for_1_2_and_3_threads() {
         steps(&mut w, 1700, &mut seen);
         let woke = (0..n).filter(|&k| before[k] && !w.is_asleep(k)).count();
         assert!(woke > 0, "the strike woke grains");
-        (state_bits(&w), seen)
+        let mut bits = state_bits(&w);
+        bits.extend((0..n).map(|k| u64::from(w.is_asleep(k))));
+        (bits, seen)
     });
     for (k, s) in seen.iter().enumerate().skip(1) {
         assert_eq!(s.max_ranges, k + 1, "{s:?}");
@@ -222,7 +225,7 @@ fn history_law_scene<L: ContactLaw + Clone + Sync>(law: L) {
 }
 
 #[test]
-fn hertz_mindlin_is_bit_identical_for_1_2_and_3_threads() {
+fn hertz_mindlin_runs_on_one_range_and_is_bit_identical_for_1_2_and_3_threads() {
     history_law_scene(HertzMindlinLaw {
         youngs_modulus: 2e8,
         poisson_ratio: 0.3,
@@ -232,6 +235,6 @@ fn hertz_mindlin_is_bit_identical_for_1_2_and_3_threads() {
 }
 
 #[test]
-fn cundall_strack_is_bit_identical_for_1_2_and_3_threads() {
+fn cundall_strack_runs_on_one_range_and_is_bit_identical_for_1_2_and_3_threads() {
     history_law_scene(CundallStrackLaw::paper_with_spring());
 }

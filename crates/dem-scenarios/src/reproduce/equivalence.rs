@@ -945,7 +945,8 @@ mod tests {
         assert_eq!(ensemble_f_star(&nine, T2_S, 0.05), (9, None, None));
     }
 
-    /// The bootstrap's two spreads against what they must be: runs all alike, the candidate
+    /// The bootstrap's two spreads against what they must be (a zero, and a factor-3 band):
+    /// runs all alike, the candidate
     /// shifted up by 4 bins, give the same change in every resample, so a zero SE (an SD
     /// about a wrong centre would not be zero); runs that differ give a reference scatter
     /// per run (SE·√n) near the scatter of the runs' own F*, a fact of the runs, not of the
