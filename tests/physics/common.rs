@@ -106,3 +106,21 @@ pub fn params_no_gravity(dt: f64) -> SimParams {
         ..SimParams::default()
     }
 }
+
+/// The committed 4 184-grain bed (`data/bed_w75_h60_seed1.snap`), large enough to split into
+/// 2 and 3 thread ranges.
+pub fn committed_bed() -> World<Pc04Law> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/bed_w75_h60_seed1.snap");
+    dem_scenarios::bed_file::load_bed(&path, None)
+        .expect("committed bed loads")
+        .0
+}
+
+/// Runs `f` on a pool of `threads` threads.
+pub fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(f)
+}

@@ -8,15 +8,10 @@
 //! field sleeping is pushed past its validity the same way: grains the projectile meets must
 //! wake, and a wake speed nothing can reach must stop the run, not let it pass through.
 
+use crate::common::committed_bed;
 use dem_core::prelude::*;
-use dem_scenarios::bed_file::load_bed;
 use dem_scenarios::drop::{DropConfig, DropRun};
 use dem_scenarios::progress::Silent;
-
-fn bed() -> World<Pc04Law> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/bed_w75_h60_seed1.snap");
-    load_bed(&path, None).expect("committed bed loads").0
-}
 
 fn all_finite(p: &Particles) -> bool {
     [&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque]
@@ -27,7 +22,7 @@ fn all_finite(p: &Particles) -> bool {
 /// Runs the bed for 50 ms at `dt_us` with the guard overridden; every successful step must
 /// leave a finite state. Returns the error that stopped it, if any, and KE per grain.
 fn run_bed(integrator: Integrator, dt_us: f64) -> (Option<DemError>, f64) {
-    let mut w = bed();
+    let mut w = committed_bed();
     let params = SimParams {
         dt: dt_us * 1e-6,
         integrator,
@@ -100,7 +95,7 @@ fn predicted_velocity_verlet_past_its_limit_stops_and_below_it_runs_clean() {
 
 #[test]
 fn guard_warns_that_predicted_velocity_fails_below_the_binary_limit() {
-    let mut w = bed();
+    let mut w = committed_bed();
     let params = SimParams {
         dt: 70e-6,
         integrator: Integrator::PredictedVelocity,
@@ -130,7 +125,7 @@ fn sleepy_drop(wake_speed: f64) -> (DropRun, Result<(), dem_scenarios::ScenarioE
         }),
         ..DropConfig::default()
     };
-    let mut run = DropRun::new(bed(), config).unwrap();
+    let mut run = DropRun::new(committed_bed(), config).unwrap();
     let result = run.run(&mut Silent);
     (run, result)
 }

@@ -6,24 +6,10 @@
 //! test asserts it). That 2 and 3 threads split the bed into that many ranges and take both
 //! the fused and the unfused step is asserted, step by step, in `t11_threads_scenes`.
 
+use crate::common::{committed_bed, on_threads};
 use dem_core::prelude::*;
-use dem_scenarios::bed_file::load_bed;
 use dem_scenarios::drop::{DropConfig, DropRun};
 use dem_scenarios::progress::Silent;
-
-fn bed() -> World<Pc04Law> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/bed_w75_h60_seed1.snap");
-    load_bed(&path, None).expect("committed bed loads").0
-}
-
-/// Runs `f` on a pool of `threads` threads.
-fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(f)
-}
 
 /// The bits of the named per-particle fields, field after field.
 fn bits(fields: &[&Vec<f64>]) -> Vec<u64> {
@@ -47,7 +33,7 @@ fn window(threads: usize, integrator: Integrator) -> (Vec<u64>, String, u64) {
             picture_times_s: vec![1e-3],
             ..DropConfig::default()
         };
-        let mut run = DropRun::new(bed(), config).unwrap();
+        let mut run = DropRun::new(committed_bed(), config).unwrap();
         run.run(&mut Silent).unwrap();
         let p = run.world().particles();
         let bits = bits(&[&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.fx, &p.fy, &p.torque]);
@@ -86,7 +72,7 @@ fn drop_window_is_bit_identical_for_1_2_and_3_threads() {
 #[test]
 fn threads_really_split_the_committed_bed() {
     // the test above would be vacuous if the bed were too small to be cut
-    let n = bed().particles().len();
+    let n = committed_bed().particles().len();
     assert!(
         n / dem_core::parallel::MIN_PARTICLES_PER_THREAD >= 3,
         "{n} particles"
@@ -100,7 +86,7 @@ fn threads_really_split_the_committed_bed() {
 fn drag_phase_is_bit_identical_for_1_and_2_threads() {
     let run = |threads: usize| {
         on_threads(threads, || {
-            let mut w = bed();
+            let mut w = committed_bed();
             w.edit_particles(|p| {
                 for k in 0..p.len() {
                     p.omega[k] = 10.0 * ((k % 7) as f64 - 3.0);
@@ -141,7 +127,7 @@ fn fast_preset_window_is_bit_identical_for_1_and_2_threads() {
                 picture_times_s: Vec::new(),
                 ..DropConfig::default()
             };
-            let mut run = DropRun::new(bed(), config).unwrap();
+            let mut run = DropRun::new(committed_bed(), config).unwrap();
             run.run(&mut Silent).unwrap();
             let p = run.world().particles();
             let summary = dem_scenarios::drop_summary::summarize(&run, "completed");

@@ -8,25 +8,11 @@
 //! whatever the pool (their history is advanced by one job), which is asserted rather than
 //! assumed: for them the comparison shows that the pool size does not leak in, not a split.
 
+use crate::common::{committed_bed, on_threads};
 use dem_core::law::CundallStrackLaw;
 use dem_core::law::HertzMindlinLaw;
 use dem_core::prelude::*;
 use dem_core::sleep::SleepParams;
-use dem_scenarios::bed_file::load_bed;
-
-fn bed() -> World<Pc04Law> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/bed_w75_h60_seed1.snap");
-    load_bed(&path, None).expect("committed bed loads").0
-}
-
-/// Runs `f` on a pool of `threads` threads.
-fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(f)
-}
 
 /// What the steps exercised.
 #[derive(Debug, Default, PartialEq)]
@@ -100,7 +86,7 @@ fn assert_split(seen: &[Exercised; 3]) {
 #[test]
 fn a_moving_wall_is_bit_identical_for_1_2_and_3_threads() {
     let seen = on_1_2_3(|| {
-        let mut w = bed();
+        let mut w = committed_bed();
         let mut seen = Exercised::default();
         // the right wall (open box: floor, left, right) pushes in at 0.5 m/s: 1 mm in 2 ms,
         // twice the skin, so the wall itself triggers rebuilds
@@ -115,7 +101,7 @@ fn a_moving_wall_is_bit_identical_for_1_2_and_3_threads() {
 #[test]
 fn a_non_uniform_body_field_is_bit_identical_for_1_2_and_3_threads() {
     let seen = on_1_2_3(|| {
-        let mut w = bed();
+        let mut w = committed_bed();
         let mut seen = Exercised::default();
         let n = w.particles().len();
         // a field that differs from grain to grain and changes sign across the bed: a range
@@ -132,7 +118,7 @@ fn a_non_uniform_body_field_is_bit_identical_for_1_2_and_3_threads() {
 #[test]
 fn grains_added_and_removed_mid_run_are_bit_identical_for_1_2_and_3_threads() {
     let seen = on_1_2_3(|| {
-        let mut w = bed();
+        let mut w = committed_bed();
         let mut seen = Exercised::default();
         steps(&mut w, 300, &mut seen);
         // remove every 37th grain, then rain a row of new ones onto the bed
@@ -160,7 +146,7 @@ fn grains_added_and_removed_mid_run_are_bit_identical_for_1_2_and_3_threads() {
 #[test]
 fn sleeping_is_bit_identical_for_1_2_and_3_threads() {
     let seen = on_1_2_3(|| {
-        let mut w = bed();
+        let mut w = committed_bed();
         let mut seen = Exercised::default();
         // a striker falls at 2 m/s from 2 mm above the bed while the settled bed falls
         // asleep (quiet time 0.2 ms); it lands after about 1 ms and wakes grains
@@ -213,7 +199,7 @@ fn sleeping_is_bit_identical_for_1_2_and_3_threads() {
 /// A law with per-contact history on `threads` threads: one range, same bits.
 fn history_law_scene<L: ContactLaw + Clone + Sync>(law: L) {
     let seen = on_1_2_3(|| {
-        let mut w = bed().with_law(law.clone()).unwrap();
+        let mut w = committed_bed().with_law(law.clone()).unwrap();
         let mut seen = Exercised::default();
         w.set_wall_velocity(2, Vector2::new(-0.5, 0.0)).unwrap();
         steps(&mut w, 1200, &mut seen);
