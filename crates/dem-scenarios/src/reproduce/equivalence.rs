@@ -1050,4 +1050,71 @@ mod tests {
         // max_overlap_ratio never decides, whatever its value
         assert!(!get("max_overlap_ratio").decides);
     }
+
+    /// The P(F) observables read the summary at their own time (t₂ or t₃) and nothing else.
+    #[test]
+    fn pdf_observables_read_the_pdf_at_their_time() {
+        use crate::analysis::force_pdf::CrossoverEstimate;
+        let pdf = |t_s: f64, contacts: usize, mean_force_n: f64| crate::drop_summary::PdfSummary {
+            t_s,
+            contacts,
+            mean_force_n,
+            crossover: CrossoverEstimate {
+                breakpoint_mn: None,
+                inflection_mn: None,
+            },
+        };
+        let mut m = member(Variant::Baseline, V112, 1, 0.0, 1e-6);
+        m.summary.force_pdfs = vec![pdf(T2_S, 120, 0.004), pdf(T3_S, 80, 0.002)];
+        let read = |key: &str, m: &MemberResult| {
+            (OBSERVABLES.iter().find(|o| o.key == key).unwrap().value)(m)
+        };
+        assert_eq!(read("mean_force_t2", &m), Some(0.004));
+        assert_eq!(read("mean_force_t3", &m), Some(0.002));
+        assert_eq!(read("contacts_t2", &m), Some(120.0));
+        assert_eq!(read("contacts_t3", &m), Some(80.0));
+        m.summary.force_pdfs = vec![pdf(0.06, 120, 0.004)];
+        assert_eq!(read("mean_force_t2", &m), None);
+        assert_eq!(read("contacts_t3", &m), None);
+    }
+
+    /// A verdict passes only with pairs behind it: no observable failing is not enough.
+    #[test]
+    fn a_verdict_without_pairs_fails() {
+        assert!(!Verdict::of(std::iter::empty(), 0).passes);
+        assert!(Verdict::of(std::iter::empty(), 3).passes);
+    }
+
+    /// F* found in fewer than half the resamples gives no test: the reference's counts are
+    /// all in run 0 and the candidate's all in run 1, so the whole ensemble has both F* but a
+    /// resample has them only when it draws both runs (1 − 2·0.9¹⁰ + 0.8¹⁰ = 41 % of
+    /// resamples); the reference alone is found in 1 − 0.9¹⁰ = 65 %, so its scatter stays.
+    #[test]
+    fn f_star_missing_in_most_resamples_gives_no_test() {
+        let c = gamma_counts(3, 3_000);
+        let zero = vec![0u64; c.len()];
+        let t = [T2_S, T3_S];
+        let (mut reference, mut candidate) = (Vec::new(), Vec::new());
+        for k in 0..10u64 {
+            let r = if k == 0 { &c } else { &zero };
+            let d = if k == 1 { &c } else { &zero };
+            let a = member(Variant::Baseline, V112, k + 1, 0.0, 1e-6);
+            let b = member(Variant::Baseline, V112, k + 1, 0.0, 2e-6);
+            reference.push(with_counts(a, &t, &[r.clone(), r.clone()]));
+            candidate.push(with_counts(b, &t, &[d.clone(), d.clone()]));
+        }
+        let pairs = pairs(&reference, &candidate);
+        let hist: Vec<(&[u64], &[u64])> = pairs
+            .iter()
+            .map(|(r, c)| (counts_at(r, T2_S).unwrap(), counts_at(c, T2_S).unwrap()))
+            .collect();
+        assert!(f_star_change(&hist).is_some(), "the whole ensemble has F*");
+        let (n, test, floor) = ensemble_f_star(&pairs, T2_S, 0.05);
+        assert_eq!(n, 10);
+        assert!(test.is_none(), "{test:?}");
+        assert!(
+            floor.is_some(),
+            "the reference alone is found in most resamples"
+        );
+    }
 }

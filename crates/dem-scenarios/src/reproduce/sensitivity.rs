@@ -553,4 +553,68 @@ mod tests {
             s.alpha_change
         );
     }
+
+    /// Bonferroni over three effects: each at t of 1 − 0.05/(2·3) with 19 dof, 2.625 106
+    /// (mpmath's inverse of the regularised incomplete beta; one effect reads 2.093).
+    #[test]
+    fn bonferroni_divides_the_level_by_the_comparisons() {
+        let mut all = readings(Knob::Stiffness, 0.3, [0.84; 2]);
+        all.extend(readings_at(Knob::Stiffness, V112));
+        all.extend(readings(Knob::GrainFriction, 0.1, [0.84; 2]));
+        let keys = [
+            (Knob::Stiffness, V238),
+            (Knob::Stiffness, V112),
+            (Knob::GrainFriction, V238),
+        ];
+        let (effects, critical_t) = effects(&keys, &all);
+        assert_eq!(effects.len(), 3);
+        assert!((critical_t - 2.625_105_913).abs() < 1e-6, "{critical_t}");
+    }
+
+    /// Runs pair by bed seed and impact abscissa: a factor that depends on the abscissa and
+    /// multiplies both levels cancels in every pair (the first test's elasticity and SE, to
+    /// round-off); pairing on the seed alone would not cancel it.
+    #[test]
+    fn pairs_match_on_seed_and_abscissa() {
+        let e = 0.3;
+        let tilted: Vec<RunReading> = readings(Knob::Stiffness, e, [0.84; 2])
+            .into_iter()
+            .map(|r| RunReading {
+                alpha_s_per_cm: r.alpha_s_per_cm * (1.0 + 5.0 * r.offset_m),
+                ..r
+            })
+            .collect();
+        let (effects, _) = effects(&[(Knob::Stiffness, V238)], &tilted);
+        let s = &effects[0];
+        assert_eq!(s.pairs, 20);
+        assert!((s.elasticity - e).abs() < 1e-12, "{}", s.elasticity);
+        let se = 0.01 * (20.0f64 / 19.0).sqrt() / 20f64.sqrt();
+        assert!((s.log_ratio_se - se).abs() < 1e-12, "{}", s.log_ratio_se);
+    }
+
+    /// The bed width's parameter is the measured width over PC04's 225 d₁ (1/√2 and √2 for
+    /// beds of 159.1 and 318.2 d₁), and its elasticity is read against it.
+    #[test]
+    fn the_bed_width_reads_its_width_over_pc04s() {
+        let e = 0.2;
+        let widths: Vec<RunReading> = readings(Knob::BedWidth, e, [0.84; 2])
+            .into_iter()
+            .map(|r| RunReading {
+                width_d1: PC04_WIDTH_D1 * r.change.value,
+                ..r
+            })
+            .collect();
+        let (effects, _) = effects(&[(Knob::BedWidth, V238)], &widths);
+        let s = &effects[0];
+        let rel = [
+            s.levels[0].relative_parameter,
+            s.levels[1].relative_parameter,
+        ];
+        assert!(
+            (rel[0] - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12,
+            "{rel:?}"
+        );
+        assert!((rel[1] - std::f64::consts::SQRT_2).abs() < 1e-12, "{rel:?}");
+        assert!((s.elasticity - e).abs() < 1e-12, "{}", s.elasticity);
+    }
 }
