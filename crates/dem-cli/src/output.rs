@@ -77,8 +77,8 @@ fn write(path: &Path, text: &str) -> Result<()> {
         .with_context(|| format!("writing {}", path.display()))
 }
 
-/// Writes the CSV and JSON outputs (cheap, always done first so a plotting failure loses
-/// nothing). Returns the files written.
+/// Writes the CSV outputs (cheap, always done first so a plotting failure loses nothing;
+/// `summary.json` follows the figures, see [`write_summary`]). Returns the files written.
 pub fn write_data<L: ContactLaw>(
     dir: &Path,
     run: &DropRun<L>,
@@ -115,10 +115,22 @@ pub fn write_data<L: ContactLaw>(
         files.push(dir.join(PSD_CSV));
         write(files.last().expect("pushed"), &s)?;
     }
-    files.push(dir.join(SUMMARY_JSON));
-    write(
-        files.last().expect("pushed"),
-        &serde_json::to_string_pretty(&analysis.summary)?,
-    )?;
     Ok(files)
+}
+
+/// Writes `summary.json` (the run's numbers and its status) and returns its path. Written
+/// after the figures, so that its status can say when they were not written.
+pub fn write_summary(dir: &Path, summary: &DropSummary) -> Result<PathBuf> {
+    let path = dir.join(SUMMARY_JSON);
+    write(&path, &serde_json::to_string_pretty(summary)?)?;
+    Ok(path)
+}
+
+/// The run's status once its figures are written or not: `status` itself, or `status`
+/// followed by the figure error (the data files are written; the figures are not all there).
+pub fn status_with_figures(status: &str, figures: &Result<Vec<PathBuf>>) -> String {
+    match figures {
+        Ok(_) => status.to_string(),
+        Err(e) => format!("{status}; figures not written: {e:#}"),
+    }
 }

@@ -15,8 +15,8 @@ use crate::args::{
 };
 use crate::figures::drop::write_figures;
 use crate::output::{
-    write_data, DropAnalysis, DROP_OUTPUTS, FORCE_SAMPLES_CSV, PROJECTILE_CONTACTS_CSV,
-    SUMMARY_JSON, TIMESERIES_CSV,
+    status_with_figures, write_data, write_summary, DropAnalysis, DROP_OUTPUTS, FORCE_SAMPLES_CSV,
+    PROJECTILE_CONTACTS_CSV, SUMMARY_JSON, TIMESERIES_CSV,
 };
 use crate::output_paths::{check_outputs, writable_dir, write_manifest};
 
@@ -173,7 +173,7 @@ fn execute<L: ContactLaw>(a: &DropArgs, mut drop: DropRun<L>) -> Result<()> {
     dem_scenarios::files::write_atomic(
         &a.out.join(SUMMARY_JSON),
         serde_json::to_string_pretty(&serde_json::json!({
-            "status": "interrupted: the run did not finish (killed before it could write its summary); timeseries.csv, projectile_contacts.csv and force_samples.csv hold what was recorded up to the last simulated millisecond"
+            "status": "interrupted: the run did not finish or could not write its summary (killed, or an output could not be written: see the program's error output); timeseries.csv, projectile_contacts.csv and force_samples.csv hold what was recorded up to the last simulated millisecond"
         }))?
         .as_bytes(),
     )
@@ -196,15 +196,19 @@ fn execute<L: ContactLaw>(a: &DropArgs, mut drop: DropRun<L>) -> Result<()> {
         }
         Err(e) => format!("failed: {}", dem_core::error::report(e)),
     };
-    let analysis = DropAnalysis::new(&drop, &status);
-    let summary = &analysis.summary;
-    // data first: a failure in plotting must not lose it
+    let mut analysis = DropAnalysis::new(&drop, &status);
+    // data first: a failure in plotting must not lose it; the summary and the manifest last,
+    // with a status that says whether the figures were written
     let mut files = write_data(&a.out, &drop, &analysis)?;
     let plots = write_figures(&a.out, &drop, &analysis, !a.no_vtk);
     if let Ok(p) = &plots {
         files.extend(p.iter().cloned());
     }
+    let status = status_with_figures(&status, &plots);
+    analysis.summary.status.clone_from(&status);
+    files.push(write_summary(&a.out, &analysis.summary)?);
     write_manifest(&a.out, &status, &files)?;
+    let summary = &analysis.summary;
     if a.json {
         println!("{}", serde_json::to_string_pretty(summary)?);
     } else {
