@@ -21,7 +21,7 @@ mod round_three_inputs;
 
 /// Cases in the corpus (docs/testing.md gives the number): issue 8's 61, issue 18's
 /// `round_two` 33, round three's files part 19 and inputs part 27.
-const CORPUS_CASES: usize = 140;
+const CORPUS_CASES: usize = 143;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")

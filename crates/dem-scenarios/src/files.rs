@@ -27,6 +27,31 @@ pub fn check_destination(path: &Path) -> Result<(), ScenarioError> {
     Err(ScenarioError::io(path, std::io::Error::other(why)))
 }
 
+/// Refuses a folder the program writes into when it is a symbolic link or exists as
+/// anything but a folder; a missing one is fine. For the folders the program makes inside an
+/// output folder (`members/`, `beds/`, `logs/`, `vtk/`, `runs/`, …): a link planted there
+/// would send the writes elsewhere. (The output folder a user names may itself be a link:
+/// that is the user's choice.)
+pub fn check_folder(dir: &Path) -> Result<(), ScenarioError> {
+    let Ok(meta) = std::fs::symlink_metadata(dir) else {
+        return Ok(());
+    };
+    let why = if meta.file_type().is_symlink() {
+        "is a symbolic link: refusing to write into it (make it a folder)"
+    } else if !meta.is_dir() {
+        "exists and is not a folder"
+    } else {
+        return Ok(());
+    };
+    Err(ScenarioError::io(dir, std::io::Error::other(why)))
+}
+
+/// Creates the folder `dir` (and its parents) after [`check_folder`].
+pub fn create_folder(dir: &Path) -> Result<(), ScenarioError> {
+    check_folder(dir)?;
+    std::fs::create_dir_all(dir).map_err(|e| ScenarioError::io(dir, e))
+}
+
 /// The folder `path` is in (`.` for a bare name).
 fn parent_of(path: &Path) -> &Path {
     path.parent()
@@ -162,6 +187,29 @@ mod tests {
             .filter(|n| n.ends_with(".tmp"))
             .collect();
         assert!(left.is_empty(), "{left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A folder the program writes into is never a link, nor a file; a missing one is made.
+    #[cfg(unix)]
+    #[test]
+    fn folders_written_into_are_never_links() {
+        let dir = scratch("folders");
+        let elsewhere = dir.join("elsewhere");
+        std::fs::create_dir_all(&elsewhere).unwrap();
+        let link = dir.join("members");
+        std::os::unix::fs::symlink(&elsewhere, &link).unwrap();
+        let e = create_folder(&link).unwrap_err();
+        assert!(format!("{e}").contains("symbolic link"), "{e}");
+        assert!(check_folder(&link).is_err());
+        std::fs::write(dir.join("a_file"), b"x").unwrap();
+        assert!(
+            format!("{}", check_folder(&dir.join("a_file")).unwrap_err()).contains("not a folder")
+        );
+        assert!(check_folder(&dir.join("missing")).is_ok());
+        create_folder(&dir.join("new/deeper")).unwrap();
+        assert!(dir.join("new/deeper").is_dir());
+        check_folder(&dir.join("new")).unwrap();
         let _ = std::fs::remove_dir_all(&dir);
     }
 

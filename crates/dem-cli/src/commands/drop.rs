@@ -98,6 +98,10 @@ fn run_args(a: DropArgs) -> Result<()> {
     let mut inputs: Vec<&std::path::Path> = vec![&a.bed];
     inputs.extend(a.law.as_deref());
     check_outputs(&named, &inputs)?;
+    if !a.no_vtk {
+        // a link planted as vtk/ would take the frames elsewhere
+        dem_scenarios::files::check_folder(&a.out.join("vtk"))?;
+    }
     let law = a.law.as_deref().map(LawSpec::load).transpose()?;
     let (bed, source) = load_any_bed(&a.bed, a.width)
         .with_context(|| format!("loading bed {}", a.bed.display()))?;

@@ -57,6 +57,10 @@ pub fn run(a: RunArgs) -> Result<()> {
     let mut world = scene.build()?;
     print_warnings(&mut world);
     crate::output_paths::writable_dir(&a.out, "--out")?;
+    if scene.output.vtk {
+        // a link planted as vtk/ would take the frames elsewhere
+        dem_scenarios::files::check_folder(&a.out.join("vtk"))?;
+    }
     let steps = Steps::of(&scene, &world)?;
     let mut recorder = Recorder::new(scene.output.vtk);
     let mut bar = Bar::new(a.quiet);
@@ -207,7 +211,7 @@ impl Recorder {
             })
             .collect();
         let vdir = out.join("vtk");
-        std::fs::create_dir_all(&vdir)?;
+        dem_scenarios::files::create_folder(&vdir)?;
         write_series(&vdir, "scene", &vf)?;
         Ok(())
     }

@@ -295,7 +295,7 @@ fn fig1_force_chains<L: ContactLaw>(dir: &Path, run: &DropRun<L>) -> Result<Vec<
 fn vtk_frames<L: ContactLaw>(dir: &Path, run: &DropRun<L>) -> Result<PathBuf> {
     let pictures = &run.record().pictures;
     let vdir = dir.join("vtk");
-    std::fs::create_dir_all(&vdir)?;
+    dem_scenarios::files::create_folder(&vdir)?;
     let species: Vec<Vec<f64>> = pictures
         .iter()
         .map(|p| p.species.iter().map(|&s| s as f64).collect())

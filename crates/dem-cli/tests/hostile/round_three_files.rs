@@ -73,6 +73,37 @@ fn paths(dir: &Path, cases: &mut Vec<Case>) {
             "symbolic link",
         ));
     }
+    // 1: no writer writes into a folder link planted inside its output folder (vtk/,
+    // members/, beds/): the frames, results and beds would land where the link points
+    #[cfg(unix)]
+    {
+        std::fs::create_dir_all(dir.join("link_target")).unwrap();
+        std::fs::create_dir_all(dir.join("linked_vtk")).unwrap();
+        std::os::unix::fs::symlink(dir.join("link_target"), dir.join("linked_vtk/vtk")).unwrap();
+        cases.push(case(
+            &[
+                "drop",
+                "--bed",
+                &d("bed.snap"),
+                "--v0",
+                "2",
+                "--duration",
+                "0.001",
+                "--out",
+                &d("linked_vtk"),
+            ],
+            "symbolic link",
+        ));
+        for (name, folder) in [("linked_members", "members"), ("linked_beds", "beds")] {
+            edited_plan(dir, name, |_| {});
+            std::os::unix::fs::symlink(dir.join("link_target"), dir.join(name).join(folder))
+                .unwrap();
+            cases.push(case(
+                &["reproduce", "member", "--out", &d(name), "--index", "0"],
+                "symbolic link",
+            ));
+        }
+    }
     // 1: compare --out onto a campaign folder would replace that campaign's README
     std::fs::create_dir_all(dir.join("a_campaign")).unwrap();
     std::fs::write(dir.join("a_campaign/README.md"), "# a campaign\n").unwrap();

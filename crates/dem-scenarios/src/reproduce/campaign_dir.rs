@@ -22,6 +22,13 @@ impl CampaignDir {
             root: root.to_path_buf(),
         }
     }
+    /// Refuses to run a member when `members/` or `beds/` is a symbolic link (or not a
+    /// folder): the member's bed and result would be written wherever the link points.
+    /// Reading through links (`dem collect` on linked members) stays allowed.
+    pub fn check_writable(&self) -> Result<(), ScenarioError> {
+        crate::files::check_folder(&self.members())?;
+        crate::files::check_folder(&self.beds())
+    }
     /// `plan.json`.
     pub fn plan(&self) -> PathBuf {
         self.root.join("plan.json")

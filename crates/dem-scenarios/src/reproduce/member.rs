@@ -345,6 +345,7 @@ pub fn ensure_member(
     if let Some(r) = dir.load_finished(member)? {
         return Ok((r, false));
     }
+    dir.check_writable()?;
     let result = run_member(dir, member, progress)?;
     let json = serde_json::to_vec(&result)
         .map_err(|e| ScenarioError::Analysis(format!("serialising {}: {e}", member.id)))?;

@@ -133,8 +133,7 @@ pub(super) fn reductions(a: ReductionArgs) -> Result<()> {
         );
     }
     let runs_dir = a.out.join("runs");
-    std::fs::create_dir_all(&runs_dir)
-        .with_context(|| format!("creating {}", runs_dir.display()))?;
+    dem_scenarios::files::create_folder(&runs_dir)?;
     let configs = configurations();
     let points = run_all(&a, &configs, &runs_dir)?;
     let verdicts: Vec<ReductionVerdict> = configs

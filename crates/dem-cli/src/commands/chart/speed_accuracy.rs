@@ -109,8 +109,7 @@ pub(super) fn speed_accuracy(a: SpeedAccuracyArgs) -> Result<()> {
     let threads = a.threads.install()?;
     let plan = Plan::new(a.quick);
     let runs_dir = a.out.join("runs");
-    std::fs::create_dir_all(&runs_dir)
-        .with_context(|| format!("creating {}", runs_dir.display()))?;
+    dem_scenarios::files::create_folder(&runs_dir)?;
     let started = Instant::now();
     let (binary, gas) = binary_and_gas(&plan, &runs_dir)?;
     let jobs = drop_jobs(&a, &plan)?;

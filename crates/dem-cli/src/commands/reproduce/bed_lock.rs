@@ -46,7 +46,7 @@ impl BedLock {
     ) -> Result<Self> {
         let snap = dir.bed_file(m)?;
         let lock = snap.with_extension("lock");
-        std::fs::create_dir_all(dir.beds())?;
+        dem_scenarios::files::create_folder(&dir.beds())?;
         let mut told = false;
         let mut seen: Option<Seen> = None;
         loop {

@@ -24,7 +24,7 @@ pub(super) fn plan(
     let cpus = cpus.unwrap_or(if quick { 1 } else { 2 });
     let mem = mem_mb.unwrap_or(if quick { 500 } else { 2000 });
     let script = slurm_script(&plan, &abs, &exe, cpus, mem);
-    std::fs::create_dir_all(abs.join("slurm"))?;
+    dem_scenarios::files::create_folder(&abs.join("slurm"))?;
     write_atomic(&abs.join("reproduce.sbatch"), script.as_bytes())?;
     eprintln!(
         "planned {} members ({} mode) in {}; Slurm: sbatch {}",
@@ -41,8 +41,7 @@ pub(super) fn plan(
 /// otherwise.
 fn write_plan(out: &Path, plan: &Plan) -> Result<()> {
     let dir = CampaignDir::new(out);
-    std::fs::create_dir_all(dir.members())
-        .with_context(|| format!("creating {}", dir.members().display()))?;
+    dem_scenarios::files::create_folder(&dir.members())?;
     if !dir.plan().exists() {
         write_atomic(&dir.plan(), serde_json::to_string_pretty(plan)?.as_bytes())?;
         return Ok(());

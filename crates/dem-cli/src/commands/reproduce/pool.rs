@@ -91,7 +91,7 @@ impl<'a> Pool<'a> {
     fn new(out: &'a Path, members: &[&'a Member]) -> Result<Self> {
         let dir = CampaignDir::new(out);
         let logs = out.join("logs");
-        std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
+        dem_scenarios::files::create_folder(&logs)?;
         crate::progress::install_stop_handler();
         let pending: VecDeque<&Member> = members
             .iter()
