@@ -200,11 +200,12 @@ mod tests {
         let link = dir.join("members");
         std::os::unix::fs::symlink(&elsewhere, &link).unwrap();
         let e = create_folder(&link).unwrap_err();
-        assert!(format!("{e}").contains("symbolic link"), "{e}");
+        assert!(format!("{e:?}").contains("symbolic link"), "{e:?}");
         assert!(check_folder(&link).is_err());
         std::fs::write(dir.join("a_file"), b"x").unwrap();
         assert!(
-            format!("{}", check_folder(&dir.join("a_file")).unwrap_err()).contains("not a folder")
+            format!("{:?}", check_folder(&dir.join("a_file")).unwrap_err())
+                .contains("not a folder")
         );
         assert!(check_folder(&dir.join("missing")).is_ok());
         create_folder(&dir.join("new/deeper")).unwrap();

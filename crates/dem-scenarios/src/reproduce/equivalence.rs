@@ -487,10 +487,8 @@ pub fn ensemble_f_star(
             reference_draws.push(r / all - 1.0);
         }
     }
-    let sd = |v: &[f64]| {
-        let m = v.iter().sum::<f64>() / v.len() as f64;
-        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
-    };
+    // the sample SD (the same sums, in the same order, as the copy this replaced)
+    let sd = |v: &[f64]| crate::stats::summary::Stat::of(v.iter().copied()).std;
     // the reference ensemble's own F* scatter, said per run (SE·√n) like a member observable's
     let reference_run_sd = (2 * reference_draws.len() >= ENSEMBLE_RESAMPLES as usize)
         .then(|| sd(&reference_draws) * (n as f64).sqrt());

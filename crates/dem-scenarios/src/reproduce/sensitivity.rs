@@ -220,9 +220,10 @@ pub fn effects(keys: &[(Knob, f64)], readings: &[RunReading]) -> (Vec<KnobEffect
         .filter_map(|&(knob, v0)| effect(readings, knob, v0))
         .collect();
     let comparisons = effects.len();
-    // Bonferroni over every effect reported, each at its own pair count's Student t
+    // Bonferroni over every effect reported, each at its own pair count's Student t (with
+    // no effect there are no pairs either: the level's division by zero is never reached)
     let critical = |pairs: usize| {
-        if comparisons > 0 && pairs >= 2 {
+        if pairs >= 2 {
             student_t_quantile(1.0 - 0.05 / (2.0 * comparisons as f64), (pairs - 1) as f64)
         } else {
             f64::NAN

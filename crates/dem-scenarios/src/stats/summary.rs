@@ -43,3 +43,22 @@ impl Stat {
 pub fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 1, 2, 3, 4 (and a NaN and an infinity left out): mean 2.5, sample SD √(5/3) (the
+    /// population SD would be √(5/4)), SE √(5/3)/2; one value has no SD; none has no mean.
+    #[test]
+    fn stat_of_known_values() {
+        let s = Stat::of([1.0, f64::NAN, 2.0, 3.0, f64::INFINITY, 4.0]);
+        assert_eq!((s.n, s.mean), (4, 2.5));
+        assert!((s.std - (5.0f64 / 3.0).sqrt()).abs() < 1e-15, "{}", s.std);
+        assert!((s.sem() - (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-15);
+        let one = Stat::of([7.0]);
+        assert_eq!((one.n, one.mean), (1, 7.0));
+        assert!(one.std.is_nan());
+        assert!(Stat::of([]).mean.is_nan());
+    }
+}
