@@ -26,7 +26,7 @@ enum Command {
     Run(commands::run::RunArgs),
     /// Time N steps of a bed: particle-steps per second.
     Bench(commands::bench::BenchArgs),
-    /// Reproduce PC04 from ensembles: every figure and the P1–P8 table (resumable; `plan`,
+    /// Reproduce PC04 from ensembles: every figure and the P1–P9 table (resumable; `plan`,
     /// `member`, `collect` spread it over a Slurm job array).
     Reproduce(commands::reproduce::ReproduceArgs),
     /// Charts (the speed–accuracy chart).

@@ -1,4 +1,4 @@
-//! The reproduction's README: the P1–P8 table, α both ways, the variant study, the bed, and
+//! The reproduction's README: the P1–P9 table, α both ways, the variant study, the bed, and
 //! the figure list, as Markdown.
 
 use std::fmt::Write as _;
@@ -34,7 +34,7 @@ fn num(x: Option<f64>) -> String {
     }
 }
 
-/// The P1–P8 table as Markdown.
+/// The P1–P9 table as Markdown.
 pub fn table(s: &ReproduceSummary) -> String {
     let mut t = String::from(
         "| id | observable | PC04 | ours | uncertainty | band | pass | note |\n|---|---|---|---|---|---|---|---|\n",
@@ -67,7 +67,7 @@ pub fn table(s: &ReproduceSummary) -> String {
 pub fn readme(s: &ReproduceSummary, figures: &[String]) -> String {
     let mut t = String::new();
     header(&mut t, s);
-    t.push_str("## P1–P8 (physics §6)\n\n");
+    t.push_str("## P1–P9 (physics §6; P9: docs/constant_deceleration_margins.md)\n\n");
     t.push_str(&table(s));
     alpha_section(&mut t, s);
     variants_section(&mut t, s);

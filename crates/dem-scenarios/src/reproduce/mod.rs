@@ -1,6 +1,6 @@
 //! PC04's reproduction as a campaign of independent, seeded ensemble members
 //! (`dem reproduce`): the plan, one member's run and compact result, the ensemble statistics
-//! and the P1–P8 table; the paired equivalence of two campaigns (another time step). Members
+//! and the P1–P9 table; the paired equivalence of two campaigns (another time step). Members
 //! are written atomically, so a campaign can be killed and resumed, or spread over a batch
 //! scheduler, and collected into the same table.
 //!
@@ -13,7 +13,7 @@
 //!   host name, lock owner; [`campaign_dir`]: the campaign folder;
 //! - [`member`]: running one member;
 //! - [`ensemble`]: the statistics of one (variant, v₀); [`provenance`]: where a campaign ran;
-//! - [`table`]: the P1–P8 table (`summary.json`);
+//! - [`table`]: the P1–P9 table (`summary.json`);
 //! - the studies: [`sensitivity`], [`equivalence`], [`bed_equivalence`].
 
 pub mod bed_equivalence;

@@ -1,5 +1,5 @@
 //! PC04's numbers, each once: the impact speeds of the campaign, α, the reference values of
-//! the P1–P8 table and the bed PC04 states. Every other file takes them from here.
+//! the P1–P9 table and the bed PC04 states. Every other file takes them from here.
 
 /// PC04's impact speeds, m/s (Fig. 2).
 pub const PC04_SPEEDS_M_PER_S: [f64; 7] = [1.12, 1.50, 2.00, 2.38, 3.00, 3.63, 4.00];

@@ -62,3 +62,18 @@ pub(crate) fn with_counts(mut r: MemberResult, t_s: &[f64], counts: &[Vec<u64>])
         .collect();
     r
 }
+
+/// `r` with its 0.5 ms series (bin centres 0.25 ms, 0.75 ms, … up to 0.25 s) read from
+/// `depth_and_speed(t)` = (z in m, downward v in m/s).
+pub(crate) fn with_series(
+    mut r: MemberResult,
+    depth_and_speed: impl Fn(f64) -> (f64, f64),
+) -> MemberResult {
+    let t: Vec<f64> = (0..500).map(|k| 0.000_25 + 0.000_5 * k as f64).collect();
+    let (z, v): (Vec<f64>, Vec<f64>) = t.iter().map(|&t| depth_and_speed(t)).unzip();
+    r.series.force_y_n = vec![0.0; t.len()];
+    r.series.t_s = t;
+    r.series.depth_m = z;
+    r.series.velocity_m_per_s = v;
+    r
+}

@@ -1,4 +1,4 @@
-//! `dem reproduce`: PC04's figures and P1–P8 table from ensembles of independent, seeded
+//! `dem reproduce`: PC04's figures and P1–P9 table from ensembles of independent, seeded
 //! members — run locally, or planned as a Slurm job array and collected.
 //!
 //! Layout of `DIR`: `plan.json`, `reproduce.sbatch`, `beds/` (shared bed snapshots),

@@ -1,7 +1,7 @@
 //! The reproduction's figures (PNG and SVG), one file per figure and one function per
 //! panel: Fig. 1 force chains in the three regimes, Fig. 2 trajectories and A/g(v₀), Fig. 3
 //! the drag force and its spectrum, Fig. 4 per-contact forces, Fig. 5 P(F, t) and F*(v₀),
-//! Fig. 6 what moves α.
+//! Fig. 6 what moves α, Fig. 7 the deceleration's course (P9).
 
 mod fig1_force_chains;
 mod fig2_trajectories;
@@ -9,6 +9,7 @@ mod fig3_drag_force_psd;
 mod fig4_contact_forces;
 mod fig5_force_pdf;
 mod fig6_alpha_elasticities;
+mod fig7_deceleration;
 mod select;
 
 use std::path::Path;
@@ -98,6 +99,20 @@ pub fn write_figures(
             (1, 1),
             (1200, 700),
             fig6_alpha_elasticities::panels(summary),
+        )?);
+    }
+    if summary
+        .speeds
+        .iter()
+        .any(|s| s.deceleration_profile.is_some())
+    {
+        out.push(save_panels(
+            dir,
+            "fig7_deceleration",
+            "Fig. 7: is the deceleration constant in the window? (PC04's claim, row P9; 3 of the 7 speeds)",
+            (2, 3),
+            (2100, 1100),
+            fig7_deceleration::panels(summary),
         )?);
     }
     Ok(out)

@@ -2,6 +2,7 @@
 //! means and errors, the mean trajectory and spectrum, the pooled P(F) readings
 //! ([`PooledPdf`], [`TailChange`]) and the Katsuragi–Durian fit.
 
+mod deceleration;
 mod katsuragi_durian_fit;
 mod pdf_readings;
 mod pooled_pdf;
@@ -17,6 +18,10 @@ pub use crate::stats::counts::{ks_counts, ks_runs_permuted, pool_counts};
 pub use crate::stats::line::{line_fit, origin_fit, origin_r_squared, weighted_line_fit, LineFit};
 pub use crate::stats::resample::{bootstrap_over_runs, bootstrap_runs, Bootstrap};
 pub use crate::stats::summary::{finite, Stat};
+pub use deceleration::{
+    half_decelerations, DecelerationChange, DecelerationModel, DecelerationProfile,
+    DECELERATION_BINS, DECELERATION_MARGIN,
+};
 pub use katsuragi_durian_fit::KatsuragiDurian;
 pub use pdf_readings::KS_PERMUTATIONS;
 pub use pooled_pdf::{
@@ -71,6 +76,12 @@ pub struct Group {
     /// within random runs, [`ks_runs_permuted`]); None below two runs.
     #[serde(default)]
     pub ks_p_value_t2_t3_runs: Option<f64>,
+    /// The deceleration's change between the halves of the window (P9).
+    #[serde(default)]
+    pub deceleration: Option<DecelerationChange>,
+    /// The deceleration's course over the window, with three models (P9's alternatives).
+    #[serde(default)]
+    pub deceleration_profile: Option<DecelerationProfile>,
 }
 
 /// The ensemble-mean trajectory of `members`: t (s), z (m), v (m/s) over the bins every member
@@ -130,6 +141,7 @@ impl Group {
             0
         };
         let pdf = PdfReadings::of(members, resamples);
+        let t_stop_s = stat(&|m| m.summary.t_stop_s.unwrap_or(f64::NAN));
         Self {
             variant: first.member.variant,
             v0_m_per_s: first.member.v0_m_per_s,
@@ -152,6 +164,8 @@ impl Group {
             ks_p_value_t2_t3: pdf.ks_p_value_t2_t3,
             tail_change_t2_t3: pdf.tail_change_t2_t3,
             ks_p_value_t2_t3_runs: pdf.ks_p_value_t2_t3_runs,
+            deceleration: Some(DecelerationChange::of(members)),
+            deceleration_profile: DecelerationProfile::of(members, t_stop_s.mean),
         }
     }
 }
@@ -180,6 +194,8 @@ impl Group {
             ks_p_value_t2_t3: None,
             tail_change_t2_t3: None,
             ks_p_value_t2_t3_runs: None,
+            deceleration: None,
+            deceleration_profile: None,
         }
     }
 }

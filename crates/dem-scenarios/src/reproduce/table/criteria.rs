@@ -1,7 +1,9 @@
-//! The P1–P8 criteria of [physics §6](dem_core::physics): one function per row, each with
+//! The P1–P9 criteria of [physics §6](dem_core::physics): one function per row, each with
 //! its band, its pass rule and the note that says how its number was made.
 
-use crate::reproduce::ensemble::{Group, TailChange, KS_PERMUTATIONS, TAIL_CHANGE_MARGIN};
+use crate::reproduce::ensemble::{
+    DecelerationChange, Group, TailChange, DECELERATION_MARGIN, KS_PERMUTATIONS, TAIL_CHANGE_MARGIN,
+};
 use crate::reproduce::pc04::{
     PC04_ALPHA_ERR_S_PER_CM, PC04_ALPHA_S_PER_CM, PC04_F_STAR_SLOPE_MN_S_PER_CM,
     PC04_MEAN_FORCE_FIG4_N, PC04_PSD_EXPONENT, PC04_T_STOP_S,
@@ -12,8 +14,10 @@ use crate::reproduce::table::context::{
 };
 use crate::reproduce::table::schema::{AlphaTable, Row, SpeedRow};
 use crate::reproduce::variant::Variant;
+use crate::stats::distributions::student_t_quantile;
 use crate::stats::line::{line_fit, origin_r_squared, weighted_line_fit, LineFit};
 use crate::stats::summary::{finite, Stat};
+use crate::stats::tost::TEST_LEVEL;
 
 /// Runs per ensemble the spec asks for (P1, P4).
 const MIN_RUNS: usize = 5;
@@ -443,5 +447,94 @@ mod tests {
             unstopped_runs(&[&a, &b, &c]),
             "2 of 50 at 112 cm/s, 1 of 5 at 400 cm/s"
         );
+    }
+}
+
+/// Speeds P9 needs judged (P1's count of speeds).
+const P9_MIN_SPEEDS: usize = 4;
+
+/// One speed's P9 verdict (docs/constant_deceleration_margins.md): "constant" (TOST at ±δ),
+/// "changes" (|r̄| beyond δ, one-sided t at 1 − 0.05/k, Bonferroni over the k speeds judged)
+/// or "not resolved".
+fn deceleration_verdict(d: &DecelerationChange, speeds_judged: usize) -> &'static str {
+    let (n, se) = (d.change.n, d.change.sem());
+    let q = student_t_quantile(1.0 - TEST_LEVEL / speeds_judged as f64, (n - 1) as f64);
+    if d.tost.is_some_and(|t| t.equivalent) {
+        "constant"
+    } else if se > 0.0 && (d.change.mean.abs() - DECELERATION_MARGIN) / se > q {
+        "changes"
+    } else {
+        "not resolved"
+    }
+}
+
+/// The three models' χ²/dof at one speed, and the Katsuragi–Durian constants.
+fn deceleration_models_text(g: &Group) -> String {
+    g.deceleration_profile.as_ref().map_or(String::new(), |p| {
+        let kd = &p.katsuragi_durian;
+        format!(
+            " [chi2/dof: constant {:.1}, linear in t {:.1}, Katsuragi-Durian {:.1} (d = {:.1} cm, kappa = {:.2} N/m)]",
+            p.constant.chi2_per_dof,
+            p.linear_in_time.chi2_per_dof,
+            kd.chi2_per_dof,
+            kd.parameters.first().map_or(f64::NAN, |d| 100.0 * d),
+            kd.parameters.get(1).copied().unwrap_or(f64::NAN),
+        )
+    })
+}
+
+/// P9: PC04's constant deceleration in the penetration window
+/// (docs/constant_deceleration_margins.md): r = A₂/A₁ − 1 between the window's halves, per
+/// speed, judged at ±10 %; passes when every judged speed (≥ 5 runs, ≥ 4 speeds) is constant.
+pub(super) fn p9_constant_deceleration(base: &[&Group]) -> Row {
+    let judged: Vec<(&Group, &DecelerationChange)> = base
+        .iter()
+        .filter_map(|g| {
+            g.deceleration
+                .as_ref()
+                .filter(|d| d.change.n >= MIN_RUNS)
+                .map(|d| (*g, d))
+        })
+        .collect();
+    let k = judged.len();
+    let verdicts: Vec<&str> = judged
+        .iter()
+        .map(|(_, d)| deceleration_verdict(d, k))
+        .collect();
+    let largest = judged
+        .iter()
+        .map(|(_, d)| d)
+        .max_by(|a, b| a.change.mean.abs().total_cmp(&b.change.mean.abs()));
+    let each: Vec<String> = judged
+        .iter()
+        .zip(&verdicts)
+        .map(|((g, d), v)| {
+            format!(
+                "{:.0}: {:+.1} +- {:.1} % ({} runs; A/g {:.3} -> {:.3}) {v}{}",
+                cm(g.v0_m_per_s),
+                100.0 * d.change.mean,
+                100.0 * d.change.sem(),
+                d.change.n,
+                d.first_half_over_g.mean,
+                d.second_half_over_g.mean,
+                deceleration_models_text(g),
+            )
+        })
+        .collect();
+    let band = [-DECELERATION_MARGIN, DECELERATION_MARGIN];
+    Row {
+        id: "P9".into(),
+        observable: "constant deceleration in the penetration window: change r = A2/A1 - 1 of the deceleration from the window's first half to its second, per speed".into(),
+        pc04: Some(0.0),
+        pc04_text: "\"the projectile's average acceleration is constant: y(t) is described by a parabola\"".into(),
+        ours: largest.and_then(|d| finite(d.change.mean)),
+        uncertainty: largest.and_then(|d| finite(d.change.sem())),
+        band,
+        pass: k >= P9_MIN_SPEEDS && verdicts.iter().all(|v| *v == "constant"),
+        unit: "fraction".into(),
+        note: format!(
+            "ours: the speed of largest |r|, +- SE over runs; margin 10 % fixed in docs/constant_deceleration_margins.md before the numbers; per speed (TOST at +-10 %, 'changes' = beyond the margin at Bonferroni 0.05/{k}): {}",
+            each.join("; ")
+        ),
     }
 }

@@ -1,4 +1,4 @@
-//! The reproduction's table (`summary.json`): P1–P8 of [physics §6](dem_core::physics) with
+//! The reproduction's table (`summary.json`): P1–P9 of [physics §6](dem_core::physics) with
 //! PC04's value, ours, its uncertainty, the band and the verdict; α both ways; the variant
 //! study; the bed beside PC04's. Everything that may differ between two runs of one campaign
 //! sits in `provenance`.
@@ -55,6 +55,7 @@ pub fn summarize_campaign(
         criteria::p6_stationary_pdf(g112, g238),
         criteria::p7_f_star_slope(&speeds),
         criteria::p8_dt_independence(cx.results, plan.sizes.dt_s),
+        criteria::p9_constant_deceleration(&cx.base),
     ];
     let base_alpha = variants::baseline_alpha(&cx);
     let variant_rows = variants::variant_rows(&cx, base_alpha);

@@ -224,6 +224,8 @@ fn speed_row(v0: f64, f_star: f64, err: f64) -> SpeedRow {
         tail_scale_mn: None,
         tail_scale_err_mn: None,
         katsuragi_durian: None,
+        deceleration: None,
+        deceleration_profile: None,
     }
 }
 
@@ -296,4 +298,81 @@ fn p8_reads_the_larger_paired_change() {
     let mut unpaired = p8_members(3, 0.01, 0.0);
     unpaired.retain(|r| !(r.member.variant == Variant::Baseline && r.member.bed.seed == 3));
     assert!(!p8_dt_independence(&unpaired, 1e-6).pass);
+}
+
+/// A group at `v0` whose runs change their deceleration by r₀ + w between the halves
+/// (w from `wobble`): each run's v(t) = v₀ − A t − B t² with B = r A / (0.13 − 0.105 r),
+/// which gives A₂/A₁ − 1 = r exactly (the halves read A + 2B·0.0525 and A + 2B·0.1175).
+fn p9_group(v0: f64, r0: f64, wobble: &[f64]) -> Group {
+    let a = 12.0;
+    let members: Vec<MemberResult> = wobble
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            let r = r0 + w;
+            let b = r * a / (0.13 - 0.105 * r);
+            crate::reproduce::synthetic::with_series(
+                member(Variant::Baseline, v0, i as u64 + 1, 0.0, 1e-6),
+                |t| {
+                    (
+                        v0 * t - 0.5 * a * t * t - b * t.powi(3) / 3.0,
+                        v0 - a * t - b * t * t,
+                    )
+                },
+            )
+        })
+        .collect();
+    let refs: Vec<&MemberResult> = members.iter().collect();
+    let mut g = Group::blank(v0, wobble.len());
+    g.deceleration = Some(crate::reproduce::ensemble::DecelerationChange::of(&refs));
+    g
+}
+
+#[test]
+fn p9_judges_the_change_of_the_deceleration_at_every_speed() {
+    let scan = |r0: f64, wobble: &[f64], speeds: &[f64]| {
+        let groups: Vec<Group> = speeds.iter().map(|&v| p9_group(v, r0, wobble)).collect();
+        p9_constant_deceleration(&refs(&groups))
+    };
+    // r = 0 ± 1.6 % (SD) at four speeds of five runs: the 90 % interval ±1.5 % is inside ±10 %
+    let pass = scan(0.0, &WOBBLE, &SPEEDS);
+    assert!(pass.pass, "{pass:?}");
+    assert!(pass.ours.unwrap().abs() < 1e-9, "{pass:?}");
+    assert_eq!(pass.note.matches(" constant").count(), 4, "{}", pass.note);
+    // a 30 % change with the same scatter is beyond the margin at every speed
+    let changes = scan(0.30, &WOBBLE, &SPEEDS);
+    assert!(!changes.pass);
+    assert!((changes.ours.unwrap() - 0.30).abs() < 1e-9, "{changes:?}");
+    let se = 0.01 * (2.5f64).sqrt() / 5f64.sqrt();
+    assert!(
+        (changes.uncertainty.unwrap() - se).abs() < 1e-9,
+        "{changes:?}"
+    );
+    assert_eq!(
+        changes.note.matches(") changes").count(),
+        4,
+        "{}",
+        changes.note
+    );
+    // 8 % ± a 16 % SD: neither inside nor shown beyond the margin
+    let wide: Vec<f64> = WOBBLE.iter().map(|w| 8.0 * w).collect();
+    let unresolved = scan(0.08, &wide, &SPEEDS);
+    assert!(!unresolved.pass);
+    assert_eq!(
+        unresolved.note.matches("not resolved").count(),
+        4,
+        "{}",
+        unresolved.note
+    );
+    // a fall of 30 % is a change as much as a rise
+    let falls = scan(-0.30, &WOBBLE, &SPEEDS);
+    assert_eq!(falls.note.matches(") changes").count(), 4, "{}", falls.note);
+    // 2.8 SE beyond the margin: past the plain one-sided t (2.132 at 4 dof) but not past
+    // Bonferroni's over the four speeds (t at 1 − 0.05/4, 3.495): not resolved
+    let edge = scan(0.10 + 2.8 * se, &WOBBLE, &SPEEDS);
+    assert_eq!(edge.note.matches("not resolved").count(), 4, "{}", edge.note);
+    assert!(!edge.pass);
+    // a constant deceleration at three speeds, or on four runs a speed, is not judged enough
+    assert!(!scan(0.0, &WOBBLE, &SPEEDS[..3]).pass);
+    assert!(!scan(0.0, &WOBBLE[..4], &SPEEDS).pass);
 }

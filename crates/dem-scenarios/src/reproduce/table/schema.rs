@@ -5,16 +5,16 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::reproduce::ensemble::KatsuragiDurian;
+use crate::reproduce::ensemble::{DecelerationChange, DecelerationProfile, KatsuragiDurian};
 use crate::reproduce::pc04::PC04_ALPHA_S_PER_CM;
 use crate::reproduce::provenance::Provenance;
 use crate::stats::line::LineFit;
 use crate::stats::summary::Stat;
 
-/// One row of the P1–P8 table.
+/// One row of the P1–P9 table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Row {
-    /// "P1" … "P8".
+    /// "P1" … "P9".
     pub id: String,
     /// What is compared.
     pub observable: String,
@@ -192,6 +192,12 @@ pub struct SpeedRow {
     pub tail_scale_err_mn: Option<f64>,
     /// Katsuragi–Durian constants of the ensemble-mean trajectory.
     pub katsuragi_durian: Option<KatsuragiDurian>,
+    /// The deceleration's change between the halves of the window (P9).
+    #[serde(default)]
+    pub deceleration: Option<DecelerationChange>,
+    /// The deceleration's course over the window, with the three models P9 reports.
+    #[serde(default)]
+    pub deceleration_profile: Option<DecelerationProfile>,
 }
 
 /// The bed beside PC04's.
@@ -214,7 +220,7 @@ pub struct BedTable {
 pub struct ReproduceSummary {
     /// The plan's mode ([`PlanSizes::mode`](crate::reproduce::plan::PlanSizes::mode)).
     pub mode: String,
-    /// P1–P8.
+    /// P1–P9.
     pub rows: Vec<Row>,
     /// α both ways.
     pub alpha: AlphaTable,

@@ -31,6 +31,8 @@ pub(super) fn speed_rows(base: &[&Group]) -> Vec<SpeedRow> {
                 tail_scale_mn: pen.and_then(|p| p.likelihood).map(|l| l.tail_scale_mn),
                 tail_scale_err_mn: g.f_star_errors.tail_scale_mn,
                 katsuragi_durian: katsuragi_durian(g, GRAVITY_M_PER_S2),
+                deceleration: g.deceleration.clone(),
+                deceleration_profile: g.deceleration_profile.clone(),
             }
         })
         .collect()
