@@ -5,10 +5,14 @@ use std::fmt::Write as _;
 
 use dem_scenarios::reproduce::table::ReproduceSummary;
 
-/// The two-sided normal quantile for a family-wise 5 % over `m` comparisons (Bonferroni):
-/// z with P(|Z| > z) = 0.05/m.
-fn bonferroni_z(m: usize) -> f64 {
-    dem_scenarios::reproduce::equivalence::student_t_quantile(1.0 - 0.025 / m as f64, f64::INFINITY)
+/// The two-sided Student-t quantile for a family-wise 5 % over `m` comparisons (Bonferroni)
+/// of paired means over `pairs` pairs: t with P(|T| > t) = 0.05/m at `pairs` − 1 dof (the
+/// normal quantile would understate it: 2.50 against t₁₉'s 2.76 for four comparisons).
+fn bonferroni_t(m: usize, pairs: usize) -> f64 {
+    dem_scenarios::reproduce::equivalence::student_t_quantile(
+        1.0 - 0.025 / m as f64,
+        pairs.saturating_sub(1) as f64,
+    )
 }
 
 /// A relative change and its error as "+1.2 ± 0.3 %" ("n/a" without a value, no "±" without
@@ -182,12 +186,15 @@ fn variants_section(t: &mut String, s: &ReproduceSummary) {
             v.paired_runs
         );
     }
-    let compared = s.variants.iter().filter(|v| v.name != "baseline").count();
-    if compared > 1 {
+    let compared: Vec<_> = s.variants.iter().filter(|v| v.name != "baseline").collect();
+    let fewest = compared.iter().map(|v| v.paired_runs).min().unwrap_or(0);
+    if compared.len() > 1 && fewest >= 2 {
         let _ = writeln!(
             t,
-            "\n{compared} variants are compared with the baseline: for a family-wise 5 % a single paired change needs |change| > {:.2} SE (Bonferroni, two-sided).",
-            bonferroni_z(compared)
+            "\n{} variants are compared with the baseline: for a family-wise 5 % a single paired change needs |change| > {:.2} SE (Bonferroni, two-sided, Student t at {} dof: the fewest pairs, {fewest}, less one).",
+            compared.len(),
+            bonferroni_t(compared.len(), fewest),
+            fewest - 1
         );
     }
 }

@@ -48,8 +48,14 @@ fn force_panel(results: &[MemberResult]) -> Panel {
         "F_y (N)",
     );
     if let Some(fig) = figure_run(results, V238).and_then(|r| r.figure.as_ref()) {
+        // the record's own interval (10 µs at PC04's step; one step at a coarser one)
+        let dt_us = fig
+            .force_t_s
+            .windows(2)
+            .next()
+            .map_or(f64::NAN, |w| 1e6 * (w[1] - w[0]));
         f.curve(
-            "10 us samples",
+            format!("samples every {dt_us:.0} us"),
             0,
             CurveStyle::Thin,
             min_max_envelope(&fig.force_t_s, &fig.force_y_n, 1000),

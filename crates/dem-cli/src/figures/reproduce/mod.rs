@@ -95,7 +95,7 @@ pub fn write_figures(
         out.push(save_panels(
             dir,
             "fig6_sensitivity",
-            "Fig. 6: what moves alpha (the variants with a parameter, against their own baselines)",
+            "Fig. 6: what moves alpha (the variants with a parameter, each paired by bed with the baseline runs of its beds)",
             (1, 1),
             (1200, 700),
             fig6_alpha_elasticities::panels(summary),

@@ -370,7 +370,12 @@ fn p9_judges_the_change_of_the_deceleration_at_every_speed() {
     // 2.8 SE beyond the margin: past the plain one-sided t (2.132 at 4 dof) but not past
     // Bonferroni's over the four speeds (t at 1 − 0.05/4, 3.495): not resolved
     let edge = scan(0.10 + 2.8 * se, &WOBBLE, &SPEEDS);
-    assert_eq!(edge.note.matches("not resolved").count(), 4, "{}", edge.note);
+    assert_eq!(
+        edge.note.matches("not resolved").count(),
+        4,
+        "{}",
+        edge.note
+    );
     assert!(!edge.pass);
     // a constant deceleration at three speeds, or on four runs a speed, is not judged enough
     assert!(!scan(0.0, &WOBBLE, &SPEEDS[..3]).pass);
