@@ -322,13 +322,17 @@ fn provenance_section(t: &mut String, s: &ReproduceSummary) {
 mod tests {
     #[test]
     fn bonferroni_quantiles_match_tables() {
-        // 1.960 for one comparison, 2.498 for four, 2.807 for ten
-        for (m, z) in [(1, 1.960), (4, 2.498), (10, 2.807)] {
-            assert!(
-                (super::bonferroni_z(m) - z).abs() < 2e-3,
-                "{m}: {}",
-                super::bonferroni_z(m)
-            );
+        // two-sided Student t at a family-wise 5 %, from mpmath's inverse of the regularised
+        // incomplete beta: 2.093 for one comparison of 20 pairs, 2.759 for four (the normal
+        // law would give 2.498), 4.315 for four of 5 pairs, 2.940 for ten of 50
+        for (m, pairs, t) in [
+            (1, 20, 2.093),
+            (4, 20, 2.759),
+            (4, 5, 4.315),
+            (10, 50, 2.940),
+        ] {
+            let q = super::bonferroni_t(m, pairs);
+            assert!((q - t).abs() < 2e-3, "{m} of {pairs}: {q}");
         }
     }
 }
