@@ -169,12 +169,12 @@ fn alpha_section(t: &mut String, s: &ReproduceSummary) {
 /// The variants at 238 cm/s against the baseline, with the Bonferroni threshold.
 fn variants_section(t: &mut String, s: &ReproduceSummary) {
     t.push_str(
-        "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | bed φ | α = (A/g)/v₀ (s/cm) | ± SE | vs baseline (ensemble means) | vs baseline, paired by bed, ± SE (pairs) |\n|---|---|---|---|---|---|---|---|\n",
+        "\n## Variants at 238 cm/s\n\n| variant | what changes | runs | bed φ | α = (A/g)/v₀ (s/cm) | ± SE | vs baseline (ensemble means) | vs baseline, paired by bed, ± SE (pairs) | z_f vs baseline, paired, ± SE |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for v in &s.variants {
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} | {} | {} | {:+.1} % | {} ({}) |",
+            "| {} | {} | {} | {} | {} | {} | {:+.1} % | {} ({}) | {} |",
             v.name,
             v.description,
             v.runs,
@@ -183,7 +183,8 @@ fn variants_section(t: &mut String, s: &ReproduceSummary) {
             num(Some(v.alpha_err)),
             100.0 * v.change_vs_baseline,
             percent_pm(v.paired_change_vs_baseline, v.paired_change_err),
-            v.paired_runs
+            v.paired_runs,
+            percent_pm(v.paired_depth_change_vs_baseline, v.paired_depth_change_err)
         );
     }
     let compared: Vec<_> = s.variants.iter().filter(|v| v.name != "baseline").collect();

@@ -163,7 +163,7 @@ fn plan_member_resume_and_collect() {
     assert_eq!(summary["missing"].as_array().unwrap().len(), 14);
     let rows = summary["rows"].as_array().unwrap();
     let ids: Vec<&str> = rows.iter().map(|r| r["id"].as_str().unwrap()).collect();
-    assert_eq!(ids, ["P1", "P2", "P3", "P4", "P5", "P6", "P7", "P8"]);
+    assert_eq!(ids, ["P1", "P2", "P3", "P4", "P5", "P6", "P7", "P8", "P9"]);
     for r in rows {
         for key in ["pc04", "ours", "uncertainty", "band", "pass"] {
             assert!(r.get(key).is_some(), "row {} lacks {key}", r["id"]);

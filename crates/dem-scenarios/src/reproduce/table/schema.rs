@@ -79,6 +79,13 @@ pub struct VariantRow {
     /// Its standard error over the pairs (NaN below two pairs).
     #[serde(deserialize_with = "crate::serde_nan::f64_or_nan")]
     pub paired_change_err: f64,
+    /// Mean over the same pairs of z_f,variant/z_f,baseline − 1 (0 for the baseline itself;
+    /// NaN without pairs).
+    #[serde(default = "f64_nan", deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub paired_depth_change_vs_baseline: f64,
+    /// Its standard error over the pairs (NaN below two pairs).
+    #[serde(default = "f64_nan", deserialize_with = "crate::serde_nan::f64_or_nan")]
+    pub paired_depth_change_err: f64,
     /// Ensemble means at 238 cm/s.
     pub accel_over_g: Stat,
     /// Final depth, m.
@@ -270,4 +277,9 @@ mod tests {
         assert!(Elasticity::new("v", "p", 0.0, 0.1, 0.1, 0.004).is_none());
         assert!(Elasticity::new("v", "p", 0.1, -1.0, 0.1, 0.004).is_none());
     }
+}
+
+/// NaN, the default of a number an older summary does not carry.
+fn f64_nan() -> f64 {
+    f64::NAN
 }

@@ -4,7 +4,8 @@
 use crate::reproduce::pc04::{PC04_AREA_FRACTION, PC04_HEIGHT_D1, V238};
 use crate::reproduce::result::MemberResult;
 use crate::reproduce::table::context::{
-    accel_over_g, bed_phi, cm, distinct_beds, paired_vs_baseline, variant_beds, Context,
+    accel_over_g, bed_phi, cm, depth_final, distinct_beds, paired_vs_baseline, variant_beds,
+    Context,
 };
 use crate::reproduce::table::schema::{BedTable, Elasticity, VariantRow};
 use crate::reproduce::variant::Variant;
@@ -26,6 +27,7 @@ pub(super) fn variant_rows(cx: &Context, base_alpha: f64) -> Vec<VariantRow> {
         .map(|(v, g)| {
             let a = g.accel_over_g.mean / cm(V238);
             let paired = paired_vs_baseline(results, v, accel_over_g);
+            let depth = paired_vs_baseline(results, v, depth_final);
             VariantRow {
                 name: v.name().into(),
                 description: v.description().into(),
@@ -36,6 +38,8 @@ pub(super) fn variant_rows(cx: &Context, base_alpha: f64) -> Vec<VariantRow> {
                 paired_runs: paired.n,
                 paired_change_vs_baseline: paired.mean,
                 paired_change_err: paired.sem(),
+                paired_depth_change_vs_baseline: depth.mean,
+                paired_depth_change_err: depth.sem(),
                 accel_over_g: g.accel_over_g,
                 depth_final_m: g.depth_final_m,
                 t_stop_s: g.t_stop_s,
