@@ -168,12 +168,13 @@ impl DecelerationProfile {
                 k.iter().map(|&k| f(k)).sum::<f64>() / k.len() as f64
             };
             let stat = Stat::of(a.iter().map(|x| x / g));
-            if !(stat.sem() > 0.0) {
+            let se = stat.sem();
+            if se.is_nan() || se <= 0.0 {
                 return None;
             }
             p.t_s.push(0.5 * (lo + hi));
             p.accel_over_g.push(stat.mean);
-            p.accel_over_g_se.push(stat.sem());
+            p.accel_over_g_se.push(se);
             p.v_squared.push(
                 Stat::of(
                     members

@@ -430,26 +430,6 @@ pub(super) fn p8_dt_independence(results: &[MemberResult], dt_s: f64) -> Row {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn unstopped_runs_are_counted_per_speed() {
-        // a group whose t_stop is known for `stopped` of `runs` members
-        let group = |v0: f64, runs: usize, stopped: usize| Group {
-            t_stop_s: Stat::of((0..runs).map(|k| if k < stopped { 0.2 } else { f64::NAN })),
-            ..Group::blank(v0, runs)
-        };
-        let (a, b, c) = (group(1.12, 50, 48), group(2.38, 5, 5), group(4.0, 5, 4));
-        assert_eq!(unstopped_runs(&[&b]), "none");
-        assert_eq!(
-            unstopped_runs(&[&a, &b, &c]),
-            "2 of 50 at 112 cm/s, 1 of 5 at 400 cm/s"
-        );
-    }
-}
-
 /// Speeds P9 needs judged (P1's count of speeds).
 const P9_MIN_SPEEDS: usize = 4;
 
@@ -536,5 +516,25 @@ pub(super) fn p9_constant_deceleration(base: &[&Group]) -> Row {
             "ours: the speed of largest |r|, +- SE over runs; margin 10 % fixed in docs/constant_deceleration_margins.md before the numbers; per speed (TOST at +-10 %, 'changes' = beyond the margin at Bonferroni 0.05/{k}): {}",
             each.join("; ")
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unstopped_runs_are_counted_per_speed() {
+        // a group whose t_stop is known for `stopped` of `runs` members
+        let group = |v0: f64, runs: usize, stopped: usize| Group {
+            t_stop_s: Stat::of((0..runs).map(|k| if k < stopped { 0.2 } else { f64::NAN })),
+            ..Group::blank(v0, runs)
+        };
+        let (a, b, c) = (group(1.12, 50, 48), group(2.38, 5, 5), group(4.0, 5, 4));
+        assert_eq!(unstopped_runs(&[&b]), "none");
+        assert_eq!(
+            unstopped_runs(&[&a, &b, &c]),
+            "2 of 50 at 112 cm/s, 1 of 5 at 400 cm/s"
+        );
     }
 }

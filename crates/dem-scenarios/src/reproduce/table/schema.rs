@@ -256,6 +256,11 @@ pub struct ReproduceSummary {
     pub provenance: Provenance,
 }
 
+/// NaN, the default of a number an older summary does not carry.
+fn f64_nan() -> f64 {
+    f64::NAN
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -277,9 +282,4 @@ mod tests {
         assert!(Elasticity::new("v", "p", 0.0, 0.1, 0.1, 0.004).is_none());
         assert!(Elasticity::new("v", "p", 0.1, -1.0, 0.1, 0.004).is_none());
     }
-}
-
-/// NaN, the default of a number an older summary does not carry.
-fn f64_nan() -> f64 {
-    f64::NAN
 }
