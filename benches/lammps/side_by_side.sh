@@ -37,6 +37,8 @@ skins=${SKINS-0.0003 0.0005 0.001 0.0015}
 use_omp=${OMP:-1}
 lmp=$(command -v "$lmp") || { echo "LAMMPS binary '$lmp' not found: apt-get install -y --no-install-recommends lammps, or LMP=\$(benches/lammps/build_native.sh | tail -1)" >&2; exit 2; }
 lmp=$(realpath "$lmp")   # the runs happen in a scratch directory
+# the binary as the report names it: relative to the repository when it lies inside it
+lmp_shown=$(realpath --relative-base="$(pwd)" "$lmp")
 if [ -n "${DEM:-}" ]; then
   dem=$DEM
 else
@@ -61,7 +63,7 @@ has_omp=0; grep -qw OPENMP <<< "$(sed -n '/^Installed packages/,/^List of/p' <<<
 cpu=$(lscpu | awk -F: '/Model name/{gsub(/^ +/, "", $2); print $2; exit}')
 lversion=$(sed -n "s/^Large-scale[^-]*- //p" <<< "$lhelp" | head -1)
 echo "CPU: $cpu   cpus: $(nproc)   load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "LAMMPS: $(command -v "$lmp") ($lversion; OPENMP: $([ $has_omp = 1 ] && echo yes || echo no))"
+echo "LAMMPS: $lmp_shown ($lversion; OPENMP: $([ $has_omp = 1 ] && echo yes || echo no))"
 echo "dem: $("$dem" bench --bed "$bed" --steps 1 --json | awk -F'"' '/"simd_path"|"build"/{printf "%s=%s  ", $2, $4}')"
 echo "steps: $steps   repeats: $repeats   same skin: $same_skin m   scanned skins: ${skins:-none}"
 
@@ -133,7 +135,7 @@ echo; echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 # 3. Summary: per configuration, then every ratio from per-round pairs.
 echo
-echo "CPU: $cpu; LAMMPS $lmp; medians of $repeats rounds, particle-steps/s"
+echo "CPU: $cpu; LAMMPS $lmp_shown; medians of $repeats rounds, particle-steps/s"
 echo
 echo "| configuration | median (min–max) |"
 echo "|---|---|"
