@@ -149,7 +149,7 @@ impl Group {
             accel_over_g: stat(&|m| m.summary.accel_over_g_parabola),
             accel_over_g_linear: stat(&|m| m.summary.accel_over_g_linear),
             mean_accel_over_g: stat(&|m| m.summary.mean_accel_over_g),
-            t_stop_s: stat(&|m| m.summary.t_stop_s.unwrap_or(f64::NAN)),
+            t_stop_s,
             depth_final_m: stat(&|m| m.summary.depth_final_m),
             psd_exponent: stat(&|m| m.summary.psd_fits.first().map_or(f64::NAN, |f| f.exponent)),
             mean_force_fig4_window_n: stat(&|m| {
