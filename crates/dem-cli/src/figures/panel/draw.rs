@@ -16,16 +16,19 @@ use super::{
 type Chart<'a, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
 
 impl Panel {
-    /// Draws the panel into `area` (a panel without data says so in one line of text).
+    /// Draws the panel into `area` (a panel without data says so in two lines of text: its
+    /// title, then why there is nothing to draw).
     pub fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>
     where
         DB::ErrorType: 'static,
     {
         let Some(b) = self.bounds() else {
+            let font = ("sans-serif", 18).into_font().color(&BLACK);
+            area.draw_text(&self.title, &font, (20, 20))?;
             area.draw_text(
-                &format!("{}: no data yet", self.title),
-                &("sans-serif", 18).into_font().color(&BLACK),
-                (20, 20),
+                "no data: this campaign has no run of this kind (e.g. no figure run), or its members have not finished",
+                &font,
+                (20, 46),
             )?;
             return Ok(());
         };
