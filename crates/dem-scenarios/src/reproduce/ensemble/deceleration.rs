@@ -23,20 +23,29 @@ const MIN_HALF_SAMPLES: usize = 10;
 /// Fewest samples of a bin for its line.
 const MIN_BIN_SAMPLES: usize = 3;
 
+/// The indices of the samples of `s` with `lo ≤ t ≤ hi` (s), in time order.
+fn samples_between(s: &CoarseSeries, lo: f64, hi: f64) -> Vec<usize> {
+    (0..s.t_s.len())
+        .filter(|&k| s.t_s[k] >= lo && s.t_s[k] <= hi)
+        .collect()
+}
+
 /// Minus the slope (m/s²) of the line to v(t) over the samples with `lo ≤ t ≤ hi`, if at
 /// least `min` samples lie there.
 fn deceleration_between(s: &CoarseSeries, lo: f64, hi: f64, min: usize) -> Option<f64> {
-    let (t, v): (Vec<f64>, Vec<f64>) = s
-        .t_s
-        .iter()
-        .zip(&s.velocity_m_per_s)
-        .filter(|(t, _)| **t >= lo && **t <= hi)
-        .map(|(t, v)| (*t, *v))
-        .unzip();
-    if t.len() < min {
+    let k = samples_between(s, lo, hi);
+    if k.len() < min {
         return None;
     }
+    let t: Vec<f64> = k.iter().map(|&k| s.t_s[k]).collect();
+    let v: Vec<f64> = k.iter().map(|&k| s.velocity_m_per_s[k]).collect();
     line_fit(&t, &v).map(|f| -f.slope)
+}
+
+/// The mean over the samples with `lo ≤ t ≤ hi` of `f(k)` (k a sample's index).
+fn mean_between(s: &CoarseSeries, lo: f64, hi: f64, f: impl Fn(usize) -> f64) -> f64 {
+    let k = samples_between(s, lo, hi);
+    k.iter().map(|&k| f(k)).sum::<f64>() / k.len() as f64
 }
 
 /// The net deceleration (m/s², gravity included) of the first and the second half of the
@@ -161,12 +170,6 @@ impl DecelerationProfile {
                 .iter()
                 .map(|m| deceleration_between(&m.series, lo, hi, MIN_BIN_SAMPLES))
                 .collect::<Option<_>>()?;
-            let mean_in_bin = |m: &MemberResult, f: &dyn Fn(usize) -> f64| {
-                let k: Vec<usize> = (0..m.series.t_s.len())
-                    .filter(|&k| m.series.t_s[k] >= lo && m.series.t_s[k] <= hi)
-                    .collect();
-                k.iter().map(|&k| f(k)).sum::<f64>() / k.len() as f64
-            };
             let stat = Stat::of(a.iter().map(|x| x / g));
             let se = stat.sem();
             if se.is_nan() || se <= 0.0 {
@@ -175,22 +178,17 @@ impl DecelerationProfile {
             p.t_s.push(0.5 * (lo + hi));
             p.accel_over_g.push(stat.mean);
             p.accel_over_g_se.push(se);
-            p.v_squared.push(
+            let bin_mean = |f: fn(&CoarseSeries, usize) -> f64| {
                 Stat::of(
                     members
                         .iter()
-                        .map(|m| mean_in_bin(m, &|k| m.series.velocity_m_per_s[k].powi(2))),
+                        .map(|m| mean_between(&m.series, lo, hi, |k| f(&m.series, k))),
                 )
-                .mean,
-            );
-            p.depth_m.push(
-                Stat::of(
-                    members
-                        .iter()
-                        .map(|m| mean_in_bin(m, &|k| m.series.depth_m[k])),
-                )
-                .mean,
-            );
+                .mean
+            };
+            p.v_squared
+                .push(bin_mean(|s, k| s.velocity_m_per_s[k].powi(2)));
+            p.depth_m.push(bin_mean(|s, k| s.depth_m[k]));
         }
         p.fit_models();
         Some(p)
