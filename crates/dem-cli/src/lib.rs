@@ -19,6 +19,7 @@
 
 pub mod args;
 pub mod bed_equivalence_report;
+pub mod calibration_report;
 pub mod commands;
 pub mod difference_kind;
 pub mod drop_figures;

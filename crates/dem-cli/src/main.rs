@@ -29,6 +29,9 @@ enum Command {
     /// Reproduce PC04 from ensembles: every figure and the P1–P9 table (resumable; `plan`,
     /// `member`, `collect` spread it over a Slurm job array).
     Reproduce(commands::reproduce::ReproduceArgs),
+    /// Calibrate the model's parameters to targets (PC04's method: an observable at one
+    /// speed) with a sequential design of ensembles and a Gaussian-process surrogate.
+    Calibrate(commands::calibrate::CalibrateArgs),
     /// Charts (the speed–accuracy chart).
     Chart {
         /// Which chart.
@@ -51,6 +54,7 @@ fn main() -> std::process::ExitCode {
             Command::Bench(a) => commands::bench::run(a),
             Command::Chart { chart } => commands::chart::run(chart),
             Command::Reproduce(a) => commands::reproduce::run(a),
+            Command::Calibrate(a) => commands::calibrate::run(a),
         });
     // a command that finished although a stop was requested still did not do what it was
     // asked to do to the end: never exit 0 after Ctrl-C, SIGTERM or SIGHUP

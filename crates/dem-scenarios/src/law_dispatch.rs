@@ -4,8 +4,9 @@
 //! - the shipped laws, PC04's, Cundall–Strack and Hertz–Mindlin: a law file's
 //!   [`LawSpec`](crate::law_file::LawSpec) (the law) and a bed file's
 //!   [`LoadedBed`](crate::bed_file::LoadedBed) (a world under it), by the same variant names;
-//! - the laws of a sensitivity drop, [`DropLaw`](crate::reproduce::drop_law::DropLaw): PC04's,
-//!   PC04's split at the walls, Cundall–Strack.
+//! - the laws of a sensitivity or calibration drop,
+//!   [`DropLaw`](crate::reproduce::drop_law::DropLaw): PC04's, PC04's split at the walls or at
+//!   the projectile, Cundall–Strack.
 //!
 //! Code that works under any law (a drop, a bed preparation, a snapshot) is generic and
 //! monomorphised once per law; `match_law!` is the one place each set's variants are listed,
@@ -22,7 +23,8 @@
 ///
 /// `match_law!(LawSpec, value, |x| body)` and `match_law!(LoadedBed, value, |x| body)` go over
 /// the shipped laws (`Pc04`, `CundallStrack`, `HertzMindlin`); `match_law!(DropLaw, value,
-/// |x| body)` over a sensitivity drop's (`Pc04`, `WallSplit`, `CundallStrack`). The enum's
+/// |x| body)` over a sensitivity or calibration drop's (`Pc04`, `WallSplit`, `CundallStrack`,
+/// `SpeciesSplit`). The enum's
 /// name must be in scope where it is used. `value` may be a reference (the arms then bind
 /// references).
 ///
@@ -40,6 +42,7 @@ macro_rules! match_law {
             DropLaw::Pc04($x) => $body,
             DropLaw::WallSplit($x) => $body,
             DropLaw::CundallStrack($x) => $body,
+            DropLaw::SpeciesSplit($x) => $body,
         }
     };
     ($shipped:ident, $value:expr, |$x:ident| $body:expr) => {

@@ -120,7 +120,7 @@ impl LawSpec {
 }
 
 /// 1-based line of byte `at` of `text`.
-fn line_of(text: &str, at: usize) -> usize {
+pub(crate) fn line_of(text: &str, at: usize) -> usize {
     text[..at.min(text.len())].lines().count().max(1)
 }
 

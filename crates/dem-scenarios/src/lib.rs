@@ -13,6 +13,7 @@ pub mod bed;
 pub mod bed_contacts;
 pub mod bed_file;
 pub mod bed_metrics;
+pub mod calibrate;
 mod csv_stream;
 pub mod drop;
 pub mod drop_summary;

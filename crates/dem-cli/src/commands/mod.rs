@@ -1,6 +1,7 @@
 //! One module per subcommand.
 pub mod bed;
 pub mod bench;
+pub mod calibrate;
 pub mod chart;
 pub mod contact;
 pub mod drop;

@@ -6,6 +6,7 @@
 //! [`panel::Panel::draw`] in a fixed order. A figure module only builds its panels, one
 //! function per panel; [`canvas::save_png_and_svg`] writes the files.
 
+pub mod calibration;
 pub mod canvas;
 pub mod drop;
 pub mod equivalence;

@@ -57,11 +57,13 @@
 mod cundall_strack;
 mod hertz_mindlin;
 mod pc04;
+mod species_split;
 mod wall_split;
 
 pub use cundall_strack::{CundallStrackLaw, TangentialSpring, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
 pub use hertz_mindlin::HertzMindlinLaw;
 pub use pc04::{NormalDamping, Pc04Law, MAX_LAW_PARAMETER};
+pub use species_split::SpeciesSplitLaw;
 pub use wall_split::WallSplitLaw;
 
 /// The species tag [`ContactKinematics::species_j`] carries for a wall.

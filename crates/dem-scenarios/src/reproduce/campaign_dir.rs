@@ -141,7 +141,8 @@ impl CampaignDir {
 /// The plan's members are what its mode plans: every id a file name (it is joined to
 /// `members/`: no `..`, no separator, no absolute path, see
 /// [`crate::files::check_file_name`]) and no id twice, `members[i].index == i`, the mode one
-/// of the four, and the sensitivity study's members (and only its) changing the model.
+/// of the five, the sensitivity study's members (and only its) changing the model, and the
+/// calibration's (and only its) carrying a calibration point.
 fn check_members(plan: &Plan) -> Result<(), String> {
     use crate::reproduce::plan::{FULL_MODE, QUICK_MODE, STRENGTH_MODE};
     let again = "make the plan again with `dem reproduce plan`";
@@ -151,6 +152,7 @@ fn check_members(plan: &Plan) -> Result<(), String> {
         STRENGTH_MODE,
         QUICK_MODE,
         crate::reproduce::knob::MODE,
+        crate::reproduce::parameter::MODE,
     ];
     if !modes.contains(&mode) {
         return Err(format!(
@@ -159,6 +161,7 @@ fn check_members(plan: &Plan) -> Result<(), String> {
         ));
     }
     let sensitivity = mode == crate::reproduce::knob::MODE;
+    let calibration = mode == crate::reproduce::parameter::MODE;
     let mut ids = std::collections::HashMap::new();
     for (k, m) in plan.members.iter().enumerate() {
         crate::files::check_file_name(&m.id).map_err(|why| {
@@ -187,6 +190,17 @@ fn check_members(plan: &Plan) -> Result<(), String> {
                     "does not change"
                 } else {
                     "changes"
+                }
+            ));
+        }
+        if m.calibration.is_some() != calibration {
+            return Err(format!(
+                "members[{k}] ({}) {} but sizes.mode is {mode:?} ({again})",
+                m.id,
+                if calibration {
+                    "has no calibration point"
+                } else {
+                    "is a calibration point"
                 }
             ));
         }

@@ -184,8 +184,9 @@ pub fn drop_config(member: &Member, width_m: f64) -> DropConfig {
         } else {
             Vec::new()
         },
-        relax_s: match member.change {
-            Some(c) if c.knob == Knob::Stiffness => STIFFNESS_RELAX_S,
+        relax_s: match (member.change, member.calibration) {
+            (Some(c), _) if c.knob == Knob::Stiffness => STIFFNESS_RELAX_S,
+            (_, Some(_)) => STIFFNESS_RELAX_S,
             _ => 0.0,
         },
         projectile: match member.change {
@@ -225,9 +226,11 @@ pub fn run_member(
     let config = drop_config(member, width);
     config.validate()?;
     let law = bed.law().with_normal_damping(member.normal_damping);
-    let drop_law = member
-        .change
-        .map_or(DropLaw::Pc04(law), |change| change.law(law));
+    let drop_law = match (member.change, member.calibration) {
+        (Some(change), _) => change.law(law),
+        (None, Some(tag)) => tag.values.drop_law(law),
+        (None, None) => DropLaw::Pc04(law),
+    };
     // one monomorphised drop per law
     crate::match_law!(DropLaw, drop_law, |l| finish_member(
         member,

@@ -7,7 +7,8 @@
 //! The files in layers, each taking only from those above it (and from `crate::stats`):
 //! - [`pc04`]: the paper's numbers;
 //! - [`variant`], [`bed_spec`]: a member's variant and bed;
-//! - [`drop_law`], [`knob`]: the sensitivity study's vocabulary;
+//! - [`drop_law`], [`knob`]: the sensitivity study's vocabulary; [`parameter`]: the
+//!   calibration's;
 //! - [`plan`]: the plan's types; [`layout`]: how [`plan::Plan::new`] lays the members out;
 //! - [`result`]: a member's result (`members/*.json`); [`cluster_files`]: atomic writes,
 //!   host name, lock owner; [`campaign_dir`]: the campaign folder;
@@ -26,6 +27,7 @@ pub mod equivalence;
 pub mod knob;
 pub mod layout;
 pub mod member;
+pub mod parameter;
 pub mod pc04;
 pub mod plan;
 pub mod provenance;

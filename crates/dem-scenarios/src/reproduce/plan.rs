@@ -56,6 +56,13 @@ pub struct Member {
     /// The contact law of the member's bed and drop (absent: PC04's, with `normal_damping`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub law: Option<crate::law_file::LawSpec>,
+    /// A calibration member's parameters (absent: not a calibration member). Its drop runs
+    /// under them after a relaxation of the bed under them ([`STIFFNESS_RELAX_S`]); its
+    /// `bed` already carries their preparation.
+    ///
+    /// [`STIFFNESS_RELAX_S`]: crate::reproduce::knob::STIFFNESS_RELAX_S
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<crate::reproduce::parameter::CalibrationTag>,
 }
 
 impl Member {

@@ -31,6 +31,7 @@ pub use args::{
     ReproduceArgs, TimeStepArgs,
 };
 pub use collect::collect;
+pub(crate) use plan::slurm_script;
 
 /// Runs the command.
 pub fn run(a: ReproduceArgs) -> Result<()> {

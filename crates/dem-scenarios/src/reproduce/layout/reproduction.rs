@@ -204,6 +204,7 @@ fn number_members(sizes: &PlanSizes, order: Vec<&Draft>) -> Vec<Member> {
             figure_run: d.figure_run,
             change: None,
             law: sizes.law,
+            calibration: None,
         });
     }
     members

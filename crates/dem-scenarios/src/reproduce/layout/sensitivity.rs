@@ -72,6 +72,7 @@ pub fn plan(sizes: PlanSizes) -> Plan {
             figure_run: false,
             change: Some(change),
             law: None,
+            calibration: None,
         })
         .collect();
     Plan { sizes, members }

@@ -1,0 +1,331 @@
+//! A calibration's state and result (`calibration.json`): the targets, every design point's
+//! ensemble, the surrogates, the plausible region, the posterior and identifiability, the
+//! best point, the synthetic check's verdict, and what the sequential design does next or why
+//! it stopped (the stopping rule of `docs/calibration.md`).
+
+use serde::{Deserialize, Serialize};
+
+use crate::calibrate::config::CalibrationConfig;
+use crate::calibrate::design::Space;
+use crate::calibrate::emulation::{Emulation, Marginal, IMPLAUSIBILITY_CUT, RESOLVED_SD_FRACTION};
+use crate::calibrate::observations::{observe, Observations, PointData, ResolvedTarget};
+use crate::reproduce::parameter::{Parameter, ParameterValues};
+use crate::reproduce::plan::Plan;
+use crate::reproduce::result::MemberResult;
+
+/// Why the sequential design stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopRule {
+    /// Plausible points exist and the surrogates know the observables there to within
+    /// [`RESOLVED_SD_FRACTION`] of each target's SD.
+    Resolved,
+    /// No candidate is plausible, and even the surrogates' 2-SD optimism leaves every
+    /// candidate beyond the cut: the targets are out of reach within the ranges.
+    Unreachable,
+    /// The budget of design points is spent.
+    Budget,
+}
+
+/// What the design does next.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Decision {
+    /// Members are still missing: run them first.
+    Waiting {
+        /// Members planned but not finished.
+        missing: usize,
+    },
+    /// Add these points (the next round).
+    Continue {
+        /// The points.
+        points: Vec<ParameterValues>,
+        /// Why more points are needed.
+        why: String,
+    },
+    /// The design is done.
+    Stopped {
+        /// The rule that stopped it.
+        rule: StopRule,
+        /// In words, with the numbers.
+        why: String,
+    },
+}
+
+/// One target's prediction at a point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PredictedTarget {
+    /// Surrogate mean.
+    pub mean: f64,
+    /// Surrogate SD.
+    pub sd: f64,
+    /// (mean − target) / target.
+    pub relative_miss: f64,
+    /// Implausibility.
+    pub implausibility: f64,
+}
+
+/// The best candidate: the most plausible point, or the closest when none is plausible.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BestPoint {
+    /// Its values.
+    pub values: ParameterValues,
+    /// Its implausibility (largest over the targets).
+    pub implausibility: f64,
+    /// Each target's prediction there.
+    pub targets: Vec<PredictedTarget>,
+}
+
+/// One surrogate's fitted shape.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SurrogateShape {
+    /// Kernel length per varied parameter (unit-cube coordinates; long = flat).
+    pub lengths: Vec<f64>,
+    /// Linear mean's slope per coordinate, the observable's unit.
+    pub slopes: Vec<f64>,
+    /// Signal SD, the observable's unit.
+    pub signal_sd: f64,
+}
+
+/// The synthetic check: are the known parameters recovered?
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TruthCheck {
+    /// The known values.
+    pub values: ParameterValues,
+    /// Their implausibility under the final surrogates.
+    pub implausibility: f64,
+    /// Per varied parameter: whether its known value lies in the posterior's 5–95 % interval.
+    pub inside_90: Vec<(Parameter, bool)>,
+    /// Plausible, and inside the interval of every constrained parameter.
+    pub recovered: bool,
+}
+
+/// Points of each surrogate slice ([`CalibrationReport::slices`]).
+pub const SLICE_POINTS: usize = 41;
+
+/// `calibration.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationReport {
+    /// The calibration file, as read.
+    pub config: CalibrationConfig,
+    /// The targets with their values.
+    pub targets: Vec<ResolvedTarget>,
+    /// Every design point.
+    pub points: Vec<PointData>,
+    /// Members planned, finished.
+    pub members_planned: usize,
+    /// Members finished.
+    pub members_done: usize,
+    /// The surrogates, one per target (absent before two usable points).
+    pub surrogates: Vec<SurrogateShape>,
+    /// Share of the candidates that are plausible.
+    pub plausible_fraction: Option<f64>,
+    /// The posterior per varied parameter.
+    pub posterior: Vec<Marginal>,
+    /// Effective number of candidates the posterior rests on.
+    pub effective_candidates: Option<f64>,
+    /// The best candidate.
+    pub best: Option<BestPoint>,
+    /// The surrogates through the best point, one parameter varied at a time: per target,
+    /// per varied parameter, [`SLICE_POINTS`] of (value, mean, SD).
+    pub slices: Vec<Vec<Vec<[f64; 3]>>>,
+    /// The synthetic check (a synthetic calibration).
+    pub truth_check: Option<TruthCheck>,
+    /// What the design does next.
+    pub decision: Decision,
+}
+
+fn predicted(e: &Emulation, u: &[f64]) -> (f64, Vec<PredictedTarget>) {
+    let ps = e.predict(u);
+    let targets = ps
+        .iter()
+        .zip(&e.targets)
+        .zip(&e.typical_noise)
+        .map(|((p, t), &b)| PredictedTarget {
+            mean: p.mean,
+            sd: p.sd(),
+            relative_miss: (p.mean - t.value) / t.value,
+            implausibility: crate::calibrate::emulation::implausibility(p, t, b),
+        })
+        .collect();
+    (e.implausibility_of(&ps), targets)
+}
+
+/// The calibration's state from `plan` and its finished `results`.
+pub fn report(config: &CalibrationConfig, plan: &Plan, results: &[MemberResult]) -> CalibrationReport {
+    let space = Space::of(config);
+    let obs = observe(config, plan, results);
+    let emulation = if obs.targets.iter().all(|t| t.value.is_finite() && t.sd > 0.0) {
+        Emulation::new(&obs, &space, config.candidates)
+    } else {
+        None
+    };
+    let decision = decide(config, &obs, emulation.as_ref(), &space);
+    let mut out = CalibrationReport {
+        config: config.clone(),
+        targets: obs.targets.clone(),
+        points: obs.points.clone(),
+        members_planned: plan.members.len(),
+        members_done: results.len(),
+        surrogates: Vec::new(),
+        plausible_fraction: None,
+        posterior: Vec::new(),
+        effective_candidates: None,
+        best: None,
+        slices: Vec::new(),
+        truth_check: None,
+        decision,
+    };
+    let Some(e) = emulation else { return out };
+    out.surrogates = e
+        .surrogates
+        .iter()
+        .map(|s| SurrogateShape {
+            lengths: s.lengths().to_vec(),
+            slopes: s.mean_slopes(),
+            signal_sd: s.signal_sd(),
+        })
+        .collect();
+    out.plausible_fraction = Some(e.plausible().len() as f64 / e.candidates.len() as f64);
+    out.posterior = e.marginals(&space);
+    out.effective_candidates = Some(e.effective_candidates());
+    let best = e.best();
+    let (implausibility, targets) = predicted(&e, &e.candidates[best]);
+    let at = e.candidates[best].clone();
+    out.slices = e
+        .surrogates
+        .iter()
+        .map(|sur| {
+            (0..space.dim())
+                .map(|j| {
+                    (0..SLICE_POINTS)
+                        .map(|k| {
+                            let mut u = at.clone();
+                            u[j] = k as f64 / (SLICE_POINTS - 1) as f64;
+                            let p = sur.predict(&u);
+                            [space.value(j, u[j]), p.mean, p.sd()]
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+        .collect();
+    out.best = Some(BestPoint {
+        values: space.values(&e.candidates[best]),
+        implausibility,
+        targets,
+    });
+    out.truth_check = obs.truth.map(|values| {
+        let (implausibility, _) = predicted(&e, &space.coordinates(&values));
+        let inside_90: Vec<(Parameter, bool)> = out
+            .posterior
+            .iter()
+            .map(|m| {
+                let x = values.get(m.parameter);
+                (m.parameter, m.quantiles[0] <= x && x <= m.quantiles[2])
+            })
+            .collect();
+        let recovered = implausibility < IMPLAUSIBILITY_CUT
+            && out
+                .posterior
+                .iter()
+                .zip(&inside_90)
+                .all(|(m, (_, inside))| m.verdict != "constrained" || *inside);
+        TruthCheck {
+            values,
+            implausibility,
+            inside_90,
+            recovered,
+        }
+    });
+    out
+}
+
+/// The stopping rule, then the acquisition.
+fn decide(
+    config: &CalibrationConfig,
+    obs: &Observations,
+    emulation: Option<&Emulation>,
+    space: &Space,
+) -> Decision {
+    if obs.missing > 0 {
+        return Decision::Waiting {
+            missing: obs.missing,
+        };
+    }
+    let n = obs.points.len();
+    let usable = obs.points.iter().filter(|p| p.usable()).count();
+    let Some(e) = emulation else {
+        return Decision::Stopped {
+            rule: StopRule::Budget,
+            why: format!(
+                "no surrogate: {usable} of {n} points have two or more finished runs at every target (or the synthetic truth has none)"
+            ),
+        };
+    };
+    let sequential = n >= config.initial() + config.batch;
+    let best = e.implausibility[e.best()];
+    if let Some(u) = e.plausible_uncertainty() {
+        if sequential && u <= RESOLVED_SD_FRACTION {
+            return Decision::Stopped {
+                rule: StopRule::Resolved,
+                why: format!(
+                    "plausible points exist (best implausibility {best:.2}) and the surrogates' SD there is at most {u:.2} of each target's SD (rule: ≤ {RESOLVED_SD_FRACTION})"
+                ),
+            };
+        }
+    } else if sequential {
+        let optimistic = e
+            .predictions
+            .iter()
+            .map(|ps| {
+                ps.iter()
+                    .zip(&e.targets)
+                    .zip(&e.typical_noise)
+                    .map(|((p, t), &b)| {
+                        ((p.mean - t.value).abs() - 2.0 * p.sd()).max(0.0)
+                            / (t.sd * t.sd + b).sqrt()
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .fold(f64::INFINITY, f64::min);
+        if optimistic > IMPLAUSIBILITY_CUT {
+            return Decision::Stopped {
+                rule: StopRule::Unreachable,
+                why: format!(
+                    "no candidate is plausible (best implausibility {best:.2}); with the surrogates 2 SD in the targets' favour the closest is still {optimistic:.2} SDs (target and beds) away (rule: > {IMPLAUSIBILITY_CUT})"
+                ),
+            };
+        }
+    }
+    if n >= config.max_points {
+        return Decision::Stopped {
+            rule: StopRule::Budget,
+            why: format!(
+                "{n} design points, the budget (best implausibility {best:.2}, plausible share {:.3})",
+                e.plausible().len() as f64 / e.candidates.len() as f64
+            ),
+        };
+    }
+    let batch = config.batch.min(config.max_points - n);
+    let taken: Vec<ParameterValues> = obs.points.iter().map(|p| p.values).collect();
+    let points = e.next_points(batch, space, &taken);
+    if points.is_empty() {
+        return Decision::Stopped {
+            rule: StopRule::Budget,
+            why: "every candidate is a design point already".into(),
+        };
+    }
+    Decision::Continue {
+        points,
+        why: match e.plausible_uncertainty() {
+            Some(u) => format!(
+                "plausible points exist; the surrogates' SD there reaches {u:.2} of a target's SD (rule: ≤ {RESOLVED_SD_FRACTION}{})",
+                if sequential { "" } else { ", after one sequential round" }
+            ),
+            None => format!(
+                "no candidate plausible yet (best implausibility {best:.2}): spending points where the targets are closest"
+            ),
+        },
+    }
+}
