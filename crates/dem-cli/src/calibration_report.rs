@@ -78,7 +78,10 @@ fn decision_line(d: &Decision) -> String {
     match d {
         Decision::Waiting { missing } => format!("waiting: {missing} member(s) not finished"),
         Decision::Continue { points, why } => {
-            format!("continuing: {} more point(s) next round ({why})", points.len())
+            format!(
+                "continuing: {} more point(s) next round ({why})",
+                points.len()
+            )
         }
         Decision::Stopped { rule, why } => format!("stopped, rule {rule:?}: {why}"),
     }
@@ -87,7 +90,13 @@ fn decision_line(d: &Decision) -> String {
 /// The calibration's README.
 pub fn readme(r: &CalibrationReport) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# Calibration ({} design points, {} of {} members finished)\n", r.points.len(), r.members_done, r.members_planned);
+    let _ = writeln!(
+        s,
+        "# Calibration ({} design points, {} of {} members finished)\n",
+        r.points.len(),
+        r.members_done,
+        r.members_planned
+    );
     let _ = writeln!(
         s,
         "Made by `dem calibrate` (method and rules: docs/calibration.md). Scene: {:?}{}; each point is an ensemble of {} bed seed(s) × {} abscissa(e), the same beds at every point; an observable's SE is over the beds (the per-bed means). Every ± is an SD unless marked SE.\n",
@@ -114,7 +123,11 @@ pub fn readme(r: &CalibrationReport) -> String {
     let _ = writeln!(
         s,
         "| point | round | {} | {} | phi (bulk) | runs |",
-        params.iter().map(|p| p.label()).collect::<Vec<_>>().join(" | "),
+        params
+            .iter()
+            .map(|p| p.label())
+            .collect::<Vec<_>>()
+            .join(" | "),
         r.targets
             .iter()
             .map(|t| format!("{} at {} cm/s", t.observable.key(), t.speed_cm_s))
@@ -128,7 +141,11 @@ pub fn readme(r: &CalibrationReport) -> String {
             "| {} | {} | {} | {} | {:.4} | {}/{} |",
             p.point,
             p.round,
-            params.iter().map(|&q| sig(p.values.get(q))).collect::<Vec<_>>().join(" | "),
+            params
+                .iter()
+                .map(|&q| sig(p.values.get(q)))
+                .collect::<Vec<_>>()
+                .join(" | "),
             p.observed
                 .iter()
                 .map(|o| format!("{} ± {}", sig(o.mean), sig(o.sem())))

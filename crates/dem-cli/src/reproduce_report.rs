@@ -267,12 +267,37 @@ fn per_speed_section(t: &mut String, s: &ReproduceSummary) {
     let _ = writeln!(
         t,
         "\nA/g … z_f: mean ± SD over the runs. F* and the tail scale above the likelihood F*: \
-         value ± bootstrap SD over the runs (P7 reads the likelihood F*). \
+         value ± bootstrap SD over the runs (P7 reads the likelihood F*), over the resamples in \
+         which F* was found: {}. \
          Katsuragi–Durian fit M dv/dt = Mg − M v²/d − κz to each ensemble-mean trajectory \
          (0.02 s to min(0.15 s, t_stop − 5 ms)); relative spread over the speeds: d {:.0} %, κ {:.0} %.",
+        failed_resamples(s),
         100.0 * s.katsuragi_durian_spread[0],
         100.0 * s.katsuragi_durian_spread[1]
     );
+}
+
+/// Per speed, how many bootstrap resamples found no F* (likelihood / breakpoint /
+/// inflection), or "none failed".
+fn failed_resamples(s: &ReproduceSummary) -> String {
+    let n = dem_scenarios::reproduce::ensemble::F_STAR_RESAMPLES;
+    let with: Vec<String> = s
+        .speeds
+        .iter()
+        .filter(|r| r.f_star_resamples_failed.iter().any(|&k| k > 0))
+        .map(|r| {
+            let [l, b, i] = r.f_star_resamples_failed;
+            format!("{:.0} cm/s {l} / {b} / {i}", r.v0_cm_per_s)
+        })
+        .collect();
+    if with.is_empty() {
+        format!("none of the {n} resamples failed at any speed")
+    } else {
+        format!(
+            "of {n} resamples, failed (likelihood / breakpoint / inflection) at {}; elsewhere none",
+            with.join(", ")
+        )
+    }
 }
 
 /// The baseline beds against PC04's.

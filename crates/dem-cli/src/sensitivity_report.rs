@@ -14,14 +14,15 @@ fn alpha_pm(mean: f64, se: f64) -> String {
 /// The table of effects as Markdown, one row per knob and speed.
 pub fn table(s: &SensitivitySummary) -> String {
     let mut t = String::from(
-        "| knob | parameter | v0 (cm/s) | levels (p/p0) | alpha low (s/cm, ± SE) | alpha high (s/cm, ± SE) | pairs | paired change of alpha (± SE) | elasticity d ln alpha/d ln p (± SE) | resolved: 2 SE / Bonferroni | factor on p for PC04's alpha |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| knob | parameter | v0 (cm/s) | levels (p/p0) | alpha low (s/cm, ± SE) | alpha high (s/cm, ± SE) | pairs | paired change of alpha (± SE) | elasticity d ln alpha/d ln p (± SE) | resolved: 2 SE / Bonferroni |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for e in &s.effects {
         let [lo, hi] = &e.levels;
         let change_se = e.log_ratio_se * (1.0 + e.alpha_change);
-        let _ = writeln!(
+        let _ =
+            writeln!(
             t,
-            "| {} | {} | {:.0} | {:.3} / {:.3} | {} | {} | {} | {:+.1} ± {:.1} % | {} | {} / {} | {} |",
+            "| {} | {} | {:.0} | {:.3} / {:.3} | {} | {} | {} | {:+.1} ± {:.1} % | {} | {} / {} |",
             e.knob.name(),
             e.parameter,
             e.v0_cm_per_s,
@@ -43,11 +44,6 @@ pub fn table(s: &SensitivitySummary) -> String {
             },
             if e.resolved { "yes" } else { "no" },
             if e.resolved_bonferroni { "yes" } else { "no" },
-            if e.factor_for_pc04.is_finite() {
-                format!("{:.2}", e.factor_for_pc04)
-            } else {
-                "beyond x100 (or n/a)".into()
-            },
         );
     }
     t
@@ -90,7 +86,7 @@ pub fn readme(s: &SensitivitySummary, figure: &str) -> String {
     t.push_str(&table(s));
     let _ = writeln!(
         t,
-        "\nThe last column is the factor on the parameter that would take alpha at p0 to PC04's {} s/cm if the elasticity held (constant in logs) beyond the levels run: a statement of scale, not a prediction, and not a fit to PC04.\n",
+        "\nNo factor to PC04's {} s/cm is read off these secants: a response can be curved at p0 (the centre points of every scale knob, paired with runs of the fast campaign on the same beds, are in `centre_points.md`: the mass's curvature is resolved), so a two-level elasticity carried beyond its levels is not a route. Which parameter sets reach PC04's α, if any, is `dem calibrate`'s question (docs/results/calibration/).\n",
         s.pc04_alpha_s_per_cm
     );
     let incomplete: Vec<String> = s

@@ -74,7 +74,11 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
             }
             failed = run_members(&a.out, &dir, &missing, jobs)?;
         }
-        let results: Vec<MemberResult> = plan.members.iter().filter_map(|m| dir.finished(m)).collect();
+        let results: Vec<MemberResult> = plan
+            .members
+            .iter()
+            .filter_map(|m| dir.finished(m))
+            .collect();
         let r = report(&config, &plan, &results);
         write_outputs(&a.out, &r)?;
         if !failed.is_empty() {
@@ -87,7 +91,12 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
         }
         match &r.decision {
             Decision::Continue { points, why } => {
-                let round = design_points(&plan).iter().map(|t| t.round).max().unwrap_or(0) + 1;
+                let round = design_points(&plan)
+                    .iter()
+                    .map(|t| t.round)
+                    .max()
+                    .unwrap_or(0)
+                    + 1;
                 eprintln!("round {round}: {} more point(s): {why}", points.len());
                 add_round(&mut plan, &config, round, points);
                 write_plan(&dir, &plan)?;
@@ -117,8 +126,12 @@ fn open(out: &Path, file: &Path, config: &CalibrationConfig) -> Result<Plan> {
                 plan.sizes.mode
             );
         }
-        let there = CalibrationConfig::load(&copy)
-            .with_context(|| format!("reading {} (the calibration this folder runs)", copy.display()))?;
+        let there = CalibrationConfig::load(&copy).with_context(|| {
+            format!(
+                "reading {} (the calibration this folder runs)",
+                copy.display()
+            )
+        })?;
         if there != *config {
             bail!(
                 "{} runs another calibration file ({}): use another --out, or delete it to start over",
@@ -165,11 +178,19 @@ fn slurm(out: &Path, plan: &Plan, missing: usize) -> Result<()> {
 }
 
 /// Runs `missing`; returns the ids that failed.
-fn run_members(out: &Path, dir: &CampaignDir, missing: &[&Member], jobs: usize) -> Result<Vec<String>> {
+fn run_members(
+    out: &Path,
+    dir: &CampaignDir,
+    missing: &[&Member],
+    jobs: usize,
+) -> Result<Vec<String>> {
     if jobs > 1 {
         let outcome = super::reproduce::pool::run_members(out, missing, jobs)?;
         if outcome.interrupted {
-            bail!("interrupted: finished members are kept in {}; rerun the same command to resume", dir.members().display());
+            bail!(
+                "interrupted: finished members are kept in {}; rerun the same command to resume",
+                dir.members().display()
+            );
         }
         return Ok(outcome.failed.into_iter().map(|(id, _)| id).collect());
     }
@@ -202,6 +223,17 @@ fn write_outputs(out: &Path, r: &CalibrationReport) -> Result<()> {
         serde_json::to_string_pretty(r)?.as_bytes(),
     )?;
     crate::figures::calibration::write_calibration_figure(out, r)?;
+    if let Some(b) = &r.best {
+        write_atomic(
+            &out.join("best_parameters.toml"),
+            format!(
+                "# the best point of this calibration (implausibility {:.2}); `dem reproduce --fast --parameters` reads it\n{}",
+                b.implausibility,
+                b.values.to_toml()
+            )
+            .as_bytes(),
+        )?;
+    }
     write_atomic(
         &out.join("README.md"),
         crate::calibration_report::readme(r).as_bytes(),

@@ -37,14 +37,22 @@ pub fn write_calibration_figure(dir: &Path, r: &CalibrationReport) -> Result<()>
             "Calibration: {} design points; {}",
             r.points.len(),
             match &r.best {
-                Some(b) => format!("best implausibility {:.2} (plausible below 3)", b.implausibility),
+                Some(b) => format!(
+                    "best implausibility {:.2} (plausible below 3)",
+                    b.implausibility
+                ),
                 None => "no surrogate yet".into(),
             }
         ),
         (rows, cols),
         panels,
     );
-    save_png_and_svg(dir, STEM, ((560 * cols as u32).max(1100), 460 * rows as u32), &figure)
+    save_png_and_svg(
+        dir,
+        STEM,
+        ((560 * cols as u32).max(1100), 460 * rows as u32),
+        &figure,
+    )
 }
 
 fn vertical(x: f64, label: &str, color: RGBColor) -> Rule {
@@ -58,10 +66,16 @@ fn vertical(x: f64, label: &str, color: RGBColor) -> Rule {
 
 fn marks(panel: &mut Panel, r: &CalibrationReport, p: Parameter) {
     if let Some(b) = &r.best {
-        panel.rules.push(vertical(b.values.get(p), "best point", RGBColor(0, 140, 0)));
+        panel
+            .rules
+            .push(vertical(b.values.get(p), "best point", RGBColor(0, 140, 0)));
     }
     if let Some(t) = &r.truth_check {
-        panel.rules.push(vertical(t.values.get(p), "known value (synthetic)", RGBColor(200, 0, 0)));
+        panel.rules.push(vertical(
+            t.values.get(p),
+            "known value (synthetic)",
+            RGBColor(200, 0, 0),
+        ));
     }
 }
 
@@ -70,7 +84,11 @@ fn marks(panel: &mut Panel, r: &CalibrationReport, p: Parameter) {
 fn observed_panel(r: &CalibrationReport, k: usize, j: usize, p: Parameter) -> Panel {
     let t = &r.targets[k];
     let mut panel = Panel::new(
-        &format!("{} at {} cm/s (mean ± SE over beds)", t.observable.key(), t.speed_cm_s),
+        &format!(
+            "{} at {} cm/s (mean ± SE over beds)",
+            t.observable.key(),
+            t.speed_cm_s
+        ),
         p.label(),
         t.observable.key(),
     );
@@ -129,7 +147,12 @@ fn posterior_panel(r: &CalibrationReport, p: Parameter) -> Panel {
     panel.legend_at(SeriesLabelPosition::UpperRight);
     panel.headroom(0.25);
     if let Some(m) = r.posterior.iter().find(|m| m.parameter == p) {
-        panel.title = format!("posterior of {}: {} (SD ratio {:.2})", p.key(), m.verdict, m.sd_ratio);
+        panel.title = format!(
+            "posterior of {}: {} (SD ratio {:.2})",
+            p.key(),
+            m.verdict,
+            m.sd_ratio
+        );
         panel.curve(
             "posterior",
             0,
@@ -143,7 +166,10 @@ fn posterior_panel(r: &CalibrationReport, p: Parameter) -> Panel {
             m.histogram.iter().map(|b| (b[0], b[2])).collect(),
         );
     } else {
-        panel.note("no posterior yet: fewer than two usable design points".into(), false);
+        panel.note(
+            "no posterior yet: fewer than two usable design points".into(),
+            false,
+        );
     }
     marks(&mut panel, r, p);
     panel

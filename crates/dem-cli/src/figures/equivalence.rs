@@ -35,7 +35,10 @@ pub fn write_equivalence_figure(dir: &Path, study: &EquivalenceStudy) -> Result<
     cells.push(Cell::Text(notes(study, &candidates)));
     let figure = Figure {
         title: Some(Title {
-            text: "Paired difference (candidate - 1 us reference) against dt: mean ± SE (thick), 90 % CI (thin), margins dashed; filled = equivalent (TOST)".into(),
+            text: format!(
+                "Paired difference (candidate - reference at dt {} us) against the candidate's dt: mean ± SE (thick), 90 % CI (thin), margins dashed; filled = equivalent (TOST)",
+                study.reference_dt_s * 1e6
+            ),
             height: 50,
             font_size: 20,
             at: (20, 15),
@@ -46,11 +49,16 @@ pub fn write_equivalence_figure(dir: &Path, study: &EquivalenceStudy) -> Result<
     save_png_and_svg(dir, "equivalence", (1600, 1400), &figure)
 }
 
-/// One observable: each candidate's pooled difference at log2 of its dt in µs, within the
-/// margins ±m (the axis holds ±1.6 m and every interval).
-fn observable_panel(obs: &Observable, candidates: &[&CandidateResult]) -> Panel {
-    let (points, intervals): (Vec<(f64, f64)>, Vec<Interval>) = candidates
+/// The candidates' (or the controls') pooled differences of `obs` at log2 of their dt in µs,
+/// with their intervals.
+fn series(
+    obs: &Observable,
+    candidates: &[&CandidateResult],
+    control: bool,
+) -> (Vec<(f64, f64)>, Vec<Interval>) {
+    candidates
         .iter()
+        .filter(|c| c.control == control)
         .filter_map(|c| {
             let o = c.observables.iter().find(|o| o.key == obs.key)?;
             let t = o.pooled?;
@@ -63,10 +71,19 @@ fn observable_panel(obs: &Observable, candidates: &[&CandidateResult]) -> Panel 
                 },
             ))
         })
-        .unzip();
+        .unzip()
+}
+
+/// One observable: each candidate's pooled difference at log2 of its dt in µs, within the
+/// margins ±m (the axis holds ±1.6 m and every interval).
+fn observable_panel(obs: &Observable, candidates: &[&CandidateResult]) -> Panel {
+    // candidates and controls apart (blue, orange): a control is a subset of the pairs, not a
+    // point of the dt trend
+    let (points, intervals) = series(obs, candidates, false);
+    let (control_points, control_intervals) = series(obs, candidates, true);
     let m = shown(obs.kind, obs.margin);
     let (mut lo, mut hi) = (-1.6 * m, 1.6 * m);
-    for i in &intervals {
+    for i in intervals.iter().chain(&control_intervals) {
         lo = lo.min(i.ci[0]);
         hi = hi.max(i.ci[1]);
     }
@@ -123,12 +140,20 @@ fn observable_panel(obs: &Observable, candidates: &[&CandidateResult]) -> Panel 
                 label: RuleLabel::None,
             },
         ],
-        curves: vec![Curve {
-            label: None,
-            color: palette(0),
-            style: CurveStyle::Intervals(intervals),
-            points,
-        }],
+        curves: vec![
+            Curve {
+                label: None,
+                color: palette(0),
+                style: CurveStyle::Intervals(intervals),
+                points,
+            },
+            Curve {
+                label: None,
+                color: palette(4),
+                style: CurveStyle::Intervals(control_intervals),
+                points: control_points,
+            },
+        ],
         markers: Vec::new(),
         note: None,
         legend: None,
@@ -138,16 +163,13 @@ fn observable_panel(obs: &Observable, candidates: &[&CandidateResult]) -> Panel 
 /// What the points are: the reference, each candidate's pairs and verdict, the margins.
 fn notes(study: &EquivalenceStudy, candidates: &[&CandidateResult]) -> TextBlock {
     let mut lines = vec![
-        format!(
-            "reference: {} (dt {:.1} us, half-step)",
-            study.reference,
-            study.reference_dt_s * 1e6
-        ),
-        "candidates (predicted velocity):".to_string(),
+        format!("reference: {}", study.reference_label()),
+        "candidates (blue; predicted velocity) and controls (orange):".to_string(),
     ];
     for c in candidates {
         lines.push(format!(
-            "  {} us: {} pairs, {}",
+            "  {}{} us: {} pairs, {}",
+            if c.control { "control " } else { "" },
             c.dt_s * 1e6,
             c.pairs,
             if c.every.passes {
@@ -156,6 +178,10 @@ fn notes(study: &EquivalenceStudy, candidates: &[&CandidateResult]) -> TextBlock
                 format!("fails/untested: {}", c.every.failing.len())
             }
         ));
+    }
+    if candidates.iter().any(|c| c.control) {
+        lines.push("controls pair a subset of the reference's members:".into());
+        lines.push("  read each on its own, not as a point of a dt trend".into());
     }
     lines.push(format!("margins: {}", study.margins_file));
     TextBlock {

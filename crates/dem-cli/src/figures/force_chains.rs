@@ -92,18 +92,46 @@ impl Grains<'_> {
             .collect()
     }
 
-    /// The disks as a curve style with their centres in cm (a Fig. 1 panel).
-    pub fn in_cm(&self, top: f64, px_per_m: f64) -> (CurveStyle, Vec<(f64, f64)>) {
+    /// Each grain's disk shaded on a log scale: white up to `top` / 10^`decades`, black from
+    /// `top` on (N), log10 of the force in between (a Fig. 1 panel: a linear scale clipped at
+    /// the 99th percentile turned the impact's bulk black).
+    pub fn disks_log(&self, top: f64, decades: f64, px_per_m: f64) -> Vec<Disk> {
+        (0..self.x.len())
+            .map(|i| Disk {
+                radius_px: ((self.radius[i] * px_per_m) as i32).max(1),
+                fill: if Some(i) == self.highlight {
+                    RED
+                } else {
+                    let f = self.force[i].max(1e-300);
+                    let shade = ((f / top).log10() / decades + 1.0).clamp(0.0, 1.0);
+                    let s = (255.0 * (1.0 - shade)) as u8;
+                    RGBColor(s, s, s)
+                },
+            })
+            .collect()
+    }
+
+    /// The disks as a curve style with their centres in cm (a Fig. 1 panel), on a log
+    /// scale of `decades` below `top` ([`Self::disks_log`]).
+    pub fn in_cm(&self, top: f64, decades: f64, px_per_m: f64) -> (CurveStyle, Vec<(f64, f64)>) {
         let centres = (0..self.x.len())
             .map(|i| (self.x[i] * 100.0, self.y[i] * 100.0))
             .collect();
-        (CurveStyle::Disks(self.disks(top, px_per_m)), centres)
+        (
+            CurveStyle::Disks(self.disks_log(top, decades, px_per_m)),
+            centres,
+        )
     }
 }
 
-/// The colour bar of a force-chain figure in `bar` (a strip): white (0) at the bottom to
-/// black (>= `top` N) at the top, labelled.
-pub fn draw_colour_bar<DB: DrawingBackend>(bar: &DrawingArea<DB, Shift>, top: f64) -> Result<()>
+/// The colour bar of a force-chain figure in `bar` (a strip): white at the bottom to black
+/// (>= `top` N) at the top, linear from 0 or, with `decades`, logarithmic from
+/// `top` / 10^decades; labelled.
+pub fn draw_colour_bar<DB: DrawingBackend>(
+    bar: &DrawingArea<DB, Shift>,
+    top: f64,
+    decades: Option<f64>,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -126,7 +154,26 @@ where
         &label,
         (bar_x - 12, bar_top - 22),
     )?;
-    bar.draw_text("0 N", &label, (bar_x, bar_bottom + 6))?;
+    match decades {
+        None => bar.draw_text("0 N", &label, (bar_x, bar_bottom + 6))?,
+        Some(d) => {
+            bar.draw_text(
+                &format!("<= {:.3} N", top / 10f64.powf(d)),
+                &label,
+                (bar_x - 12, bar_bottom + 6),
+            )?;
+            // the decades between, at their heights
+            for k in 1..d.floor() as i32 {
+                let y = bar_bottom - ((bar_bottom - bar_top) as f64 * k as f64 / d) as i32;
+                bar.draw_text(
+                    &format!("{:.3}", top / 10f64.powf(d - k as f64)),
+                    &label,
+                    (bar_x + 28, y - 6),
+                )?;
+            }
+            bar.draw_text("(log)", &label, (bar_x - 12, bar_bottom + 42))?;
+        }
+    }
     bar.draw_text("sum |F_n|", &label, (bar_x - 12, bar_bottom + 24))?;
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! The sensitivity campaign's figure: α at 238 cm/s at both levels of every knob against
-//! the factor on its parameter, the paired change of α per knob, and the elasticities of the
-//! knobs that also ran at 112 and 400 cm/s; PC04's α marked.
+//! the factor on its parameter, the change of α per knob (per doubling for a scale knob, for
+//! the switch otherwise), and the paired change of the knobs that also ran at 112 and
+//! 400 cm/s; PC04's α marked.
 
 use std::path::Path;
 
@@ -10,7 +11,7 @@ use dem_scenarios::reproduce::sensitivity::{
 };
 
 use super::canvas::{save_png_and_svg, Figure};
-use super::panel::{CurveStyle, Panel, Rule, SeriesLabelPosition};
+use super::panel::{CurveStyle, Panel, Rule, RuleLabel, SeriesLabelPosition};
 
 /// The figure's file stem.
 const STEM: &str = "fig_sensitivity";
@@ -38,7 +39,7 @@ pub fn write_sensitivity_figure(dir: &Path, summary: &SensitivitySummary) -> Res
     let mut panels = vec![levels_panel(&main), paired_change_panel(&main)];
     let extra = summary.speed_knobs();
     if !extra.is_empty() {
-        panels.push(speed_elasticity_panel(summary, &extra));
+        panels.push(speed_change_panel(summary, &extra));
     }
     let cols = panels.len();
     let figure = Figure::of_panels(
@@ -58,8 +59,18 @@ fn levels_panel(main: &[&KnobEffect]) -> Panel {
         "factor on the parameter, log2 (-1: halved, +1: doubled)",
         "alpha = (A/g)/v0 (s/cm)",
     );
+    // the legend in a strip right of the +1 points, clear of them
     a.legend_at(SeriesLabelPosition::MiddleRight);
     a.headroom(0.1);
+    a.curve(
+        "",
+        GREY,
+        CurveStyle::Dots {
+            radius: 0,
+            legend_radius: 0,
+        },
+        vec![(3.2, PC04_ALPHA_S_PER_CM)],
+    );
     for e in main {
         if e.knob.is_switch() {
             continue;
@@ -83,53 +94,80 @@ fn levels_panel(main: &[&KnobEffect]) -> Panel {
     a
 }
 
-/// The paired change of α from the low to the high level of each knob (± SE), one column a
-/// knob, with the zero line.
+/// One column a knob (numbered, the legend names them): a scale knob's change of α per
+/// doubling of its parameter (from its elasticity, so that the width's factor 2 and the
+/// others' factor 4 compare), a switch knob's change for the switch (hollow, right of a
+/// divider); ± SE over the pairs; the zero line.
 fn paired_change_panel(main: &[&KnobEffect]) -> Panel {
     let mut b = Panel::new(
-        "paired change of alpha from the low to the high level, 238 cm/s (± SE over the pairs)",
-        "knob",
+        "change of alpha at 238 cm/s: per doubling of the parameter (scale knobs), for the switch (right of the divider); ± SE over the pairs",
+        "knob (numbered as in the legend)",
         "change of alpha (%)",
     );
     b.legend_at(SeriesLabelPosition::LowerLeft);
     b.headroom(0.15);
-    for (i, e) in main.iter().enumerate() {
+    let mut order: Vec<&&KnobEffect> = main.iter().filter(|e| !e.knob.is_switch()).collect();
+    let scale_knobs = order.len();
+    order.extend(main.iter().filter(|e| e.knob.is_switch()));
+    for (i, e) in order.iter().enumerate() {
         let k = colour(e.knob);
-        b.rules.push(Rule::mark(i as f64 + 1.0, e.knob.name()));
-        let se = 100.0 * e.log_ratio_se * (1.0 + e.alpha_change);
-        b.curve(
-            format!(
-                "{}: {:+.1} ± {:.1} %{}",
-                e.knob.name(),
+        let x = i as f64 + 1.0;
+        b.rules.push(Rule::mark(x, format!("{}", i + 1)));
+        let (change, se, what) = if e.knob.is_switch() {
+            (
                 100.0 * e.alpha_change,
+                100.0 * e.log_ratio_se * (1.0 + e.alpha_change),
+                format!(
+                    "{:+.1} ± {:.1} % for the switch",
+                    100.0 * e.alpha_change,
+                    100.0 * e.log_ratio_se * (1.0 + e.alpha_change)
+                ),
+            )
+        } else {
+            let per = (e.elasticity * std::f64::consts::LN_2).exp() - 1.0;
+            let se = 100.0 * e.elasticity_se * std::f64::consts::LN_2 * (1.0 + per);
+            (
+                100.0 * per,
                 se,
-                if e.elasticity.is_finite() {
-                    format!(", elasticity {:+.3} ± {:.3}", e.elasticity, e.elasticity_se)
-                } else {
-                    String::new()
-                }
-            ),
+                format!(
+                    "{:+.1} ± {:.1} % per doubling (measured {:+.1} % over x{:.0})",
+                    100.0 * per,
+                    se,
+                    100.0 * e.alpha_change,
+                    e.levels[1].relative_parameter / e.levels[0].relative_parameter
+                ),
+            )
+        };
+        b.curve(
+            format!("{} {}: {what}", i + 1, e.knob.name()),
             k,
             CurveStyle::ErrorBars(vec![se]),
-            vec![(i as f64 + 1.0, 100.0 * e.alpha_change)],
+            vec![(x, change)],
         );
     }
-    let n = main.len() as f64;
+    let n = order.len() as f64;
     b.curve(
         "",
         GREY,
         CurveStyle::Dashed,
         vec![(0.5, 0.0), (n + 0.5, 0.0)],
     );
+    if scale_knobs < order.len() {
+        b.rules.push(Rule {
+            label: RuleLabel::None,
+            ..Rule::mark(scale_knobs as f64 + 0.5, "")
+        });
+    }
     b
 }
 
-/// The elasticity (± SE) against v₀ of each knob in `knobs`, complete rows only.
-fn speed_elasticity_panel(summary: &SensitivitySummary, knobs: &[Knob]) -> Panel {
+/// The paired change of α (± SE) between the two levels against v₀ of each knob in
+/// `knobs`, complete rows only: one unit (% of α) for every knob, its levels in the legend.
+fn speed_change_panel(summary: &SensitivitySummary, knobs: &[Knob]) -> Panel {
     let mut c = Panel::new(
-        "elasticity d ln alpha / d ln p against v0 (± SE over the pairs; complete rows only)",
+        "paired change of alpha between the two levels against v0 (± SE over the pairs; complete rows only)",
         "v0 (cm/s)",
-        "elasticity",
+        "change of alpha (%)",
     );
     c.headroom(0.3);
     for &knob in knobs {
@@ -140,17 +178,34 @@ fn speed_elasticity_panel(summary: &SensitivitySummary, knobs: &[Knob]) -> Panel
             .filter(|e| e.knob == knob && e.pairs == e.planned_pairs)
             .collect();
         es.sort_by(|x, y| x.v0_cm_per_s.total_cmp(&y.v0_cm_per_s));
-        let per = if knob == Knob::LooseBed {
-            "per ln phi"
-        } else {
-            "per ln p"
-        };
+        let levels = es.first().map_or(String::new(), |e| {
+            if knob.is_switch() {
+                "the switch".to_string()
+            } else {
+                format!(
+                    "x{:.0} of the parameter",
+                    e.levels[1].relative_parameter / e.levels[0].relative_parameter
+                )
+            }
+        });
         c.curve(
-            format!("{} ({per})", knob.name()),
+            format!("{} ({levels})", knob.name()),
             colour(knob),
-            CurveStyle::ErrorBars(es.iter().map(|e| e.elasticity_se).collect()),
-            es.iter().map(|e| (e.v0_cm_per_s, e.elasticity)).collect(),
+            CurveStyle::ErrorBars(
+                es.iter()
+                    .map(|e| 100.0 * e.log_ratio_se * (1.0 + e.alpha_change))
+                    .collect(),
+            ),
+            es.iter()
+                .map(|e| (e.v0_cm_per_s, 100.0 * e.alpha_change))
+                .collect(),
         );
     }
+    c.curve(
+        "",
+        GREY,
+        CurveStyle::Dashed,
+        vec![(100.0, 0.0), (410.0, 0.0)],
+    );
     c
 }

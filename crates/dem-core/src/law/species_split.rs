@@ -114,7 +114,10 @@ mod tests {
         assert!((mu(&c) - 0.7).abs() < 1e-12);
         c.species_i = 1;
         c.species_j = WALL_SPECIES;
-        assert!((mu(&c) - 0.28).abs() < 1e-12, "a grain on a wall is 'others'");
+        assert!(
+            (mu(&c) - 0.28).abs() < 1e-12,
+            "a grain on a wall is 'others'"
+        );
         assert_eq!(law.force(&c).normal, Pc04Law::paper().force(&c).normal);
     }
 }

@@ -33,8 +33,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::reproduce::parameter::{Parameter, ParameterValues};
 use crate::error::ScenarioError;
+use crate::reproduce::parameter::{Parameter, ParameterValues};
 use crate::reproduce::result::MemberResult;
 
 /// Largest calibration file read, bytes.
@@ -212,8 +212,7 @@ impl CalibrationConfig {
 
     /// Points of the space-filling start.
     pub fn initial(&self) -> usize {
-        self.initial_points
-            .unwrap_or(2 * self.parameters.len() + 2)
+        self.initial_points.unwrap_or(2 * self.parameters.len() + 2)
     }
 
     /// The synthetic truth's values (PC04's for the parameters it does not name).
@@ -279,7 +278,11 @@ impl CalibrationConfig {
             return bad("batch".into(), self.batch as f64, "1 to 50".into());
         }
         if !(64..=65_536).contains(&self.candidates) {
-            return bad("candidates".into(), self.candidates as f64, "64 to 65536".into());
+            return bad(
+                "candidates".into(),
+                self.candidates as f64,
+                "64 to 65536".into(),
+            );
         }
         if self.targets.is_empty() {
             return bad("targets".into(), 0.0, "at least one [[targets]]".into());
@@ -305,7 +308,11 @@ impl CalibrationConfig {
             for (&p, &x) in &s.point {
                 let (lo, hi) = p.allowed();
                 if !(x.is_finite() && lo <= x && x <= hi) {
-                    return bad(format!("synthetic.point.{}", p.key()), x, format!("{lo} to {hi}"));
+                    return bad(
+                        format!("synthetic.point.{}", p.key()),
+                        x,
+                        format!("{lo} to {hi}"),
+                    );
                 }
             }
         }
@@ -353,7 +360,11 @@ fn validate_range(p: Parameter, r: &Range) -> Result<(), ScenarioError> {
     let field = |f: &str| format!("parameters.{}.{f}", p.key());
     let within = |x: f64| x.is_finite() && lo <= x && x <= hi;
     if !within(r.min) {
-        return Err(ScenarioError::invalid(&field("min"), r.min, format!("{lo} to {hi}")));
+        return Err(ScenarioError::invalid(
+            &field("min"),
+            r.min,
+            format!("{lo} to {hi}"),
+        ));
     }
     if !(within(r.max) && r.max > r.min) {
         return Err(ScenarioError::invalid(
@@ -410,40 +421,74 @@ stiffness = { min = 1.6e3, max = 6.4e3 }
     #[test]
     fn a_good_file_reads_with_its_defaults() {
         let c = CalibrationConfig::from_toml(GOOD, "good.toml").unwrap();
-        assert_eq!(c.varied(), vec![Parameter::Stiffness, Parameter::GrainFriction]);
-        assert_eq!((c.initial(), c.batch, c.candidates, c.fast), (6, 2, 4096, false));
+        assert_eq!(
+            c.varied(),
+            vec![Parameter::Stiffness, Parameter::GrainFriction]
+        );
+        assert_eq!(
+            (c.initial(), c.batch, c.candidates, c.fast),
+            (6, 2, 4096, false)
+        );
         assert!(c.truth().is_none());
     }
 
     #[test]
     fn bad_fields_are_named_with_their_allowed_range() {
         let cases = [
-            (GOOD.replace("max = 1.0 }", "max = 3.0 }"), "parameters.grain_friction.max"),
-            (GOOD.replace("min = 1.6e3", "min = 1.0"), "parameters.stiffness.min"),
-            (GOOD.replace("sd = 0.02", "sd = -1"), "targets[0].sd"),
-            (GOOD.replace("speed_cm_s = 238", "speed_cm_s = 0"), "targets[0].speed_cm_s"),
-            (GOOD.replace("seeds = 2", "seeds = 0"), "seeds"),
-            (GOOD.replace("max_points = 10", "max_points = 3"), "max_points"),
             (
-                GOOD.replace("[parameters]", "[parameters]\npreparation_friction = { min = 0.0, max = 1.0 }"),
+                GOOD.replace("max = 1.0 }", "max = 3.0 }"),
+                "parameters.grain_friction.max",
+            ),
+            (
+                GOOD.replace("min = 1.6e3", "min = 1.0"),
+                "parameters.stiffness.min",
+            ),
+            (GOOD.replace("sd = 0.02", "sd = -1"), "targets[0].sd"),
+            (
+                GOOD.replace("speed_cm_s = 238", "speed_cm_s = 0"),
+                "targets[0].speed_cm_s",
+            ),
+            (GOOD.replace("seeds = 2", "seeds = 0"), "seeds"),
+            (
+                GOOD.replace("max_points = 10", "max_points = 3"),
+                "max_points",
+            ),
+            (
+                GOOD.replace(
+                    "[parameters]",
+                    "[parameters]\npreparation_friction = { min = 0.0, max = 1.0 }",
+                ),
                 "parameters.preparation_friction.step",
             ),
             (
-                format!("{GOOD}[synthetic]\npoint = {{ grain_friction = 0.5 }}\nseeds = [101, 102]\n"),
+                format!(
+                    "{GOOD}[synthetic]\npoint = {{ grain_friction = 0.5 }}\nseeds = [101, 102]\n"
+                ),
                 "targets[0].value",
             ),
             (
-                format!("{}[synthetic]\npoint = {{ grain_friction = 0.5 }}\nseeds = [1, 102]\n", GOOD.replace("value = 1.5\nsd = 0.02\n", "")),
+                format!(
+                    "{}[synthetic]\npoint = {{ grain_friction = 0.5 }}\nseeds = [1, 102]\n",
+                    GOOD.replace("value = 1.5\nsd = 0.02\n", "")
+                ),
                 "synthetic.seeds",
             ),
         ];
         for (text, field) in cases {
-            let e = CalibrationConfig::from_toml(&text, "bad.toml").unwrap_err().to_string();
+            let e = CalibrationConfig::from_toml(&text, "bad.toml")
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(field) && e.contains("allowed"), "{field}: {e}");
         }
-        let typo = CalibrationConfig::from_toml(&GOOD.replace("grain_friction", "grain_fiction"), "t.toml")
-            .unwrap_err()
-            .to_string();
-        assert!(typo.starts_with("t.toml:") && typo.contains("grain_fiction"), "{typo}");
+        let typo = CalibrationConfig::from_toml(
+            &GOOD.replace("grain_friction", "grain_fiction"),
+            "t.toml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            typo.starts_with("t.toml:") && typo.contains("grain_fiction"),
+            "{typo}"
+        );
     }
 }

@@ -34,7 +34,11 @@ fn maximin_latin_hypercube(n: usize, d: usize) -> Vec<Vec<f64>> {
             })
             .collect();
         let points: Vec<Vec<f64>> = (0..n)
-            .map(|i| (0..d).map(|j| (columns[j][i] as f64 + 0.5) / n as f64).collect())
+            .map(|i| {
+                (0..d)
+                    .map(|j| (columns[j][i] as f64 + 0.5) / n as f64)
+                    .collect()
+            })
             .collect();
         let mut gap = f64::INFINITY;
         for a in 0..n {
@@ -236,6 +240,8 @@ mod tests {
         let c = s.candidates(512);
         let mean = c.iter().map(|u| u[0]).sum::<f64>() / 512.0;
         assert!((mean - 0.5).abs() < 0.01, "{mean}");
-        assert!(c.iter().all(|u| [0.0, 0.25, 0.5, 0.75, 1.0].contains(&u[1])));
+        assert!(c
+            .iter()
+            .all(|u| [0.0, 0.25, 0.5, 0.75, 1.0].contains(&u[1])));
     }
 }

@@ -111,7 +111,11 @@ fn weighted_quantile(pairs: &mut [(f64, f64)], q: f64) -> f64 {
 fn mean_sd(pairs: &[(f64, f64)]) -> (f64, f64) {
     let total: f64 = pairs.iter().map(|p| p.1).sum();
     let mean = pairs.iter().map(|p| p.0 * p.1).sum::<f64>() / total;
-    let var = pairs.iter().map(|p| (p.0 - mean).powi(2) * p.1).sum::<f64>() / total;
+    let var = pairs
+        .iter()
+        .map(|p| (p.0 - mean).powi(2) * p.1)
+        .sum::<f64>()
+        / total;
     (mean, var.sqrt())
 }
 
@@ -129,10 +133,7 @@ impl Emulation {
             .collect();
         for k in 0..obs.targets.len() {
             let y: Vec<f64> = usable.iter().map(|p| p.observed[k].mean).collect();
-            let noise: Vec<f64> = usable
-                .iter()
-                .map(|p| p.observed[k].sem().powi(2))
-                .collect();
+            let noise: Vec<f64> = usable.iter().map(|p| p.observed[k].sem().powi(2)).collect();
             surrogates.push(Surrogate::fit(&x, &y, &noise)?);
         }
         let candidates = space.candidates(candidates);
@@ -240,8 +241,12 @@ impl Emulation {
         let w = self.weights();
         (0..space.dim())
             .map(|j| {
-                let coords: Vec<(f64, f64)> =
-                    self.candidates.iter().zip(&w).map(|(u, &w)| (u[j], w)).collect();
+                let coords: Vec<(f64, f64)> = self
+                    .candidates
+                    .iter()
+                    .zip(&w)
+                    .map(|(u, &w)| (u[j], w))
+                    .collect();
                 let prior: Vec<(f64, f64)> = self.candidates.iter().map(|u| (u[j], 1.0)).collect();
                 let sd_ratio = mean_sd(&coords).1 / mean_sd(&prior).1;
                 let mut values: Vec<(f64, f64)> = coords
@@ -275,7 +280,12 @@ impl Emulation {
     /// candidate is plausible, the least implausible one. After each choice the surrogates
     /// believe their own mean there (kriging believer), so a batch spreads out. Points that
     /// are already design points (after snapping) are not chosen again.
-    pub fn next_points(&self, batch: usize, space: &Space, taken: &[ParameterValues]) -> Vec<ParameterValues> {
+    pub fn next_points(
+        &self,
+        batch: usize,
+        space: &Space,
+        taken: &[ParameterValues],
+    ) -> Vec<ParameterValues> {
         let mut e = self.clone();
         let mut chosen: Vec<ParameterValues> = Vec::new();
         for _ in 0..batch {
@@ -285,13 +295,10 @@ impl Emulation {
                 !taken.contains(&v) && !chosen.contains(&v)
             };
             let pick = if plausible.iter().any(free) {
-                plausible
-                    .into_iter()
-                    .filter(free)
-                    .max_by(|&a, &b| {
-                        e.relative_sd(&e.predictions[a])
-                            .total_cmp(&e.relative_sd(&e.predictions[b]))
-                    })
+                plausible.into_iter().filter(free).max_by(|&a, &b| {
+                    e.relative_sd(&e.predictions[a])
+                        .total_cmp(&e.relative_sd(&e.predictions[b]))
+                })
             } else {
                 (0..e.candidates.len())
                     .filter(free)

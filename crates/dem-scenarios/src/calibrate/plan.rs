@@ -114,7 +114,12 @@ pub fn start(config: &CalibrationConfig, points: &[ParameterValues]) -> Plan {
 }
 
 /// Appends the ensembles of `points` as round `round` (point indices continue the plan's).
-pub fn add_round(plan: &mut Plan, config: &CalibrationConfig, round: usize, points: &[ParameterValues]) {
+pub fn add_round(
+    plan: &mut Plan,
+    config: &CalibrationConfig,
+    round: usize,
+    points: &[ParameterValues],
+) {
     let seeds: Vec<u64> = (1..=config.seeds).collect();
     let mut next_point = design_points(plan).len();
     for &values in points {
@@ -179,7 +184,11 @@ seeds = [7, 8]
             assert_eq!(m.index, i);
             assert!(m.id.starts_with(&format!("{i:04}_")));
         }
-        let truth: Vec<&Member> = plan.members.iter().filter(|m| m.calibration.unwrap().point.is_none()).collect();
+        let truth: Vec<&Member> = plan
+            .members
+            .iter()
+            .filter(|m| m.calibration.unwrap().point.is_none())
+            .collect();
         assert!(truth.iter().all(|m| [7, 8].contains(&m.bed.seed)));
         assert_eq!(truth[0].calibration.unwrap().values.grain_friction, 0.6);
         let points = design_points(&plan);

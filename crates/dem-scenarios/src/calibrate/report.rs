@@ -152,21 +152,39 @@ fn predicted(e: &Emulation, u: &[f64]) -> (f64, Vec<PredictedTarget>) {
 }
 
 /// The calibration's state from `plan` and its finished `results`.
-pub fn report(config: &CalibrationConfig, plan: &Plan, results: &[MemberResult]) -> CalibrationReport {
-    let space = Space::of(config);
+pub fn report(
+    config: &CalibrationConfig,
+    plan: &Plan,
+    results: &[MemberResult],
+) -> CalibrationReport {
     let obs = observe(config, plan, results);
-    let emulation = if obs.targets.iter().all(|t| t.value.is_finite() && t.sd > 0.0) {
-        Emulation::new(&obs, &space, config.candidates)
+    report_from(config, &obs, plan.members.len(), results.len())
+}
+
+/// The calibration's state from its observations (`planned` and `done` members).
+pub fn report_from(
+    config: &CalibrationConfig,
+    obs: &Observations,
+    planned: usize,
+    done: usize,
+) -> CalibrationReport {
+    let space = Space::of(config);
+    let emulation = if obs
+        .targets
+        .iter()
+        .all(|t| t.value.is_finite() && t.sd > 0.0)
+    {
+        Emulation::new(obs, &space, config.candidates)
     } else {
         None
     };
-    let decision = decide(config, &obs, emulation.as_ref(), &space);
+    let decision = decide(config, obs, emulation.as_ref(), &space);
     let mut out = CalibrationReport {
         config: config.clone(),
         targets: obs.targets.clone(),
         points: obs.points.clone(),
-        members_planned: plan.members.len(),
-        members_done: results.len(),
+        members_planned: planned,
+        members_done: done,
         surrogates: Vec::new(),
         plausible_fraction: None,
         posterior: Vec::new(),
@@ -215,7 +233,7 @@ pub fn report(config: &CalibrationConfig, plan: &Plan, results: &[MemberResult])
         implausibility,
         targets,
     });
-    out.truth_check = obs.truth.map(|values| {
+    out.truth_check = obs.truth.as_ref().map(|&values| {
         let (implausibility, _) = predicted(&e, &space.coordinates(&values));
         let inside_90: Vec<(Parameter, bool)> = out
             .posterior
@@ -327,5 +345,134 @@ fn decide(
                 "no candidate plausible yet (best implausibility {best:.2}): spending points where the targets are closest"
             ),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibrate::observations::pooled_variance;
+    use crate::stats::summary::Stat;
+
+    /// A stand-in for the drops: an observable linear in μ (y = 0.09 − 0.05 μ, m) with a
+    /// bed-to-bed scatter of 1 mm, the same bed offsets at every design point (as the design's
+    /// common seeds) and others for the truth.
+    fn ensemble(mu: f64, beds: &[f64]) -> Stat {
+        Stat::of(beds.iter().map(|b| 0.09 - 0.05 * mu + b))
+    }
+    const DESIGN_BEDS: [f64; 4] = [0.0008, -0.0011, 0.0004, -0.0002];
+    // the truth's beds sit 0.6 mm above the design's on average (the beds' common offset)
+    const TRUTH_BEDS: [f64; 4] = [0.0004, 0.0019, -0.0003, 0.0004];
+
+    fn config(target: Option<f64>) -> CalibrationConfig {
+        let values = target.map_or(String::new(), |v| format!("value = {v}\nsd = 0.0005\n"));
+        let synthetic = if target.is_none() {
+            "[synthetic]\npoint = { grain_friction = 0.42 }\nseeds = [101, 102, 103, 104]\n"
+        } else {
+            ""
+        };
+        CalibrationConfig::from_toml(
+            &format!(
+                "scene = \"quick\"\nseeds = 4\ninitial_points = 4\nmax_points = 12\nbatch = 1\n[[targets]]\nobservable = \"depth_final_m\"\nspeed_cm_s = 150\n{values}[parameters]\ngrain_friction = {{ min = 0.1, max = 1.0 }}\n{synthetic}"
+            ),
+            "fake.toml",
+        )
+        .unwrap()
+    }
+
+    /// Runs the design against the stand-in until it stops; returns the last report.
+    fn calibrate(config: &CalibrationConfig) -> CalibrationReport {
+        let space = Space::of(config);
+        let mut points: Vec<ParameterValues> = space.start(config.initial());
+        loop {
+            let data: Vec<PointData> = points
+                .iter()
+                .enumerate()
+                .map(|(i, v)| PointData {
+                    point: i,
+                    round: 0,
+                    values: *v,
+                    coordinates: space.coordinates(v),
+                    observed: vec![ensemble(v.grain_friction, &DESIGN_BEDS)],
+                    area_fraction: Stat::of([0.84]),
+                    runs_planned: 4,
+                    runs_done: 4,
+                })
+                .collect();
+            let truth = config
+                .truth()
+                .map(|t| ensemble(t.grain_friction, &TRUTH_BEDS));
+            let bed_variance = vec![pooled_variance(
+                data.iter().map(|p| p.observed[0]).chain(truth),
+            )];
+            let t = &config.targets[0];
+            let target = ResolvedTarget {
+                observable: t.observable,
+                speed_cm_s: t.speed_cm_s,
+                value: t.value.unwrap_or_else(|| truth.unwrap().mean),
+                sd: t.sd.unwrap_or_else(|| (bed_variance[0] / 4.0).sqrt()),
+                source: "stand-in".into(),
+            };
+            let obs = Observations {
+                targets: vec![target],
+                bed_variance,
+                design_beds: 4,
+                points: data,
+                missing: 0,
+                truth: config.truth(),
+            };
+            let r = report_from(config, &obs, 0, 0);
+            match &r.decision {
+                Decision::Continue { points: more, .. } => points.extend(more.iter().copied()),
+                _ => return r,
+            }
+        }
+    }
+
+    #[test]
+    fn a_synthetic_truth_is_recovered_within_its_interval_and_the_design_stops_by_its_rule() {
+        let r = calibrate(&config(None));
+        let check = r.truth_check.as_ref().unwrap();
+        assert!(check.recovered, "{check:?}");
+        let m = &r.posterior[0];
+        assert!(m.quantiles[0] < 0.42 && 0.42 < m.quantiles[2], "{m:?}");
+        assert_eq!(m.verdict, "constrained", "{m:?}");
+        assert!(
+            matches!(
+                r.decision,
+                Decision::Stopped {
+                    rule: StopRule::Resolved,
+                    ..
+                }
+            ),
+            "{:?}",
+            r.decision
+        );
+        // the start's points plus at least one sequential round
+        assert!(r.points.len() > 4);
+    }
+
+    #[test]
+    fn a_target_beyond_the_range_is_unreachable_and_its_closest_point_is_at_the_edge() {
+        // y(μ) ≥ 0.09 − 0.05 = 0.04 m in the range: 0.02 m cannot be reached
+        let r = calibrate(&config(Some(0.02)));
+        let Decision::Stopped { rule, .. } = r.decision else {
+            panic!("{:?}", r.decision)
+        };
+        assert_eq!(rule, StopRule::Unreachable);
+        assert_eq!(r.plausible_fraction, Some(0.0));
+        let best = r.best.unwrap();
+        assert!(best.values.grain_friction > 0.95, "{best:?}");
+        assert!(best.targets[0].relative_miss > 0.9, "{best:?}");
+        assert_eq!(r.points.len(), 4 + 1, "stops after one sequential round");
+    }
+
+    #[test]
+    fn a_reachable_target_is_found_where_the_line_crosses_it() {
+        // 0.09 − 0.05 μ = 0.065 at μ = 0.5 (the design beds' mean offset is −0.000025 m)
+        let r = calibrate(&config(Some(0.065)));
+        let m = &r.posterior[0];
+        assert!((m.mean - 0.5).abs() < 3.0 * m.sd && m.sd < 0.05, "{m:?}");
+        assert!(r.best.unwrap().implausibility < 1.0);
     }
 }

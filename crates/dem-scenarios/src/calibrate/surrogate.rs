@@ -107,7 +107,8 @@ fn fit_at(
     let beta = a_chol.solve(&(h.transpose() * &kinv_y));
     let r = y - &h * &beta;
     let weights = chol.solve(&r);
-    let log_det = |c: &Cholesky<f64, Dyn>| 2.0 * c.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
+    let log_det =
+        |c: &Cholesky<f64, Dyn>| 2.0 * c.l().diagonal().iter().map(|d| d.ln()).sum::<f64>();
     let log_likelihood = -0.5 * r.dot(&weights) - 0.5 * log_det(&chol) - 0.5 * log_det(&a_chol);
     log_likelihood.is_finite().then_some(Fit {
         chol,
@@ -170,7 +171,16 @@ impl Surrogate {
                 }
             }
         }
-        Self::at(x.to_vec(), ys, noise_s, y_mean, y_scale, lengths, signal, linear)
+        Self::at(
+            x.to_vec(),
+            ys,
+            noise_s,
+            y_mean,
+            y_scale,
+            lengths,
+            signal,
+            linear,
+        )
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -303,7 +313,9 @@ mod tests {
         let mut y = Vec::new();
         let mut state = 12345u64;
         let mut noise = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1 * 12f64.sqrt()
         };
         for i in 0..6 {
@@ -318,7 +330,11 @@ mod tests {
         assert!((p.mean - 1.35).abs() < 0.1, "{p:?}");
         assert!(p.sd() < 0.1, "{p:?}");
         assert!(gp.lengths()[1] > 2.0, "{:?}", gp.lengths());
-        assert!((gp.mean_slopes()[0] - 3.0).abs() < 0.3, "{:?}", gp.mean_slopes());
+        assert!(
+            (gp.mean_slopes()[0] - 3.0).abs() < 0.3,
+            "{:?}",
+            gp.mean_slopes()
+        );
         // a believed observation shrinks the variance there and keeps the hyperparameters
         let b = gp.with_observation(&[0.45, 0.3], p.mean, 1e-6).unwrap();
         assert!(b.predict(&[0.45, 0.3]).sd() < 0.5 * p.sd());
@@ -328,7 +344,10 @@ mod tests {
     #[test]
     fn one_point_gives_no_surrogate_and_two_give_one() {
         assert!(Surrogate::fit(&[vec![0.5]], &[1.0], &[0.1]).is_none());
-        assert!(Surrogate::fit(&[vec![0.5], vec![0.6]], &[1.0], &[0.1, 0.1]).is_none(), "lengths differ");
+        assert!(
+            Surrogate::fit(&[vec![0.5], vec![0.6]], &[1.0], &[0.1, 0.1]).is_none(),
+            "lengths differ"
+        );
         let two = Surrogate::fit(&[vec![0.2], vec![0.8]], &[1.0, 2.0], &[1e-4, 1e-4]).unwrap();
         let mid = two.predict(&[0.5]);
         assert!(mid.mean > 1.0 && mid.mean < 2.0, "{mid:?}");

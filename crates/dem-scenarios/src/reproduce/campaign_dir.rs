@@ -141,8 +141,8 @@ impl CampaignDir {
 /// The plan's members are what its mode plans: every id a file name (it is joined to
 /// `members/`: no `..`, no separator, no absolute path, see
 /// [`crate::files::check_file_name`]) and no id twice, `members[i].index == i`, the mode one
-/// of the five, the sensitivity study's members (and only its) changing the model, and the
-/// calibration's (and only its) carrying a calibration point.
+/// of the six, the sensitivity study's members (and only its) changing the model, and the
+/// calibration's and a calibrated set's (and only theirs) carrying a parameter set.
 fn check_members(plan: &Plan) -> Result<(), String> {
     use crate::reproduce::plan::{FULL_MODE, QUICK_MODE, STRENGTH_MODE};
     let again = "make the plan again with `dem reproduce plan`";
@@ -153,6 +153,7 @@ fn check_members(plan: &Plan) -> Result<(), String> {
         QUICK_MODE,
         crate::reproduce::knob::MODE,
         crate::reproduce::parameter::MODE,
+        crate::reproduce::parameter::CALIBRATED_MODE,
     ];
     if !modes.contains(&mode) {
         return Err(format!(
@@ -161,7 +162,8 @@ fn check_members(plan: &Plan) -> Result<(), String> {
         ));
     }
     let sensitivity = mode == crate::reproduce::knob::MODE;
-    let calibration = mode == crate::reproduce::parameter::MODE;
+    let calibration = mode == crate::reproduce::parameter::MODE
+        || mode == crate::reproduce::parameter::CALIBRATED_MODE;
     let mut ids = std::collections::HashMap::new();
     for (k, m) in plan.members.iter().enumerate() {
         crate::files::check_file_name(&m.id).map_err(|why| {

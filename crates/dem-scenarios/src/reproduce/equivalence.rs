@@ -577,6 +577,9 @@ pub struct EquivalenceStudy {
     pub reference: String,
     /// Reference time step, s.
     pub reference_dt_s: f64,
+    /// Reference integrator (absent in files written before it was recorded: half-step).
+    #[serde(default)]
+    pub reference_integrator: dem_core::integrate::Integrator,
     /// Candidates in the order given.
     pub candidates: Vec<CandidateResult>,
     /// Tests made (observables × candidates), deciding or not.
@@ -589,6 +592,21 @@ pub struct EquivalenceStudy {
     /// The same over the observables the test can resolve at the reference's size (a rule
     /// added after the first candidate was seen; see the margins file).
     pub selection_resolvable: Selection,
+}
+
+impl EquivalenceStudy {
+    /// The reference in words: its folder, time step and integrator.
+    pub fn reference_label(&self) -> String {
+        format!(
+            "{} (dt {} us, {})",
+            self.reference,
+            self.reference_dt_s * 1e6,
+            match self.reference_integrator {
+                dem_core::integrate::Integrator::HalfStepVelocity => "half-step",
+                dem_core::integrate::Integrator::PredictedVelocity => "predicted velocity",
+            }
+        )
+    }
 }
 
 /// Picks the fast step from `candidates`: the largest dt that passes, every smaller

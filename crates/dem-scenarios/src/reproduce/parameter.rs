@@ -6,12 +6,16 @@ use serde::{Deserialize, Serialize};
 
 use dem_core::law::{Pc04Law, SpeciesSplitLaw, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
 
+use crate::error::ScenarioError;
 use crate::grains::SPECIES_PROJECTILE;
 use crate::reproduce::bed_spec::BedSpec;
 use crate::reproduce::drop_law::DropLaw;
 
 /// `PlanSizes::mode` of a calibration's plan.
 pub const MODE: &str = "calibration";
+/// `PlanSizes::mode` of a campaign at a calibrated parameter set
+/// ([`PlanSizes::calibrated`](crate::reproduce::plan::PlanSizes::calibrated)).
+pub const CALIBRATED_MODE: &str = "calibrated";
 
 /// One parameter a calibration can vary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -85,7 +89,9 @@ impl Parameter {
     /// run's step), μ in [0, 2].
     pub fn allowed(self) -> (f64, f64) {
         match self {
-            Parameter::Stiffness | Parameter::NormalDampingRate | Parameter::TangentialDampingRate => {
+            Parameter::Stiffness
+            | Parameter::NormalDampingRate
+            | Parameter::TangentialDampingRate => {
                 (self.paper_value() / 100.0, self.paper_value() * 100.0)
             }
             _ => (0.0, 2.0),
@@ -103,8 +109,10 @@ impl Parameter {
 }
 
 /// The values of every parameter at one point (SI units), PC04's where a calibration does not
-/// vary them.
+/// vary them. As a file (`dem reproduce --parameters FILE.toml`, and a calibration's
+/// `best_parameters.toml`): the keys of [`Parameter::key`], each optional.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct ParameterValues {
     /// Normal stiffness k, N/m.
     pub stiffness: f64,
@@ -141,6 +149,49 @@ impl ParameterValues {
             *v.get_mut(p) = p.paper_value();
         }
         v
+    }
+
+    /// Parses a parameter file's text (`name` in messages) and checks every value against
+    /// [`Parameter::allowed`].
+    pub fn from_toml(text: &str, name: &str) -> Result<Self, ScenarioError> {
+        let v: Self = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            path: name.into(),
+            line: e
+                .span()
+                .map_or(0, |s| crate::law_file::line_of(text, s.start)),
+            reason: format!(
+                "{} (a parameter file holds some of {})",
+                e.message(),
+                Parameter::ALL.map(|p| p.key()).join(", ")
+            ),
+        })?;
+        for p in Parameter::ALL {
+            let (lo, hi) = p.allowed();
+            let x = v.get(p);
+            if !(x.is_finite() && lo <= x && x <= hi) {
+                return Err(ScenarioError::invalid(p.key(), x, format!("{lo} to {hi}")));
+            }
+        }
+        Ok(v)
+    }
+
+    /// Reads a parameter file (at most 64 kB).
+    pub fn load(path: &std::path::Path) -> Result<Self, ScenarioError> {
+        use std::io::Read;
+        let file = std::fs::File::open(path).map_err(|e| ScenarioError::io(path, e))?;
+        let mut text = String::new();
+        file.take(1 << 16)
+            .read_to_string(&mut text)
+            .map_err(|e| ScenarioError::io(path, e))?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// The values as a parameter file's text (every key).
+    pub fn to_toml(&self) -> String {
+        Parameter::ALL
+            .iter()
+            .map(|&p| format!("{} = {:e}\n", p.key(), self.get(p)))
+            .collect()
     }
 
     /// The value of `p`.
@@ -209,8 +260,9 @@ impl ParameterValues {
     }
 }
 
-/// What a calibration member ([`crate::calibrate`]) runs at: its design point's values, and
-/// which point of which round it belongs to (`point: None`: the synthetic check's truth).
+/// What a member runs at when not at PC04's parameters: a calibration's ([`crate::calibrate`])
+/// design point's values and which point of which round it belongs to, or (`point: None`)
+/// the synthetic check's truth or a campaign at a calibrated set.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CalibrationTag {
     /// Design point index (`None`: the synthetic truth ensemble).
@@ -233,7 +285,10 @@ mod tests {
         let DropLaw::SpeciesSplit(split) = v.drop_law(Pc04Law::paper()) else {
             panic!("a calibration drop splits at the projectile")
         };
-        assert_eq!((split.others, split.with_species), (Pc04Law::paper(), Pc04Law::paper()));
+        assert_eq!(
+            (split.others, split.with_species),
+            (Pc04Law::paper(), Pc04Law::paper())
+        );
         assert_eq!(split.species, SPECIES_PROJECTILE);
         let base = BedSpec {
             seed: 3,
@@ -249,6 +304,32 @@ mod tests {
             let (lo, hi) = p.allowed();
             assert!(lo <= p.paper_value() && p.paper_value() <= hi, "{p:?}");
         }
+    }
+
+    #[test]
+    fn a_parameter_file_reads_back_what_it_wrote_and_names_a_bad_value() {
+        let mut v = ParameterValues::paper();
+        v.grain_friction = 0.61;
+        v.stiffness = 5.5e3;
+        let back = ParameterValues::from_toml(&v.to_toml(), "p.toml").unwrap();
+        assert_eq!(back, v);
+        assert_eq!(
+            ParameterValues::from_toml("grain_friction = 0.5\n", "p.toml").unwrap(),
+            ParameterValues {
+                grain_friction: 0.5,
+                ..ParameterValues::paper()
+            }
+        );
+        let e = ParameterValues::from_toml("grain_friction = 5.0\n", "p.toml").unwrap_err();
+        assert!(
+            e.to_string().contains("grain_friction") && e.to_string().contains("0 to 2"),
+            "{e}"
+        );
+        let e = ParameterValues::from_toml("friction = 0.5\n", "p.toml").unwrap_err();
+        assert!(
+            e.to_string().starts_with("p.toml:1") && e.to_string().contains("grain_friction"),
+            "{e}"
+        );
     }
 
     #[test]

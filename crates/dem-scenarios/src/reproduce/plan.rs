@@ -14,6 +14,7 @@ use crate::grains::{PROJECTILE, SMALL_GRAIN};
 pub use crate::reproduce::bed_spec::BedSpec;
 use crate::reproduce::knob::MODE as SENSITIVITY_MODE;
 pub use crate::reproduce::knob::{Knob, ModelChange};
+pub use crate::reproduce::parameter::{ParameterValues, CALIBRATED_MODE};
 use crate::reproduce::pc04::{PC04_HEIGHT_D1, PC04_WIDTH_D1};
 pub use crate::reproduce::pc04::{PC04_SPEEDS_M_PER_S, V112, V238};
 pub use crate::reproduce::variant::{Variant, VARIANT_BLOCK_ORDER};
@@ -154,6 +155,10 @@ pub struct PlanSizes {
     /// under another law has no `two-sided` or `loose-cs` members (both change PC04's law).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub law: Option<crate::law_file::LawSpec>,
+    /// The parameters of every bed and drop, other than PC04's (a calibrated set,
+    /// `--parameters FILE.toml`; mode [`CALIBRATED_MODE`]); absent: PC04's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parameters: Option<ParameterValues>,
 }
 
 fn figures_default() -> bool {
@@ -187,6 +192,25 @@ impl PlanSizes {
             own_variant_baselines: false,
             sensitivity_speed_knobs: Vec::new(),
             law: None,
+            parameters: None,
+        }
+    }
+
+    /// The paper under another parameter set (a calibrated one): the baseline's v₀ scan
+    /// only, 10 beds × 2 abscissae (20 runs) at each of 112, 238, 300 and 400 cm/s and 10
+    /// beds × 1 at 150, 200 and 363 cm/s (110 drops on 10 beds), every bed prepared and every
+    /// drop run at `values` ([`ParameterValues::bed`], [`ParameterValues::drop_law`], after
+    /// the 0.05 s relaxation of a calibration member). Meant with the fast step.
+    pub fn calibrated(values: ParameterValues) -> Self {
+        Self {
+            mode: CALIBRATED_MODE.into(),
+            seeds_112: 10,
+            abscissae_112: 2,
+            seeds_other: 10,
+            abscissae_other: 1,
+            strong_speeds_m_per_s: vec![2.38, 3.00, 4.00],
+            parameters: Some(values),
+            ..Self::full()
         }
     }
 
@@ -289,6 +313,7 @@ impl PlanSizes {
             own_variant_baselines: false,
             sensitivity_speed_knobs: Vec::new(),
             law: None,
+            parameters: None,
         }
     }
 

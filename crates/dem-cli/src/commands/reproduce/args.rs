@@ -57,6 +57,12 @@ pub struct TimeStepArgs {
     /// prepared under the law (bed files KEY_law-CRC.snap). Default: PC04's law.
     #[arg(long, conflicts_with = "sensitivity", value_name = "FILE.toml")]
     pub(super) law: Option<PathBuf>,
+    /// The paper under another parameter set (e.g. a calibration's best_parameters.toml: k,
+    /// gamma_n, gamma_s, grain and projectile friction, the preparation's friction; the rest
+    /// PC04's): the v0 scan only, 20 runs at 112, 238, 300 and 400 cm/s and 10 at the other
+    /// speeds, every bed and drop at that set. Meant with --fast.
+    #[arg(long, conflicts_with_all = ["sensitivity", "strength", "quick", "law"], value_name = "FILE.toml")]
+    pub(super) parameters: Option<PathBuf>,
 }
 
 impl TimeStepArgs {
@@ -79,7 +85,14 @@ impl TimeStepArgs {
                 k.name()
             );
         }
-        let base = if quick {
+        let values = self
+            .parameters
+            .as_deref()
+            .map(dem_scenarios::reproduce::parameter::ParameterValues::load)
+            .transpose()?;
+        let base = if let Some(v) = values {
+            PlanSizes::calibrated(v)
+        } else if quick {
             PlanSizes::quick()
         } else if self.strength {
             PlanSizes::strength()
@@ -136,6 +149,9 @@ impl TimeStepArgs {
         }
         if let Some(law) = &self.law {
             f.push_str(&format!(" --law {}", law.display()));
+        }
+        if let Some(p) = &self.parameters {
+            f.push_str(&format!(" --parameters {}", p.display()));
         }
         f
     }

@@ -1,5 +1,5 @@
 //! Fig. 1: force chains at 10, 50 and 200 ms (impact, penetration, collapse) of the 238 cm/s
-//! figure run, grains shaded by their summed normal force on one scale for all panels.
+//! figure run, grains shaded by their summed normal force on one log scale for all panels.
 
 use anyhow::Result;
 use dem_scenarios::drop::ForcePicture;
@@ -19,6 +19,11 @@ pub struct ForceChainsFigure<'a> {
     /// Width of the whole bed, m (the pictures are a crop of it).
     pub bed_width_m: f64,
 }
+
+/// Decades of force the grey scale spans below its top (log scale).
+const SHADE_DECADES: f64 = 2.0;
+/// The height every panel shows at least, m (so that campaigns' figures lie side by side).
+const SHOWN_HEIGHT_M: f64 = 0.45;
 
 /// The grains of a picture.
 fn grains(p: &ForcePicture) -> Grains<'_> {
@@ -64,7 +69,7 @@ fn picture_panel(p: &ForcePicture, extent: Extent, dims: (u32, u32), top: f64) -
     let (pw, ph, scale) = plot_scale(dims, extent);
     let (xc, half_x) = (0.5 * (extent.x0 + extent.x1), 0.5 * pw / scale);
     let (x0, x1, y0, y1) = (xc - half_x, xc + half_x, 0.0, ph / scale);
-    let (style, points) = grains(p).in_cm(top, scale);
+    let (style, points) = grains(p).in_cm(top, SHADE_DECADES, scale);
     Panel {
         title: format!("t = {:.0} ms ({})", p.t_s * 1e3, regime(p.t_s)),
         frame: PanelFrame {
@@ -120,14 +125,15 @@ impl Drawing for ForceChainsFigure<'_> {
         );
         // the colour bar: a strip on the right
         let (body, bar) = body.split_horizontally(body.dim_in_pixel().0.saturating_sub(110));
-        draw_colour_bar(&bar, top)?;
+        draw_colour_bar(&bar, top, Some(SHADE_DECADES))?;
         let areas = body.split_evenly((1, self.pictures.len().max(1)));
         // the recorded pictures are cropped (dem_scenarios::reproduce::member: ±3 D around the
         // impact abscissa); each panel shows that crop's middle at equal scales, full height
-        let extent = self
+        let mut extent = self
             .pictures
             .iter()
             .fold(Extent::EMPTY, |e, p| e.with(&grains(p)));
+        extent.y1 = extent.y1.max(SHOWN_HEIGHT_M);
         let full_width = extent.x1 - extent.x0;
         let shown_width = areas.first().map_or(full_width, |a| {
             let (pw, _, scale) = plot_scale(a.dim_in_pixel(), extent);
@@ -135,7 +141,7 @@ impl Drawing for ForceChainsFigure<'_> {
         });
         head.draw_text(
             &format!(
-                "Fig. 1: force chains at 238 cm/s; shown: {:.0} cm of the {:.0} cm wide bed around the impact point, full height; grey: summed normal force on a grain, one scale for all panels (bar); red: projectile",
+                "Fig. 1: force chains at 238 cm/s; shown: {:.0} cm of the {:.0} cm wide bed around the impact point, full height; grey: summed normal force on a grain, one log scale of two decades for all panels (bar); red: projectile",
                 100.0 * shown_width,
                 100.0 * self.bed_width_m
             ),

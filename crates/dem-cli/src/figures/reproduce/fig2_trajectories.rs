@@ -23,15 +23,18 @@ pub fn panels(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
     ]
 }
 
-/// PC04 Fig. 2(b)'s offsets: v(t) of each successive speed below 363 cm/s is shifted up by
-/// 30 cm/s (cm/s; 0 from 363 cm/s on).
+/// Fig. 2(b)'s offsets, cm/s: v(t) of each speed is shifted up by [`FIG2B_SHIFT_CM_PER_S`]
+/// per faster speed, so no two curves share an offset (PC04 shifts by 30 cm/s below 363 cm/s
+/// only; its 363 and 400 cm/s curves, both unshifted, cross).
 fn fig2b_offset_cm_per_s(v0: f64, speeds: &[f64]) -> f64 {
-    const SHIFT: f64 = 30.0;
-    if v0 >= 3.63 {
-        return 0.0;
-    }
-    SHIFT * speeds.iter().filter(|&&v| v >= v0 && v < 3.63).count() as f64
+    FIG2B_SHIFT_CM_PER_S * speeds.iter().filter(|&&v| v > v0).count() as f64
 }
+
+/// Fig. 2(b)'s offset per faster speed, cm/s.
+const FIG2B_SHIFT_CM_PER_S: f64 = 40.0;
+
+/// Colour index of the window fits (the palette's dark grey), drawn over the data.
+const FIT_COLOUR: usize = 7;
 
 /// The legend label of a group's curves.
 fn group_label(g: &Group) -> String {
@@ -61,7 +64,7 @@ fn finish_trajectory_panel(p: &mut Panel) {
 /// z(t) of every speed, with the parabola on the window.
 fn depth_panel(base: &[&Group]) -> Panel {
     let mut z = Panel::new(
-        "depth z(t), ensemble means; dashed: parabola on the fit window",
+        "depth z(t), ensemble means; black dashed: parabola on the fit window (residuals: Fig. 7)",
         "t (s)",
         "z (cm)",
     );
@@ -76,7 +79,8 @@ fn depth_panel(base: &[&Group]) -> Panel {
             t.iter().zip(zz).map(|(a, b)| (*a, b * 100.0)).collect(),
         );
         if let Some(fit) = window_fit(g, zz, 2, 0.0) {
-            z.curve("", k, CurveStyle::Dashed, fit);
+            // black over the coloured data: a same-coloured dashed line on the data is invisible
+            z.curve("", FIT_COLOUR, CurveStyle::Dashed, fit);
         }
     }
     finish_trajectory_panel(&mut z);
@@ -86,7 +90,7 @@ fn depth_panel(base: &[&Group]) -> Panel {
 /// v(t) of every speed, offset as in PC04, with the line on the window.
 fn speed_panel(base: &[&Group]) -> Panel {
     let mut v = Panel::new(
-        "speed v(t) + offset (PC04: 30 cm/s per speed below 363); dashed: line on the window",
+        "speed v(t) + offset (40 cm/s per faster speed; PC04: 30 below 363); black dashed: line on the window",
         "t (s)",
         "v + offset (cm/s)",
     );
@@ -104,7 +108,7 @@ fn speed_panel(base: &[&Group]) -> Panel {
                 .collect(),
         );
         if let Some(fit) = window_fit(g, vv, 1, shift) {
-            v.curve("", k, CurveStyle::Dashed, fit);
+            v.curve("", FIT_COLOUR, CurveStyle::Dashed, fit);
         }
     }
     finish_trajectory_panel(&mut v);
@@ -128,7 +132,11 @@ fn speed_column(
 
 /// A/g against v₀ (both readings, ± SE), the lines through them, and PC04's α.
 fn deceleration_panel(summary: &ReproduceSummary) -> Panel {
-    let mut a = Panel::new("A/g vs v0 (mean ± SE over the runs)", "v0 (cm/s)", "A/g");
+    let mut a = Panel::new(
+        "A/g vs v0 (mean ± SE; a bar shorter than its marker is hidden; whole stop 3 cm/s right)",
+        "v0 (cm/s)",
+        "A/g",
+    );
     // every line starts at the origin and rises to the right: the upper left is free
     a.legend_at(SeriesLabelPosition::UpperLeft);
     let (pts, err) = speed_column(summary, |s| (s.accel_over_g.mean, s.accel_over_g.sem()));
@@ -141,6 +149,8 @@ fn deceleration_panel(summary: &ReproduceSummary) -> Panel {
     let (stop, stop_err) = speed_column(summary, |s| {
         (s.mean_accel_over_g.mean, s.mean_accel_over_g.sem())
     });
+    // beside the window's points, not on them (they coincide at 112 cm/s)
+    let stop: Vec<(f64, f64)> = stop.into_iter().map(|(x, y)| (x + 3.0, y)).collect();
     a.curve(
         "ours, whole stop v0/(g t_stop)",
         3,

@@ -69,8 +69,9 @@ fn force_panel(results: &[MemberResult]) -> Panel {
     f
 }
 
-/// The ensemble-mean spectrum at 238 cm/s in logs, a line of the mean exponent through the
-/// fit band, and a note of the exponent on every fit range.
+/// The ensemble-mean spectrum at 238 cm/s in logs, the least-squares line to it on the fit
+/// band, the per-run exponents' mean in the legend, and a note of the exponent on every fit
+/// range.
 fn spectrum_panel(all: &[Group], results: &[MemberResult]) -> Panel {
     let mut s = Panel::new(
         "PSD of F_y, 0.02-0.15 s, ensemble mean at 238 cm/s",
@@ -87,33 +88,40 @@ fn spectrum_panel(all: &[Group], results: &[MemberResult]) -> Panel {
         .filter(|(a, b)| **a > 0.0 && **b > 0.0)
         .map(|(a, b)| (a.log10(), b.log10()))
         .collect();
-    // a line of the ensemble's mean exponent through the band's mean
+    // the least-squares line to this mean spectrum's log-log points in the band (the per-run
+    // exponents' mean, P4's reading, is said in the legend, not drawn: it is not a fit to
+    // this spectrum, which is curved)
     let band: Vec<(f64, f64)> = pts
         .iter()
         .copied()
         .filter(|(x, _)| *x >= 50f64.log10() && *x <= 2000f64.log10())
         .collect();
     s.curve(format!("{} runs", g.runs), 0, CurveStyle::Solid, pts);
-    if !band.is_empty() && g.psd_exponent.mean.is_finite() {
-        let (mx, my) = (
-            band.iter().map(|q| q.0).sum::<f64>() / band.len() as f64,
-            band.iter().map(|q| q.1).sum::<f64>() / band.len() as f64,
-        );
-        let e = g.psd_exponent.mean;
+    let xs: Vec<f64> = band.iter().map(|q| q.0).collect();
+    let ys: Vec<f64> = band.iter().map(|q| q.1).collect();
+    if let Some(fit) = dem_scenarios::stats::line_fit(&xs, &ys) {
         let (a, b) = (50f64.log10(), 2000f64.log10());
         s.curve(
             format!(
-                "f^-{:.2}{} (SD), 50 Hz - 2 kHz; PC04 2.1 ± 0.2",
-                e,
-                plus_minus(g.psd_exponent.std, 2)
+                "least squares to this mean spectrum, 50 Hz - 2 kHz: f^{:.2}",
+                fit.slope
             ),
             1,
             CurveStyle::Dashed,
-            vec![(a, my - e * (a - mx)), (b, my - e * (b - mx))],
+            vec![
+                (a, fit.intercept + fit.slope * a),
+                (b, fit.intercept + fit.slope * b),
+            ],
         );
     }
-    if let Some(note) = fit_range_note(results) {
-        s.note(note, true);
+    let p4 = format!(
+        "P4: the per-run exponents' mean {:.2}{} (SD); PC04 2.1 ± 0.2",
+        g.psd_exponent.mean,
+        plus_minus(g.psd_exponent.std, 2)
+    );
+    match fit_range_note(results) {
+        Some(note) => s.note(format!("{p4}\n{note}"), true),
+        None => s.note(p4, true),
     }
     s
 }

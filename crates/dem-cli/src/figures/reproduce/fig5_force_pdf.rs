@@ -7,7 +7,7 @@ use dem_scenarios::reproduce::plan::V112;
 use dem_scenarios::reproduce::table::{ReproduceSummary, SpeedRow};
 
 use super::select::baseline;
-use crate::figures::panel::{CurveStyle, Panel, Rule, SeriesLabelPosition};
+use crate::figures::panel::{CurveStyle, Panel, Rule, RuleLabel, SeriesLabelPosition};
 
 /// The two panels: P(F) and F*(v₀).
 pub fn panels(all: &[Group], summary: &ReproduceSummary) -> Vec<Panel> {
@@ -58,10 +58,11 @@ fn pdf_panel(all: &[Group]) -> Panel {
         );
     }
     if let Some(l) = g.pdf_penetration.as_ref().and_then(|q| q.likelihood) {
-        p.rules.push(Rule::mark(
-            l.f_star_mn,
-            format!("F* = {:.1} mN (likelihood, t2+t3)", l.f_star_mn),
-        ));
+        // in the legend: a label beside the rule's top went under the legend box
+        p.rules.push(Rule {
+            label: RuleLabel::Legend(format!("F* = {:.1} mN (likelihood, t2+t3)", l.f_star_mn)),
+            ..Rule::mark(l.f_star_mn, "")
+        });
     }
     let tail = g.tail_change_t2_t3.map_or("n/a".into(), |t| {
         format!(
@@ -75,8 +76,13 @@ fn pdf_panel(all: &[Group]) -> Panel {
     // ln P falls to the right: the lower left is empty
     p.note(
         format!(
-            "{} runs; KS p of t2 vs t3:\n{} with the runs as samples,\n{} counting each force;\ntail scale t2 -> t3: {tail}",
+            "{} runs{}; KS p of t2 vs t3:\n{} with the runs as samples,\n{} counting each force;\ntail scale t2 -> t3: {tail}",
             g.runs,
+            if g.runs < 5 {
+                " (too few for these tests to mean much)"
+            } else {
+                ""
+            },
             p_text(g.ks_p_value_t2_t3_runs),
             p_text(g.ks_p_value_t2_t3)
         ),
@@ -102,14 +108,23 @@ const READINGS: [(&str, usize, Reading); 3] = [
 ];
 
 /// F* against v₀ in each reading (± bootstrap SD) with its weighted line, PC04's slope, and
-/// the runs per speed as marks.
+/// the runs per speed in a note.
 fn f_star_panel(summary: &ReproduceSummary) -> Panel {
+    let fewest = summary.speeds.iter().map(|r| r.runs).min().unwrap_or(0);
     let mut s = Panel::new(
-        "F* vs v0 (P(F) pooled over t2 and t3; ± bootstrap SD over the runs; runs per point)",
+        &format!(
+            "F* vs v0 (P(F) pooled over t2 and t3; ± bootstrap SD over the runs){}",
+            if fewest < 5 {
+                format!("; {fewest} runs at some speed: bars and slopes there are not estimates")
+            } else {
+                String::new()
+            }
+        ),
         "v0 (cm/s)",
         "F* (mN)",
     );
-    s.legend_at(SeriesLabelPosition::UpperLeft);
+    // F* rises to the right: the lower right is free, the note takes the upper left
+    s.legend_at(SeriesLabelPosition::LowerRight);
     for (name, colour, read) in READINGS {
         add_reading(&mut s, summary, name, colour, read);
     }
@@ -126,11 +141,23 @@ fn f_star_panel(summary: &ReproduceSummary) -> Panel {
         vec![(0.0, 0.0), (vmax, 0.047 * vmax)],
     );
     s.headroom(0.45);
-    s.rules = summary
-        .speeds
-        .iter()
-        .map(|r| Rule::mark(r.v0_cm_per_s, format!("{}", r.runs)))
-        .collect();
+    // the runs per speed as a note: labels over the points ran into each other and the legend
+    s.note(
+        format!(
+            "runs per speed:\n{}",
+            summary
+                .speeds
+                .chunks(4)
+                .map(|c| c
+                    .iter()
+                    .map(|r| format!("{:.0} cm/s: {}", r.v0_cm_per_s, r.runs))
+                    .collect::<Vec<_>>()
+                    .join(", "))
+                .collect::<Vec<_>>()
+                .join("\n")
+        ),
+        false,
+    );
     s
 }
 

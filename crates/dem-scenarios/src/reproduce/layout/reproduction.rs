@@ -8,6 +8,7 @@ use std::ops::RangeInclusive;
 use dem_core::law::{NormalDamping, DEFAULT_TANGENTIAL_STIFFNESS_RATIO};
 
 use crate::reproduce::bed_spec::BedSpec;
+use crate::reproduce::parameter::CalibrationTag;
 use crate::reproduce::pc04::{V112, V238};
 use crate::reproduce::plan::{offsets, Member, Plan, PlanSizes};
 use crate::reproduce::variant::{Variant, VARIANT_BLOCK_ORDER};
@@ -175,18 +176,27 @@ fn number_members(sizes: &PlanSizes, order: Vec<&Draft>) -> Vec<Member> {
     let mut members = Vec::new();
     for d in order {
         let index = members.len();
+        let tag = sizes.parameters.map(|values| CalibrationTag {
+            point: None,
+            round: 0,
+            values,
+        });
+        let bed = match tag {
+            Some(t) => t.values.bed(d.bed.clone()),
+            None => d.bed.clone(),
+        };
         members.push(Member {
             index,
             id: format!(
                 "{index:04}_{}_v{:.0}_{}_x{:+.0}mm",
                 d.variant.name(),
                 d.v0 * 100.0,
-                d.bed.key(),
+                bed.key(),
                 d.offset * 1e3
             ),
             variant: d.variant,
             v0_m_per_s: d.v0,
-            bed: d.bed.clone(),
+            bed,
             impact_offset_m: d.offset,
             dt_s: if d.variant == Variant::HalfDt {
                 0.5 * sizes.dt_s
@@ -204,7 +214,7 @@ fn number_members(sizes: &PlanSizes, order: Vec<&Draft>) -> Vec<Member> {
             figure_run: d.figure_run,
             change: None,
             law: sizes.law,
-            calibration: None,
+            calibration: tag,
         });
     }
     members
@@ -231,6 +241,10 @@ pub(super) fn plan(sizes: PlanSizes) -> Plan {
     if sizes.law.is_some() {
         // PC04's damping switch and its spring-settled bed have no meaning for another law
         order.retain(|d| !matches!(d.variant, Variant::TwoSided | Variant::LooseCs));
+    }
+    if sizes.parameters.is_some() {
+        // a calibrated set's campaign is the v₀ scan
+        order.retain(|d| d.variant == Variant::Baseline);
     }
     let members = number_members(&sizes, order);
     Plan { sizes, members }

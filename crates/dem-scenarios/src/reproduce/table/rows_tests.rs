@@ -223,6 +223,7 @@ fn speed_row(v0: f64, f_star: f64, err: f64) -> SpeedRow {
         f_star_likelihood_err_mn: Some(err),
         tail_scale_mn: None,
         tail_scale_err_mn: None,
+        f_star_resamples_failed: [0; 3],
         katsuragi_durian: None,
         deceleration: None,
         deceleration_profile: None,

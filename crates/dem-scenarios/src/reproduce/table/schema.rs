@@ -197,6 +197,11 @@ pub struct SpeedRow {
     /// Its bootstrap error over the runs, mN.
     #[serde(default)]
     pub tail_scale_err_mn: Option<f64>,
+    /// Bootstrap resamples in which the likelihood, breakpoint and inflection F* were not
+    /// found, of [`F_STAR_RESAMPLES`](crate::reproduce::ensemble::F_STAR_RESAMPLES): the SDs
+    /// are over the others (conditional on finding F*; none above half failed).
+    #[serde(default)]
+    pub f_star_resamples_failed: [usize; 3],
     /// Katsuragi–Durian constants of the ensemble-mean trajectory.
     pub katsuragi_durian: Option<KatsuragiDurian>,
     /// The deceleration's change between the halves of the window (P9).

@@ -30,6 +30,11 @@ pub(super) fn speed_rows(base: &[&Group]) -> Vec<SpeedRow> {
                 f_star_likelihood_err_mn: g.f_star_errors.likelihood_mn,
                 tail_scale_mn: pen.and_then(|p| p.likelihood).map(|l| l.tail_scale_mn),
                 tail_scale_err_mn: g.f_star_errors.tail_scale_mn,
+                f_star_resamples_failed: [
+                    g.f_star_errors.likelihood_failed,
+                    g.f_star_errors.breakpoint_failed,
+                    g.f_star_errors.inflection_failed,
+                ],
                 katsuragi_durian: katsuragi_durian(g, GRAVITY_M_PER_S2),
                 deceleration: g.deceleration.clone(),
                 deceleration_profile: g.deceleration_profile.clone(),
