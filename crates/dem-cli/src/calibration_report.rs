@@ -58,6 +58,9 @@ pub fn result_lines(r: &CalibrationReport) -> String {
             m.verdict
         );
     }
+    if let Some(n) = &r.posterior_note {
+        let _ = writeln!(s, "  ({n})");
+    }
     if let Some(t) = &r.truth_check {
         let _ = writeln!(
             s,

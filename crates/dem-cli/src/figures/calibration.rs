@@ -133,6 +133,19 @@ fn observed_panel(r: &CalibrationReport, k: usize, j: usize, p: Parameter) -> Pa
             },
         });
     }
+    // the target's band inside the fitted range, however far it is from the points
+    if let Some(d) = r.points.first() {
+        let x = d.values.get(p);
+        panel.curve(
+            "",
+            GREY,
+            CurveStyle::Dots {
+                radius: 0,
+                legend_radius: 0,
+            },
+            vec![(x, t.value - 1.5 * t.sd), (x, t.value + 1.5 * t.sd)],
+        );
+    }
     marks(&mut panel, r, p);
     panel
 }

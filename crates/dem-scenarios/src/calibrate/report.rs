@@ -122,6 +122,9 @@ pub struct CalibrationReport {
     pub plausible_fraction: Option<f64>,
     /// The posterior per varied parameter.
     pub posterior: Vec<Marginal>,
+    /// How to read the posterior when no candidate is plausible (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub posterior_note: Option<String>,
     /// Effective number of candidates the posterior rests on.
     pub effective_candidates: Option<f64>,
     /// The best candidate.
@@ -188,6 +191,7 @@ pub fn report_from(
         surrogates: Vec::new(),
         plausible_fraction: None,
         posterior: Vec::new(),
+        posterior_note: None,
         effective_candidates: None,
         best: None,
         slices: Vec::new(),
@@ -206,6 +210,11 @@ pub fn report_from(
         .collect();
     out.plausible_fraction = Some(e.plausible().len() as f64 / e.candidates.len() as f64);
     out.posterior = e.marginals(&space);
+    if e.plausible().is_empty() {
+        out.posterior_note = Some(
+            "no candidate is plausible: the posterior is the likelihood of a model that misses every target, piled up where the miss is least (often at the ranges' edges); a 'constrained' parameter is one the miss depends on, not one the targets identify".into(),
+        );
+    }
     out.effective_candidates = Some(e.effective_candidates());
     let best = e.best();
     let (implausibility, targets) = predicted(&e, &e.candidates[best]);
@@ -465,6 +474,10 @@ mod tests {
         assert!(best.values.grain_friction > 0.95, "{best:?}");
         assert!(best.targets[0].relative_miss > 0.9, "{best:?}");
         assert_eq!(r.points.len(), 4 + 1, "stops after one sequential round");
+        assert!(
+            r.posterior_note.is_some(),
+            "the posterior is said to be a miss's"
+        );
     }
 
     #[test]
