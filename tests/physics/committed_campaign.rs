@@ -33,6 +33,67 @@ fn the_fast_campaign_is_committed_whole_and_recollects_to_its_summary() {
     recollects("docs/results/reproduction_fast");
 }
 
+/// The paper under the calibration's closest parameter set (issue 29, item 3): mode
+/// `calibrated`, 110 members, every one at the committed `best_parameters.toml`; it
+/// recollects to its summary.
+#[test]
+fn the_calibrated_campaign_is_committed_whole_and_recollects() {
+    let dir = campaign("docs/results/reproduction_calibrated");
+    let plan = dir.load_plan().expect("the committed plan loads");
+    assert_eq!(plan.sizes.mode, "calibrated");
+    assert_eq!(plan.members.len(), 110);
+    let best = dem_scenarios::reproduce::parameter::ParameterValues::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("docs/results/calibration/pc04_alpha/best_parameters.toml"),
+    )
+    .unwrap();
+    assert_eq!(plan.sizes.parameters, Some(best));
+    assert!(plan
+        .members
+        .iter()
+        .all(|m| m.calibration.is_some_and(|t| t.values == best)));
+    recollects("docs/results/reproduction_calibrated");
+}
+
+/// Both committed calibrations (`docs/results/calibration/`) recompute from their members:
+/// `calibration.json` is what the report of the committed plan and members is, field for
+/// field; the synthetic check is recovered and the PC04 target stopped as unreachable.
+#[test]
+fn the_committed_calibrations_recompute_from_their_members() {
+    use dem_scenarios::calibrate::config::CalibrationConfig;
+    use dem_scenarios::calibrate::report::{report, Decision, StopRule};
+    for (name, rule) in [
+        ("synthetic_pc04", StopRule::Budget),
+        ("pc04_alpha", StopRule::Unreachable),
+    ] {
+        let dir = campaign(&format!("docs/results/calibration/{name}"));
+        let config = CalibrationConfig::load(&dir.root.join("calibration.toml")).unwrap();
+        let (plan, results) = committed_members(&dir);
+        let r = report(&config, &plan, &results);
+        let committed: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.root.join("calibration.json")).unwrap(),
+        )
+        .unwrap();
+        assert!(
+            serde_json::to_value(&r).unwrap() == committed,
+            "{name}: calibration.json does not recompute from the members"
+        );
+        assert!(
+            matches!(r.decision, Decision::Stopped { rule: got, .. } if got == rule),
+            "{name}: {:?}",
+            r.decision
+        );
+        let readme = std::fs::read_to_string(dir.root.join("README.md")).unwrap();
+        assert!(
+            dem_cli::calibration_report::readme(&r) == readme,
+            "{name}: README.md no longer regenerates"
+        );
+        if name == "synthetic_pc04" {
+            assert!(r.truth_check.unwrap().recovered);
+        }
+    }
+}
+
 /// The sensitivity campaign (issue 16, item 2): every member committed, and its members
 /// collect to the committed `summary.json` outside `provenance`.
 #[test]

@@ -160,12 +160,7 @@ fn posterior_panel(r: &CalibrationReport, p: Parameter) -> Panel {
     panel.legend_at(SeriesLabelPosition::UpperRight);
     panel.headroom(0.25);
     if let Some(m) = r.posterior.iter().find(|m| m.parameter == p) {
-        panel.title = format!(
-            "posterior of {}: {} (SD ratio {:.2})",
-            p.key(),
-            m.verdict,
-            m.sd_ratio
-        );
+        panel.title = format!("{}: {} (SD ratio {:.2})", p.key(), m.verdict, m.sd_ratio);
         panel.curve(
             "posterior",
             0,

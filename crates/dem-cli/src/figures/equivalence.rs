@@ -180,7 +180,7 @@ fn notes(study: &EquivalenceStudy, candidates: &[&CandidateResult]) -> TextBlock
         ));
     }
     if candidates.iter().any(|c| c.control) {
-        lines.push("controls pair a subset of the reference's members:".into());
+        lines.push("controls are reported, never selected:".into());
         lines.push("  read each on its own, not as a point of a dt trend".into());
     }
     lines.push(format!("margins: {}", study.margins_file));

@@ -16,10 +16,16 @@ use super::panel::{CurveStyle, Disk};
 /// finite values (1 where there are none), so that a few extreme grains do not wash out the
 /// chains.
 pub fn shade_top(forces: impl Iterator<Item = f64>) -> f64 {
+    shade_top_at(forces, 0.99)
+}
+
+/// The `quantile` of the finite forces (N; 1 where there are none): the black end of a
+/// force-chain shade.
+pub fn shade_top_at(forces: impl Iterator<Item = f64>, quantile: f64) -> f64 {
     let mut sorted: Vec<f64> = forces.filter(|f| f.is_finite()).collect();
     sorted.sort_by(f64::total_cmp);
     sorted
-        .get((sorted.len() as f64 * 0.99) as usize)
+        .get(((sorted.len() as f64 * quantile) as usize).min(sorted.len().saturating_sub(1)))
         .copied()
         .unwrap_or(1.0)
         .max(1e-12)

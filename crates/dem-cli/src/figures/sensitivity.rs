@@ -55,7 +55,7 @@ pub fn write_sensitivity_figure(dir: &Path, summary: &SensitivitySummary) -> Res
 /// parameter, and PC04's α.
 fn levels_panel(main: &[&KnobEffect]) -> Panel {
     let mut a = Panel::new(
-        "alpha at 238 cm/s at the two levels of each scale knob (mean ± SE over 20 runs)",
+        "alpha at both levels, 238 cm/s (mean ± SE, 20 runs)",
         "factor on the parameter, log2 (-1: halved, +1: doubled)",
         "alpha = (A/g)/v0 (s/cm)",
     );
@@ -100,19 +100,24 @@ fn levels_panel(main: &[&KnobEffect]) -> Panel {
 /// divider); ± SE over the pairs; the zero line.
 fn paired_change_panel(main: &[&KnobEffect]) -> Panel {
     let mut b = Panel::new(
-        "change of alpha at 238 cm/s: per doubling of the parameter (scale knobs), for the switch (right of the divider); ± SE over the pairs",
+        "change of alpha, 238 cm/s: per doubling | for the switch (± SE)",
         "knob (numbered as in the legend)",
         "change of alpha (%)",
     );
-    b.legend_at(SeriesLabelPosition::LowerLeft);
-    b.headroom(0.15);
+    // the legend in a band above the points
+    b.legend_at(SeriesLabelPosition::UpperLeft);
+    b.headroom(1.1);
     let mut order: Vec<&&KnobEffect> = main.iter().filter(|e| !e.knob.is_switch()).collect();
     let scale_knobs = order.len();
     order.extend(main.iter().filter(|e| e.knob.is_switch()));
     for (i, e) in order.iter().enumerate() {
         let k = colour(e.knob);
         let x = i as f64 + 1.0;
-        b.rules.push(Rule::mark(x, format!("{}", i + 1)));
+        // the axis's ticks number the columns; a label at the rule's top went under the legend
+        b.rules.push(Rule {
+            label: RuleLabel::None,
+            ..Rule::mark(x, "")
+        });
         let (change, se, what) = if e.knob.is_switch() {
             (
                 100.0 * e.alpha_change,
@@ -165,7 +170,7 @@ fn paired_change_panel(main: &[&KnobEffect]) -> Panel {
 /// `knobs`, complete rows only: one unit (% of α) for every knob, its levels in the legend.
 fn speed_change_panel(summary: &SensitivitySummary, knobs: &[Knob]) -> Panel {
     let mut c = Panel::new(
-        "paired change of alpha between the two levels against v0 (± SE over the pairs; complete rows only)",
+        "change of alpha between the levels vs v0 (± SE, complete rows)",
         "v0 (cm/s)",
         "change of alpha (%)",
     );

@@ -323,7 +323,7 @@ impl CalibrationConfig {
         let field = |f: &str| format!("targets[{i}].{f}");
         if !(t.speed_cm_s.is_finite() && (10.0..=2000.0).contains(&t.speed_cm_s)) {
             return Err(ScenarioError::invalid(
-                &field("speed_cm_s"),
+                field("speed_cm_s"),
                 t.speed_cm_s,
                 "10 to 2000 cm/s",
             ));
@@ -331,23 +331,23 @@ impl CalibrationConfig {
         match (self.synthetic.is_some(), t.value, t.sd) {
             (true, None, None) => Ok(()),
             (true, _, _) => Err(ScenarioError::invalid(
-                &field("value"),
+                field("value"),
                 t.value.or(t.sd).unwrap_or(f64::NAN),
                 "none in a synthetic check (the truth ensemble gives value and sd)",
             )),
             (false, Some(v), Some(sd)) if v.is_finite() && sd.is_finite() && sd > 0.0 => Ok(()),
             (false, Some(v), Some(sd)) if !v.is_finite() => Err(ScenarioError::invalid(
-                &field("value"),
+                field("value"),
                 v,
                 format!("a finite number (sd {sd})"),
             )),
             (false, _, Some(sd)) => Err(ScenarioError::invalid(
-                &field("sd"),
+                field("sd"),
                 sd,
                 "a finite number > 0",
             )),
             (false, _, None) => Err(ScenarioError::invalid(
-                &field("sd"),
+                field("sd"),
                 f64::NAN,
                 "a finite number > 0 (required with value)",
             )),
@@ -361,21 +361,21 @@ fn validate_range(p: Parameter, r: &Range) -> Result<(), ScenarioError> {
     let within = |x: f64| x.is_finite() && lo <= x && x <= hi;
     if !within(r.min) {
         return Err(ScenarioError::invalid(
-            &field("min"),
+            field("min"),
             r.min,
             format!("{lo} to {hi}"),
         ));
     }
     if !(within(r.max) && r.max > r.min) {
         return Err(ScenarioError::invalid(
-            &field("max"),
+            field("max"),
             r.max,
             format!("above min ({}) and at most {hi}", r.min),
         ));
     }
     if p.log_scale() && r.min <= 0.0 {
         return Err(ScenarioError::invalid(
-            &field("min"),
+            field("min"),
             r.min,
             "> 0 (searched on a log scale)",
         ));
@@ -383,7 +383,7 @@ fn validate_range(p: Parameter, r: &Range) -> Result<(), ScenarioError> {
     if let Some(step) = r.step {
         if !(step.is_finite() && step > 0.0 && step <= r.max - r.min) {
             return Err(ScenarioError::invalid(
-                &field("step"),
+                field("step"),
                 step,
                 format!("> 0 and at most max − min ({})", r.max - r.min),
             ));
@@ -391,7 +391,7 @@ fn validate_range(p: Parameter, r: &Range) -> Result<(), ScenarioError> {
     }
     if p == Parameter::PreparationFriction && r.step.is_none() {
         return Err(ScenarioError::invalid(
-            &field("step"),
+            field("step"),
             f64::NAN,
             "a grid step (e.g. 0.25): every value of the preparation's friction is a bed of its own",
         ));

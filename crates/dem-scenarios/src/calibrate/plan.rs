@@ -121,16 +121,15 @@ pub fn add_round(
     points: &[ParameterValues],
 ) {
     let seeds: Vec<u64> = (1..=config.seeds).collect();
-    let mut next_point = design_points(plan).len();
-    for &values in points {
+    let first = design_points(plan).len();
+    for (point, &values) in (first..).zip(points) {
         let tag = CalibrationTag {
-            point: Some(next_point),
+            point: Some(point),
             round,
             values,
         };
         let more = ensemble(&plan.sizes, &seeds, tag, plan.members.len());
         plan.members.extend(more);
-        next_point += 1;
     }
 }
 

@@ -154,6 +154,28 @@ fn predicted(e: &Emulation, u: &[f64]) -> (f64, Vec<PredictedTarget>) {
     (e.implausibility_of(&ps), targets)
 }
 
+/// Each surrogate through `at`, one coordinate varied at a time over its range:
+/// [`CalibrationReport::slices`].
+fn slices(e: &Emulation, space: &Space, at: &[f64]) -> Vec<Vec<Vec<[f64; 3]>>> {
+    e.surrogates
+        .iter()
+        .map(|sur| {
+            (0..space.dim())
+                .map(|j| {
+                    (0..SLICE_POINTS)
+                        .map(|k| {
+                            let mut u = at.to_vec();
+                            u[j] = k as f64 / (SLICE_POINTS - 1) as f64;
+                            let p = sur.predict(&u);
+                            [space.value(j, u[j]), p.mean, p.sd()]
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// The calibration's state from `plan` and its finished `results`.
 pub fn report(
     config: &CalibrationConfig,
@@ -218,25 +240,7 @@ pub fn report_from(
     out.effective_candidates = Some(e.effective_candidates());
     let best = e.best();
     let (implausibility, targets) = predicted(&e, &e.candidates[best]);
-    let at = e.candidates[best].clone();
-    out.slices = e
-        .surrogates
-        .iter()
-        .map(|sur| {
-            (0..space.dim())
-                .map(|j| {
-                    (0..SLICE_POINTS)
-                        .map(|k| {
-                            let mut u = at.clone();
-                            u[j] = k as f64 / (SLICE_POINTS - 1) as f64;
-                            let p = sur.predict(&u);
-                            [space.value(j, u[j]), p.mean, p.sd()]
-                        })
-                        .collect()
-                })
-                .collect()
-        })
-        .collect();
+    out.slices = slices(&e, &space, &e.candidates[best]);
     out.best = Some(BestPoint {
         values: space.values(&e.candidates[best]),
         implausibility,

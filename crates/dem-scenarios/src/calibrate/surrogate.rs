@@ -295,7 +295,7 @@ mod tests {
                 y.push(f(u, v));
             }
         }
-        let gp = Surrogate::fit(&x, &y, &vec![1e-8; 25]).unwrap();
+        let gp = Surrogate::fit(&x, &y, &[1e-8; 25]).unwrap();
         for (u, v) in [(0.13, 0.61), (0.5, 0.5), (0.9, 0.07)] {
             let p = gp.predict(&[u, v]);
             assert!((p.mean - f(u, v)).abs() < 0.02, "{u} {v}: {p:?}");
@@ -325,7 +325,7 @@ mod tests {
                 y.push(3.0 * u + noise());
             }
         }
-        let gp = Surrogate::fit(&x, &y, &vec![0.01; 24]).unwrap();
+        let gp = Surrogate::fit(&x, &y, &[0.01; 24]).unwrap();
         let p = gp.predict(&[0.45, 0.3]);
         assert!((p.mean - 1.35).abs() < 0.1, "{p:?}");
         assert!(p.sd() < 0.1, "{p:?}");

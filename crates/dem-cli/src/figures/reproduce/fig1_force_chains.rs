@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::figures::canvas::Drawing;
-use crate::figures::force_chains::{draw_colour_bar, shade_top, Extent, Grains};
+use crate::figures::force_chains::{draw_colour_bar, shade_top_at, Extent, Grains};
 use crate::figures::panel::{
     Axes, AxisRange, Bounds, Curve, Grid, Mesh, Panel, PanelFrame, Scale, TickFormat,
 };
@@ -20,8 +20,11 @@ pub struct ForceChainsFigure<'a> {
     pub bed_width_m: f64,
 }
 
+/// The quantile of the summed forces (over all panels) that the grey scale shades black: high,
+/// so that the impact's chains stand out of the weight-bearing bulk.
+const SHADE_QUANTILE: f64 = 0.999;
 /// Decades of force the grey scale spans below its top (log scale).
-const SHADE_DECADES: f64 = 2.0;
+const SHADE_DECADES: f64 = 1.0;
 /// The height every panel shows at least, m (so that campaigns' figures lie side by side).
 const SHOWN_HEIGHT_M: f64 = 0.45;
 
@@ -116,12 +119,13 @@ impl Drawing for ForceChainsFigure<'_> {
     {
         root.fill(&WHITE)?;
         let (head, body) = root.split_vertically(36);
-        // one grey scale for every panel: the 99th percentile of the summed force over all of
-        // them, so that the shades compare across times
-        let top = shade_top(
+        // one grey scale for every panel, black from the 99.9th percentile of the summed force
+        // over all of them, so that the shades compare across times
+        let top = shade_top_at(
             self.pictures
                 .iter()
                 .flat_map(|p| p.force_sum_n.iter().copied()),
+            SHADE_QUANTILE,
         );
         // the colour bar: a strip on the right
         let (body, bar) = body.split_horizontally(body.dim_in_pixel().0.saturating_sub(110));
@@ -141,7 +145,7 @@ impl Drawing for ForceChainsFigure<'_> {
         });
         head.draw_text(
             &format!(
-                "Fig. 1: force chains at 238 cm/s; shown: {:.0} cm of the {:.0} cm wide bed around the impact point, full height; grey: summed normal force on a grain, one log scale of two decades for all panels (bar); red: projectile",
+                "Fig. 1: force chains at 238 cm/s; shown: {:.0} cm of the {:.0} cm wide bed around the impact point, full height; grey: summed normal force on a grain, one log scale of a decade for all panels (bar); red: projectile",
                 100.0 * shown_width,
                 100.0 * self.bed_width_m
             ),

@@ -64,7 +64,7 @@ fn finish_trajectory_panel(p: &mut Panel) {
 /// z(t) of every speed, with the parabola on the window.
 fn depth_panel(base: &[&Group]) -> Panel {
     let mut z = Panel::new(
-        "depth z(t), ensemble means; black dashed: parabola on the fit window (residuals: Fig. 7)",
+        "depth z(t); dashed: window parabola (residuals: Fig. 7)",
         "t (s)",
         "z (cm)",
     );
@@ -90,7 +90,7 @@ fn depth_panel(base: &[&Group]) -> Panel {
 /// v(t) of every speed, offset as in PC04, with the line on the window.
 fn speed_panel(base: &[&Group]) -> Panel {
     let mut v = Panel::new(
-        "speed v(t) + offset (40 cm/s per faster speed; PC04: 30 below 363); black dashed: line on the window",
+        "v(t) + 40 cm/s per faster speed; dashed: window line",
         "t (s)",
         "v + offset (cm/s)",
     );
@@ -133,7 +133,7 @@ fn speed_column(
 /// A/g against v₀ (both readings, ± SE), the lines through them, and PC04's α.
 fn deceleration_panel(summary: &ReproduceSummary) -> Panel {
     let mut a = Panel::new(
-        "A/g vs v0 (mean ± SE; a bar shorter than its marker is hidden; whole stop 3 cm/s right)",
+        "A/g vs v0 (mean ± SE; whole stop 3 cm/s right)",
         "v0 (cm/s)",
         "A/g",
     );
@@ -141,7 +141,7 @@ fn deceleration_panel(summary: &ReproduceSummary) -> Panel {
     a.legend_at(SeriesLabelPosition::UpperLeft);
     let (pts, err) = speed_column(summary, |s| (s.accel_over_g.mean, s.accel_over_g.sem()));
     a.curve(
-        "ours, parabola on the window",
+        "ours, parabola on the window (a bar shorter than its marker is hidden)",
         0,
         CurveStyle::ErrorBars(err),
         pts,

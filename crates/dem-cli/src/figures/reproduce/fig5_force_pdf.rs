@@ -123,8 +123,9 @@ fn f_star_panel(summary: &ReproduceSummary) -> Panel {
         "v0 (cm/s)",
         "F* (mN)",
     );
-    // F* rises to the right: the lower right is free, the note takes the upper left
-    s.legend_at(SeriesLabelPosition::LowerRight);
+    // the legend in the headroom above the points (upper right), the note in the upper left:
+    // the lower right holds the inflection points and PC04's line
+    s.legend_at(SeriesLabelPosition::UpperRight);
     for (name, colour, read) in READINGS {
         add_reading(&mut s, summary, name, colour, read);
     }
