@@ -91,19 +91,7 @@ impl LawSpec {
 
     /// Reads and parses a law file (at most [`MAX_LAW_FILE_BYTES`]).
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        use std::io::Read;
-        let file = std::fs::File::open(path).map_err(|e| ScenarioError::io(path, e))?;
-        let mut text = String::new();
-        file.take(MAX_LAW_FILE_BYTES + 1)
-            .read_to_string(&mut text)
-            .map_err(|e| ScenarioError::io(path, e))?;
-        if text.len() as u64 > MAX_LAW_FILE_BYTES {
-            return Err(ScenarioError::invalid(
-                "law file size",
-                text.len() as f64,
-                format!("at most {MAX_LAW_FILE_BYTES} bytes"),
-            ));
-        }
+        let text = crate::text_file::read_bounded(path, MAX_LAW_FILE_BYTES, "law file")?;
         Self::from_toml(&text, &path.display().to_string())
     }
 

@@ -31,6 +31,7 @@ pub mod serde_nan;
 pub mod speed_accuracy;
 pub mod stats;
 pub mod step_preset;
+pub mod text_file;
 
 pub use error::ScenarioError;
 pub mod analysis;

@@ -49,15 +49,7 @@ const CONFIG_COPY: &str = "calibration.toml";
 /// Runs the command.
 pub fn run(a: CalibrateArgs) -> Result<()> {
     let config = CalibrationConfig::load(&a.file)?;
-    let jobs = a.jobs.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        |j| j as usize,
-    );
-    if jobs == 1 {
-        a.threads.install()?;
-    } else if a.threads.threads.is_some() {
-        bail!("--threads sets the threads of a member run in this process: with --jobs {jobs} every member runs on one thread of its own process; use --jobs 1 --threads T, or drop --threads");
-    }
+    let jobs = super::reproduce::local::jobs_and_threads(a.jobs, &a.threads)?;
     dem_scenarios::files::create_folder(&a.out)?;
     let dir = CampaignDir::new(&a.out);
     let mut plan = open(&a.out, &a.file, &config)?;

@@ -85,32 +85,28 @@ impl Grains<'_> {
     /// Each grain's disk at `px_per_m` pixels per metre (at least 1 px), shaded with black
     /// from `top` on (N).
     pub fn disks(&self, top: f64, px_per_m: f64) -> Vec<Disk> {
-        (0..self.x.len())
-            .map(|i| Disk {
-                radius_px: ((self.radius[i] * px_per_m) as i32).max(1),
-                fill: if Some(i) == self.highlight {
-                    RED
-                } else {
-                    let s = (255.0 * (1.0 - (self.force[i] / top).clamp(0.0, 1.0))) as u8;
-                    RGBColor(s, s, s)
-                },
-            })
-            .collect()
+        self.shaded(px_per_m, |f| (f / top).clamp(0.0, 1.0))
     }
 
     /// Each grain's disk shaded on a log scale: white up to `top` / 10^`decades`, black from
     /// `top` on (N), log10 of the force in between (a Fig. 1 panel: a linear scale clipped at
     /// the 99th percentile turned the impact's bulk black).
     pub fn disks_log(&self, top: f64, decades: f64, px_per_m: f64) -> Vec<Disk> {
+        self.shaded(px_per_m, |f| {
+            ((f.max(1e-300) / top).log10() / decades + 1.0).clamp(0.0, 1.0)
+        })
+    }
+
+    /// Each grain's disk at `px_per_m` pixels per metre (at least 1 px), grey by `shade` of
+    /// its force (0 white, 1 black); the highlighted grain red.
+    fn shaded(&self, px_per_m: f64, shade: impl Fn(f64) -> f64) -> Vec<Disk> {
         (0..self.x.len())
             .map(|i| Disk {
                 radius_px: ((self.radius[i] * px_per_m) as i32).max(1),
                 fill: if Some(i) == self.highlight {
                     RED
                 } else {
-                    let f = self.force[i].max(1e-300);
-                    let shade = ((f / top).log10() / decades + 1.0).clamp(0.0, 1.0);
-                    let s = (255.0 * (1.0 - shade)) as u8;
+                    let s = (255.0 * (1.0 - shade(self.force[i]))) as u8;
                     RGBColor(s, s, s)
                 },
             })

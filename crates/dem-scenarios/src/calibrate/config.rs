@@ -189,19 +189,8 @@ impl CalibrationConfig {
 
     /// Reads a calibration file (at most [`MAX_CALIBRATION_FILE_BYTES`]).
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        use std::io::Read;
-        let file = std::fs::File::open(path).map_err(|e| ScenarioError::io(path, e))?;
-        let mut text = String::new();
-        file.take(MAX_CALIBRATION_FILE_BYTES + 1)
-            .read_to_string(&mut text)
-            .map_err(|e| ScenarioError::io(path, e))?;
-        if text.len() as u64 > MAX_CALIBRATION_FILE_BYTES {
-            return Err(ScenarioError::invalid(
-                "calibration file size",
-                text.len() as f64,
-                format!("at most {MAX_CALIBRATION_FILE_BYTES} bytes"),
-            ));
-        }
+        let text =
+            crate::text_file::read_bounded(path, MAX_CALIBRATION_FILE_BYTES, "calibration file")?;
         Self::from_toml(&text, &path.display().to_string())
     }
 

@@ -175,14 +175,9 @@ impl ParameterValues {
         Ok(v)
     }
 
-    /// Reads a parameter file (at most 64 kB).
+    /// Reads a parameter file (at most 64 kB: a longer one is refused by its size).
     pub fn load(path: &std::path::Path) -> Result<Self, ScenarioError> {
-        use std::io::Read;
-        let file = std::fs::File::open(path).map_err(|e| ScenarioError::io(path, e))?;
-        let mut text = String::new();
-        file.take(1 << 16)
-            .read_to_string(&mut text)
-            .map_err(|e| ScenarioError::io(path, e))?;
+        let text = crate::text_file::read_bounded(path, 1 << 16, "parameter file")?;
         Self::from_toml(&text, &path.display().to_string())
     }
 

@@ -19,16 +19,27 @@ pub(super) fn run(c: CampaignArgs) -> Result<()> {
     let out = c
         .out
         .ok_or_else(|| anyhow!("--out DIR is required (the campaign folder)"))?;
-    let jobs = c.jobs.map_or_else(
+    let jobs = jobs_and_threads(c.jobs, &c.threads)?;
+    local(&out, c.quick, c.step, jobs, c.members.as_deref())
+}
+
+/// The members run side by side (`--jobs`, default the cores); with one job, this process's
+/// pool gets `--threads`, which more jobs refuse (each member then runs on one thread of its
+/// own process).
+pub(crate) fn jobs_and_threads(
+    jobs: Option<u32>,
+    threads: &crate::args::ThreadArgs,
+) -> Result<usize> {
+    let jobs = jobs.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         |j| j as usize,
     );
     if jobs == 1 {
-        c.threads.install()?;
-    } else if c.threads.threads.is_some() {
+        threads.install()?;
+    } else if threads.threads.is_some() {
         bail!("--threads sets the threads of a member run in this process: with --jobs {jobs} every member runs on one thread of its own process; use --jobs 1 --threads T, or drop --threads");
     }
-    local(&out, c.quick, c.step, jobs, c.members.as_deref())
+    Ok(jobs)
 }
 
 /// All three steps on this machine, with a progress bar and ETA over the campaign.

@@ -13,7 +13,7 @@
 mod args;
 mod bed_lock;
 mod collect;
-mod local;
+pub(crate) mod local;
 mod member;
 mod plan;
 pub(crate) mod pool;
