@@ -13,12 +13,11 @@ use dem_scenarios::calibrate::config::CalibrationConfig;
 use dem_scenarios::calibrate::design::Space;
 use dem_scenarios::calibrate::plan::{add_round, design_points, start, MODE};
 use dem_scenarios::calibrate::report::{report, CalibrationReport, Decision};
-use dem_scenarios::reproduce::member::{ensure_member, write_atomic, CampaignDir};
+use dem_scenarios::reproduce::member::{write_atomic, CampaignDir};
 use dem_scenarios::reproduce::plan::{Member, Plan};
 use dem_scenarios::reproduce::result::MemberResult;
 
 use crate::args::ThreadArgs;
-use crate::progress::{campaign_bar, Bar};
 
 /// `dem calibrate`'s arguments.
 #[derive(Debug, clap::Args)]
@@ -176,36 +175,15 @@ fn run_members(
     missing: &[&Member],
     jobs: usize,
 ) -> Result<Vec<String>> {
+    use super::reproduce::local::{interrupted, run_in_process};
     if jobs > 1 {
         let outcome = super::reproduce::pool::run_members(out, missing, jobs)?;
         if outcome.interrupted {
-            bail!(
-                "interrupted: finished members are kept in {}; rerun the same command to resume",
-                dir.members().display()
-            );
+            return Err(interrupted(dir));
         }
         return Ok(outcome.failed.into_iter().map(|(id, _)| id).collect());
     }
-    let bar = campaign_bar(missing.len(), 0);
-    let mut sink = Bar::new(true);
-    let mut failed = Vec::new();
-    for &m in missing {
-        bar.set_message(m.id.clone());
-        match ensure_member(dir, m, &mut sink) {
-            Ok(_) => {}
-            Err(dem_scenarios::ScenarioError::Interrupted { .. }) => {
-                bar.abandon();
-                bail!("interrupted: finished members are kept in {}; rerun the same command to resume", dir.members().display());
-            }
-            Err(e) => {
-                bar.println(format!("member {} failed: {e}", m.id));
-                failed.push(m.id.clone());
-            }
-        }
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    Ok(failed)
+    run_in_process(dir, missing, 0).ok_or_else(|| interrupted(dir))
 }
 
 /// `calibration.json`, the figure and `README.md`.

@@ -112,7 +112,27 @@ fn run_sequential(
     chosen: &[&Member],
     run: &RunRecorder,
 ) -> Result<()> {
-    let bar = campaign_bar(chosen.len(), run.finished_before());
+    let Some(failed) = run_in_process(dir, chosen, run.finished_before()) else {
+        run.append(true)?;
+        return Err(interrupted(dir));
+    };
+    run.append(!failed.is_empty())?;
+    collect(out, &[run.command().to_string()])?;
+    if !failed.is_empty() {
+        bail!("{} member(s) failed: {}", failed.len(), failed.join(", "));
+    }
+    Ok(())
+}
+
+/// Runs `chosen` one after the other in this process under one progress bar (counting
+/// `finished_before` as done); returns the ids that failed, or `None` when a signal stopped
+/// the run (finished members are kept).
+pub(crate) fn run_in_process(
+    dir: &CampaignDir,
+    chosen: &[&Member],
+    finished_before: usize,
+) -> Option<Vec<String>> {
+    let bar = campaign_bar(chosen.len(), finished_before);
     let mut sink = Bar::new(true);
     let mut failed = Vec::new();
     for &m in chosen {
@@ -121,8 +141,7 @@ fn run_sequential(
             Ok(_) => {}
             Err(dem_scenarios::ScenarioError::Interrupted { .. }) => {
                 bar.abandon();
-                run.append(true)?;
-                return Err(interrupted(dir));
+                return None;
             }
             Err(e) => {
                 bar.println(format!("member {} failed: {e}", m.id));
@@ -132,16 +151,11 @@ fn run_sequential(
         bar.inc(1);
     }
     bar.finish_and_clear();
-    run.append(!failed.is_empty())?;
-    collect(out, &[run.command().to_string()])?;
-    if !failed.is_empty() {
-        bail!("{} member(s) failed: {}", failed.len(), failed.join(", "));
-    }
-    Ok(())
+    Some(failed)
 }
 
 /// The error of a campaign stopped by a signal.
-fn interrupted(dir: &CampaignDir) -> anyhow::Error {
+pub(crate) fn interrupted(dir: &CampaignDir) -> anyhow::Error {
     anyhow!(
         "interrupted: finished members are kept in {}; rerun the same command to resume",
         dir.members().display()
