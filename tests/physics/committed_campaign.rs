@@ -1,6 +1,7 @@
 //! The committed campaigns — the 1 µs reference (`docs/results/reproduction/`), the fast
-//! one at full strength (`docs/results/reproduction_fast/`) and the sensitivity study
-//! (`docs/results/sensitivity/`) — are re-derivable from a clone:
+//! one at full strength (`docs/results/reproduction_fast/`), the sensitivity study
+//! (`docs/results/sensitivity/`) and the factorial map (`docs/results/factorial/`) — are
+//! re-derivable from a clone:
 //! every member the plan names is there (the figure run compressed), and collecting them
 //! gives the committed `summary.json` outside `provenance`, bit for bit, and the committed
 //! `README.md` (with the committed provenance), line for line.
@@ -145,6 +146,49 @@ fn the_sensitivity_campaign_is_committed_whole_and_recollects() {
     assert!(
         readme == committed_readme,
         "docs/results/sensitivity/README.md no longer regenerates"
+    );
+}
+
+/// The factorial map (issue 29, item 4): every member committed, each cell the design's
+/// (the half fraction I = -ABCD and its centre points, at 112, 238 and 400 cm/s, 8 runs
+/// each), and its members collect to the committed `summary.json` outside `provenance` and
+/// to the committed README (with the committed provenance).
+#[test]
+fn the_factorial_map_is_committed_whole_and_recollects() {
+    use dem_scenarios::reproduce::factorial::{FactorialCell, MODE};
+    use dem_scenarios::reproduce::factorial_summary::{summarize_factorial, FactorialSummary};
+    let dir = campaign("docs/results/factorial");
+    let (plan, results) = committed_members(&dir);
+    assert_eq!(plan.sizes.mode, MODE);
+    assert_eq!(
+        results.len(),
+        plan.members.len(),
+        "every member is committed"
+    );
+    let mut summary = summarize_factorial(&plan, &results, Provenance::default());
+    let design: Vec<FactorialCell> = summary.cells.iter().map(|c| c.cell).take(10).collect();
+    assert_eq!(design, FactorialCell::design());
+    for c in &summary.cells[..10] {
+        assert_eq!(c.speeds.len(), 3, "{}", c.name);
+        assert!(c.speeds.iter().all(|s| s.runs == 8), "{}", c.name);
+        // the heights the cells were counted for are the heights they settled at (±2 d1)
+        assert!(
+            (c.height_d1.mean - c.cell.height_d1).abs() < 2.0,
+            "{}: {} d1 for {}",
+            c.name,
+            c.height_d1.mean,
+            c.cell.height_d1
+        );
+    }
+    assert_is_the_committed_summary(&dir, serde_json::to_value(&summary).unwrap());
+    let text = std::fs::read_to_string(dir.root.join("summary.json")).unwrap();
+    let committed: FactorialSummary = serde_json::from_str(&text).unwrap();
+    summary.provenance = committed.provenance;
+    let readme = dem_cli::factorial_report::readme(&summary, "fig_factorial");
+    let committed_readme = std::fs::read_to_string(dir.root.join("README.md")).unwrap();
+    assert!(
+        readme == committed_readme,
+        "docs/results/factorial/README.md no longer regenerates"
     );
 }
 

@@ -136,6 +136,7 @@ fn every_committed_plan_is_what_plan_new_makes_of_its_sizes() {
         "docs/results/reproduction_fast",
         "docs/results/sensitivity",
         "docs/results/reproduction_calibrated",
+        "docs/results/factorial",
     ];
     for folder in folders.iter().chain(COARSE_DT.iter()) {
         let dir = CampaignDir::new(&repo(folder));

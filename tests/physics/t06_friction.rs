@@ -150,3 +150,46 @@ fn t6_applied_tangential_force_matches_the_slip() {
         assert!(f_t * v_t < 0.0, "the applied force opposes the slip");
     }
 }
+
+/// A disk launched sliding (v₀, no spin) on a floor rolls at v₀ / (1 + I/(m R²)): friction
+/// acts at the contact point, so the angular momentum about it, m v R + I ω, is conserved
+/// while the slip is arrested. The solid disk (I = ½ m R²: 2/3 v₀), a ring (I = m R²: ½ v₀)
+/// and a disk with its mass towards the centre (I = ¼ m R²: 4/5 v₀), at the same mass, set by
+/// `Particles::set_inertia` (the factorial map's grain-inertia arms).
+#[test]
+fn t6_a_sliding_disk_rolls_at_the_speed_its_moment_of_inertia_gives() {
+    let law = Pc04Law::paper();
+    let (m, r) = (SMALL.mass, SMALL.radius);
+    let v0 = 0.5;
+    for shape in [0.25, 0.5, 1.0] {
+        let mut p = Particles::new();
+        let mut a = ParticleSpec::at_rest(Vector2::new(0.0, r - m * 9.81 / law.stiffness), r, m, 0);
+        a.velocity = Vector2::new(v0, 0.0);
+        p.push(a).unwrap();
+        p.set_inertia(0, shape * m * r * r).unwrap();
+        let mut w = World::new(p, vec![Wall::floor(0.0)], law, SimParams::default()).unwrap();
+        // Coulomb sliding at mu g = 2.7 m/s^2 lasts at most 0.1 s for these shapes
+        for _ in 0..150_000 {
+            w.step().unwrap();
+        }
+        let p = w.particles();
+        let expected = v0 / (1.0 + shape);
+        assert!(
+            (p.vx[0] / expected - 1.0).abs() < 2e-3,
+            "I = {shape} m R^2: rolls at {} m/s, expected {expected}",
+            p.vx[0]
+        );
+        let slip = p.vx[0] + p.omega[0] * r;
+        assert!(slip.abs() < 1e-4 * v0, "I = {shape} m R^2: slip {slip} m/s");
+        assert_eq!(p.inertia[0], shape * m * r * r, "the inertia stays set");
+    }
+    // an inertia that is not a positive finite number is refused by name
+    let mut p = Particles::new();
+    p.push(ParticleSpec::at_rest(Vector2::zeros(), r, m, 0))
+        .unwrap();
+    for bad in [0.0, -1e-9, f64::NAN, f64::INFINITY] {
+        let e = p.set_inertia(0, bad).unwrap_err();
+        assert!(e.to_string().contains("particle.inertia"), "{e}");
+    }
+    assert!(p.set_inertia(1, 1e-9).is_err(), "an index past the store");
+}

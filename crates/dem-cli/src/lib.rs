@@ -20,10 +20,12 @@
 pub mod args;
 pub mod bed_equivalence_report;
 pub mod calibration_report;
+pub mod campaign_header;
 pub mod commands;
 pub mod difference_kind;
 pub mod drop_figures;
 pub mod equivalence_report;
+pub mod factorial_report;
 pub mod figures;
 pub mod machine;
 pub mod member_pool;

@@ -55,20 +55,10 @@ pub fn readme(s: &SensitivitySummary, figure: &str) -> String {
     let p = &s.provenance;
     let _ = writeln!(
         t,
-        "# What moves alpha: the sensitivity campaign (issue 16, item 2)\n\n{} of {} members done{}. Made by: `{}`. Wall time: {:.0} s over {} local run(s) on {} ({}); the drops alone {:.0} s summed over their processes.\n",
-        s.members_done,
-        s.members_planned,
-        if s.missing.is_empty() {
-            String::new()
-        } else {
-            format!(" ({} missing, listed in summary.json)", s.missing.len())
-        },
+        "# What moves alpha: the sensitivity campaign (issue 16, item 2)\n\n{}. Made by: `{}`. {}\n",
+        crate::campaign_header::members_done(s.members_done, s.members_planned, s.missing.len()),
         p.commands.join("`, `"),
-        p.runs_wall_time_s,
-        p.runs.len(),
-        p.machine,
-        p.cpu_model,
-        p.members_wall_time_s,
+        crate::campaign_header::wall_time(p),
     );
     let _ = writeln!(
         t,

@@ -74,7 +74,8 @@ pub struct Particles {
     pub mass: Vec<f64>,
     /// 1 / mass, 1/kg.
     pub inv_mass: Vec<f64>,
-    /// Moment of inertia, kg m² (solid disk: ½ m R²).
+    /// Moment of inertia, kg m² (a solid disk's ½ m R² unless set by
+    /// [`Particles::set_inertia`]).
     pub inertia: Vec<f64>,
     /// 1 / inertia, 1/(kg m²).
     pub inv_inertia: Vec<f64>,
@@ -163,8 +164,9 @@ impl Particles {
 
     /// Checks a store that did not come through [`Particles::push`] (a snapshot, a CSV, a
     /// hand-filled store): every column has one entry per particle, every value is finite,
-    /// radius and mass are > 0 (or the particle is fixed with mass > 0), and the derived
-    /// columns (1/m, I, 1/I) match the mass and radius. Errors name the particle and field.
+    /// radius and mass are > 0 (or the particle is fixed with mass > 0), 1/m matches the mass,
+    /// I is positive (a solid disk's ½ m R² unless set otherwise, [`Particles::set_inertia`])
+    /// and 1/I matches it. Errors name the particle and field.
     pub fn validate(&self) -> Result<(), DemError> {
         let n = self.x.len();
         let lens = [
@@ -222,10 +224,14 @@ impl Particles {
                     return err(field, v, "finite");
                 }
             }
-            let inertia = solid_disk_inertia(self.mass[i], self.radius[i]);
+            // I is the solid disk's unless set otherwise ([`Particles::set_inertia`]): any
+            // normal positive number, with its inverse beside it
+            let inertia = self.inertia[i];
+            if !(inertia.is_normal() && inertia > 0.0 && (1.0 / inertia).is_normal()) {
+                return err("inertia", inertia, "finite and > 0, with a finite inverse");
+            }
             let derived = [
                 ("inv_mass", self.inv_mass[i], 1.0 / self.mass[i]),
-                ("inertia", self.inertia[i], inertia),
                 ("inv_inertia", self.inv_inertia[i], 1.0 / inertia),
             ];
             for (field, v, expected) in derived {
@@ -234,6 +240,29 @@ impl Particles {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Sets particle `i`'s moment of inertia, kg m², and its inverse: another mass
+    /// distribution at the same mass and radius (m R² for a ring, the most a disk of radius R
+    /// can have; ½ m R² is the solid disk [`Particles::push`] gives).
+    pub fn set_inertia(&mut self, i: usize, inertia: f64) -> Result<(), DemError> {
+        if i >= self.len() {
+            return Err(DemError::InvalidParameter {
+                field: "particle index",
+                value: i as f64,
+                allowed: "below the number of particles",
+            });
+        }
+        if !(inertia.is_normal() && inertia > 0.0 && (1.0 / inertia).is_normal()) {
+            return Err(DemError::InvalidParameter {
+                field: "particle.inertia",
+                value: inertia,
+                allowed: "finite and > 0, with a finite inverse",
+            });
+        }
+        self.inertia[i] = inertia;
+        self.inv_inertia[i] = 1.0 / inertia;
         Ok(())
     }
 

@@ -104,6 +104,10 @@ impl<L: ContactLaw + Default> Default for BedConfig<L> {
     }
 }
 
+/// Bulk area fraction a bed of the spec's preparation settles at (0.840 measured), the
+/// fraction [`BedConfig::scaled`] counts its grains for.
+pub const DENSE_FILL_FRACTION: f64 = 0.84;
+
 impl BedConfig<Pc04Law> {
     /// PC04's bed: 12 600 + 2 400 grains, W = 225 d₁, with `seed`.
     pub fn pc04(seed: u64) -> Self {
@@ -137,12 +141,19 @@ impl BedConfig<Pc04Law> {
     /// A smaller bed with the same composition (84 % small by number) and grain sizes:
     /// `width_d1` small diameters wide, about `height_d1` small diameters high at φ ≈ 0.84.
     pub fn scaled(seed: u64, width_d1: f64, height_d1: f64) -> Self {
+        Self::scaled_at(seed, width_d1, height_d1, DENSE_FILL_FRACTION)
+    }
+
+    /// [`Self::scaled`] for a bed expected to settle at the bulk area fraction `phi`: the
+    /// number of grains that fills `width_d1` × `height_d1` at `phi` (a looser preparation
+    /// needs fewer grains for the same height).
+    pub fn scaled_at(seed: u64, width_d1: f64, height_d1: f64, phi: f64) -> Self {
         let base = Self::pc04(seed);
         let d1 = base.small.diameter;
         let mean_area = 0.84 * std::f64::consts::PI / 4.0 * d1 * d1
             + 0.16 * std::f64::consts::PI / 4.0 * base.large.diameter * base.large.diameter;
         // saturating: an absurd size becomes a huge count that `validate` refuses with the cap
-        let n = (0.84 * width_d1 * height_d1 * d1 * d1 / mean_area)
+        let n = (phi * width_d1 * height_d1 * d1 * d1 / mean_area)
             .round()
             .clamp(0.0, (usize::MAX / 4) as f64) as usize;
         let n_large = (0.16 * n as f64).round() as usize;

@@ -10,6 +10,7 @@ pub mod calibration;
 pub mod canvas;
 pub mod drop;
 pub mod equivalence;
+pub mod factorial;
 pub mod force_chains;
 pub mod panel;
 pub mod reproduce;

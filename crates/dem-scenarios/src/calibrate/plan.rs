@@ -3,13 +3,10 @@
 //! members of a campaign plan (`plan.json`), so that `dem reproduce member`, the local pool and
 //! Slurm arrays run them as they run any campaign's.
 
-use dem_core::law::NormalDamping;
-
 use crate::calibrate::config::{CalibrationConfig, SceneKind};
 use crate::reproduce::bed_spec::BedSpec;
 use crate::reproduce::parameter::{CalibrationTag, ParameterValues};
 use crate::reproduce::plan::{offsets, Member, Plan, PlanSizes};
-use crate::reproduce::variant::Variant;
 use crate::step_preset::FAST;
 
 pub use crate::reproduce::parameter::MODE;
@@ -57,37 +54,16 @@ fn ensemble(
         for &seed in seeds {
             for &x in &offsets {
                 let index = first_index + out.len();
-                let bed = tag.values.bed(BedSpec {
+                let bed = tag.values.bed(BedSpec::spec(
                     seed,
-                    width_d1: sizes.width_d1,
-                    height_d1: sizes.height_d1,
-                    settle_tangential_spring: 0.0,
-                    settle_friction: None,
-                    relax_under_settle_law: false,
-                    preset: sizes.bed_preset.clone(),
-                });
+                    sizes.width_d1,
+                    sizes.height_d1,
+                    sizes.bed_preset.clone(),
+                ));
                 let who = tag.point.map_or("truth".into(), |p| format!("p{p:03}"));
                 out.push(Member {
-                    index,
-                    id: format!(
-                        "{index:04}_{who}_v{:.0}_{}_x{:+.0}mm",
-                        v0 * 100.0,
-                        bed.key(),
-                        x * 1e3
-                    ),
-                    variant: Variant::Baseline,
-                    v0_m_per_s: v0,
-                    bed,
-                    impact_offset_m: x,
-                    dt_s: sizes.dt_s,
-                    integrator: sizes.integrator,
-                    preset: sizes.preset.clone(),
-                    duration_s: sizes.duration_s,
-                    normal_damping: NormalDamping::Loading,
-                    figure_run: false,
-                    change: None,
-                    law: None,
                     calibration: Some(tag),
+                    ..Member::planned(sizes, index, &who, v0, bed, x)
                 });
             }
         }

@@ -28,14 +28,41 @@ pub struct BedSpec {
     /// spec's preparation (collapse and drag at 5 µs, relaxation at 1 µs, half-step).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub preset: Option<PresetRecord>,
+    /// Bulk area fraction a scaled bed's grains are counted for
+    /// ([`BedConfig::scaled_at`]); `None`: the dense 0.84 ([`BedConfig::scaled`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fill_fraction: Option<f64>,
 }
 
 impl BedSpec {
+    /// The spec's preparation of `seed` in a box `width_d1` wide, `height_d1` high (`None`:
+    /// PC04's N), at the bed preset `preset`.
+    pub fn spec(
+        seed: u64,
+        width_d1: f64,
+        height_d1: Option<f64>,
+        preset: Option<PresetRecord>,
+    ) -> Self {
+        Self {
+            seed,
+            width_d1,
+            height_d1,
+            settle_tangential_spring: 0.0,
+            settle_friction: None,
+            relax_under_settle_law: false,
+            preset,
+            fill_fraction: None,
+        }
+    }
+
     /// The bed's preparation.
     pub fn config(&self) -> BedConfig {
         let base = match self.height_d1 {
             None => BedConfig::pc04(self.seed),
-            Some(h) => BedConfig::scaled(self.seed, self.width_d1, h),
+            Some(h) => match self.fill_fraction {
+                Some(phi) => BedConfig::scaled_at(self.seed, self.width_d1, h, phi),
+                None => BedConfig::scaled(self.seed, self.width_d1, h),
+            },
         };
         let config = BedConfig {
             settle_tangential_stiffness_ratio: self.settle_tangential_spring,
@@ -72,6 +99,9 @@ impl BedSpec {
         }
         if self.relax_under_settle_law {
             spring.push_str("_relaxed");
+        }
+        if let Some(phi) = self.fill_fraction {
+            spring.push_str(&format!("_fill{phi:.3}"));
         }
         match self.height_d1 {
             None => format!("pc04{spring}_seed{}", self.seed),

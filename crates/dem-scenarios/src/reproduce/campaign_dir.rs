@@ -141,8 +141,8 @@ impl CampaignDir {
 /// The plan's members are what its mode plans: every id a file name (it is joined to
 /// `members/`: no `..`, no separator, no absolute path, see
 /// [`crate::files::check_file_name`]) and no id twice, `members[i].index == i`, the mode one
-/// of the six, the sensitivity study's members (and only its) changing the model, and the
-/// calibration's and a calibrated set's (and only theirs) carrying a parameter set.
+/// of the seven, the sensitivity study's members (and only its) changing the model, and the
+/// calibration's and a calibrated set's (and only theirs) carrying a parameter set, the factorial map's (and only its) a cell.
 fn check_members(plan: &Plan) -> Result<(), String> {
     use crate::reproduce::plan::{FULL_MODE, QUICK_MODE, STRENGTH_MODE};
     let again = "make the plan again with `dem reproduce plan`";
@@ -154,6 +154,7 @@ fn check_members(plan: &Plan) -> Result<(), String> {
         crate::reproduce::knob::MODE,
         crate::reproduce::parameter::MODE,
         crate::reproduce::parameter::CALIBRATED_MODE,
+        crate::reproduce::factorial::MODE,
     ];
     if !modes.contains(&mode) {
         return Err(format!(
@@ -164,6 +165,7 @@ fn check_members(plan: &Plan) -> Result<(), String> {
     let sensitivity = mode == crate::reproduce::knob::MODE;
     let calibration = mode == crate::reproduce::parameter::MODE
         || mode == crate::reproduce::parameter::CALIBRATED_MODE;
+    let factorial = mode == crate::reproduce::factorial::MODE;
     let mut ids = std::collections::HashMap::new();
     for (k, m) in plan.members.iter().enumerate() {
         crate::files::check_file_name(&m.id).map_err(|why| {
@@ -192,6 +194,17 @@ fn check_members(plan: &Plan) -> Result<(), String> {
                     "does not change"
                 } else {
                     "changes"
+                }
+            ));
+        }
+        if m.cell.is_some() != factorial {
+            return Err(format!(
+                "members[{k}] ({}) {} but sizes.mode is {mode:?} ({again})",
+                m.id,
+                if factorial {
+                    "has no factorial cell"
+                } else {
+                    "is a factorial cell's run"
                 }
             ));
         }

@@ -220,16 +220,20 @@ pub fn run_member(
     if let Some(spec) = member.law {
         return run_member_under_law(dir, member, spec, progress);
     }
-    let bed = member_bed(dir, member, progress)?;
+    let mut bed = member_bed(dir, member, progress)?;
+    if let Some(cell) = member.cell {
+        cell.set_grain_inertia(&mut bed)?;
+    }
     let width = member.bed.width_d1 * SMALL_GRAIN.diameter;
     let bed_numbers = bed_numbers_of(bed.particles(), width);
     let config = drop_config(member, width);
     config.validate()?;
     let law = bed.law().with_normal_damping(member.normal_damping);
-    let drop_law = match (member.change, member.calibration) {
-        (Some(change), _) => change.law(law),
-        (None, Some(tag)) => tag.values.drop_law(law),
-        (None, None) => DropLaw::Pc04(law),
+    let drop_law = match (member.change, member.calibration, member.cell) {
+        (Some(change), _, _) => change.law(law),
+        (None, Some(tag), _) => tag.values.drop_law(law),
+        (None, None, Some(cell)) => cell.law(law),
+        (None, None, None) => DropLaw::Pc04(law),
     };
     // one monomorphised drop per law
     crate::match_law!(DropLaw, drop_law, |l| finish_member(

@@ -8,14 +8,15 @@
 //! - [`pc04`]: the paper's numbers;
 //! - [`variant`], [`bed_spec`]: a member's variant and bed;
 //! - [`drop_law`], [`knob`]: the sensitivity study's vocabulary; [`parameter`]: the
-//!   calibration's;
+//!   calibration's; [`factorial`]: the factorial map's cells;
 //! - [`plan`]: the plan's types; [`layout`]: how [`plan::Plan::new`] lays the members out;
 //! - [`result`]: a member's result (`members/*.json`); [`cluster_files`]: atomic writes,
 //!   host name, lock owner; [`campaign_dir`]: the campaign folder;
 //! - [`member`]: running one member;
 //! - [`ensemble`]: the statistics of one (variant, v₀); [`provenance`]: where a campaign ran;
 //! - [`table`]: the P1–P9 table (`summary.json`);
-//! - the studies: [`sensitivity`], [`equivalence`], [`bed_equivalence`].
+//! - the studies: [`sensitivity`], [`factorial_summary`], [`equivalence`],
+//!   [`bed_equivalence`].
 
 pub mod bed_equivalence;
 pub mod bed_spec;
@@ -24,6 +25,8 @@ pub mod cluster_files;
 pub mod drop_law;
 pub mod ensemble;
 pub mod equivalence;
+pub mod factorial;
+pub mod factorial_summary;
 pub mod knob;
 pub mod layout;
 pub mod member;

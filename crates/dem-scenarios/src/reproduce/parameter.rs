@@ -293,6 +293,7 @@ mod tests {
             settle_friction: None,
             relax_under_settle_law: false,
             preset: None,
+            fill_fraction: None,
         };
         assert_eq!(v.bed(base.clone()), base);
         for p in Parameter::ALL {
@@ -357,6 +358,7 @@ mod tests {
             settle_friction: None,
             relax_under_settle_law: false,
             preset: None,
+            fill_fraction: None,
         });
         assert_eq!(bed.settle_friction, Some(0.75));
         assert!(bed.relax_under_settle_law && bed.settle_tangential_spring > 0.0);

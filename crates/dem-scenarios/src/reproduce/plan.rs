@@ -64,9 +64,51 @@ pub struct Member {
     /// [`STIFFNESS_RELAX_S`]: crate::reproduce::knob::STIFFNESS_RELAX_S
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibration: Option<crate::reproduce::parameter::CalibrationTag>,
+    /// A factorial map member's cell (absent: not one): its bed (already in `bed`) and the
+    /// law its drop runs under ([`crate::reproduce::factorial`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell: Option<crate::reproduce::factorial::FactorialCell>,
 }
 
 impl Member {
+    /// Member `index` of a plan of `sizes`: the drop of `bed` at `v0_m_per_s` and the
+    /// abscissa `impact_offset_m` at the plan's step, preset and duration, PC04's
+    /// loading-only damping, no figure data, nothing changed; its id
+    /// `INDEX_WHAT_vV0_BEDKEY_xOFFSETmm`, `what` saying what the member is (its variant,
+    /// knob, calibration point or cell). A layout sets what its members change on it.
+    pub fn planned(
+        sizes: &PlanSizes,
+        index: usize,
+        what: &str,
+        v0_m_per_s: f64,
+        bed: BedSpec,
+        impact_offset_m: f64,
+    ) -> Self {
+        Self {
+            index,
+            id: format!(
+                "{index:04}_{what}_v{:.0}_{}_x{:+.0}mm",
+                v0_m_per_s * 100.0,
+                bed.key(),
+                impact_offset_m * 1e3
+            ),
+            variant: Variant::Baseline,
+            v0_m_per_s,
+            bed,
+            impact_offset_m,
+            dt_s: sizes.dt_s,
+            integrator: sizes.integrator,
+            preset: sizes.preset.clone(),
+            duration_s: sizes.duration_s,
+            normal_damping: NormalDamping::Loading,
+            figure_run: false,
+            change: None,
+            law: None,
+            calibration: None,
+            cell: None,
+        }
+    }
+
     /// What pairs this member with one of another campaign: variant, v₀, the bed's seed and
     /// kind ([`BedSpec::reference_key`], whatever step it was prepared at) and the impact
     /// abscissa. Plans of the same sizes at other steps pair one to one (the same ids);
@@ -224,6 +266,21 @@ impl PlanSizes {
             speeds_m_per_s: vec![V112, V238, 4.00],
             seeds_variant: Some(4),
             abscissae_variant: Some(5),
+            figures: false,
+            ..Self::full()
+        }
+    }
+
+    /// The factorial map (meant with the fast step): the ten cells of
+    /// [`FactorialCell::design`](crate::reproduce::factorial::FactorialCell::design) at 112,
+    /// 238 and 400 cm/s on 4 beds (of its packing and height) × 2 abscissae (8 runs each), and the
+    /// projectile's μ arms at 238 cm/s on the spec cell's beds. 256 drops on 20 beds.
+    pub fn factorial() -> Self {
+        Self {
+            mode: crate::reproduce::factorial::MODE.into(),
+            speeds_m_per_s: vec![V112, V238, 4.00],
+            seeds_variant: Some(4),
+            abscissae_variant: Some(2),
             figures: false,
             ..Self::full()
         }

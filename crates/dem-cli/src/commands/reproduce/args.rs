@@ -42,6 +42,15 @@ pub struct TimeStepArgs {
     /// Meant with --fast; collect writes summary.json, README.md and fig_sensitivity.
     #[arg(long, conflicts_with_all = ["quick", "strength"])]
     pub(super) sensitivity: bool,
+    /// The factorial map of alpha (issue 29, item 4): the bed's packing (preparation mu 0
+    /// or 1), the drop's tangential law (viscous or Cundall-Strack), the grains' mu (0.28 or
+    /// 0.56) and the bed's height (65 or 72 d1) in a half fraction of the 2^4 design with two
+    /// centre points, each cell at 112, 238 and 400 cm/s on 4 beds (of its packing and height) x 2 abscissae,
+    /// and the projectile's mu (0.14, 0.56) apart from the grains' at 238 cm/s (256 drops on
+    /// 20 beds). Meant with --fast; collect writes summary.json, README.md and
+    /// fig_factorial.
+    #[arg(long, conflicts_with_all = ["quick", "strength", "sensitivity", "law", "parameters"])]
+    pub(super) factorial: bool,
     /// With --sensitivity: knobs that also run at 112 and 400 cm/s (comma-separated names:
     /// k, gamma-n, gamma-s, mu-grains, mu-walls, mass, width, cs-drop, loose-bed), chosen
     /// after the 238 cm/s runs; a campaign resumes into a plan with more of them.
@@ -96,6 +105,8 @@ impl TimeStepArgs {
             PlanSizes::quick()
         } else if self.strength {
             PlanSizes::strength()
+        } else if self.factorial {
+            PlanSizes::factorial()
         } else if self.sensitivity {
             PlanSizes {
                 sensitivity_speed_knobs: self.speed_knobs.clone(),
@@ -133,6 +144,9 @@ impl TimeStepArgs {
         }
         if self.sensitivity {
             f.push_str(" --sensitivity");
+        }
+        if self.factorial {
+            f.push_str(" --factorial");
         }
         if !self.speed_knobs.is_empty() {
             let names: Vec<&str> = self.speed_knobs.iter().map(|k| k.name()).collect();

@@ -38,6 +38,9 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<()> {
     if plan.sizes.mode == sensitivity::MODE {
         return collect_sensitivity(out, &plan, &results, provenance);
     }
+    if plan.sizes.mode == dem_scenarios::reproduce::factorial::MODE {
+        return collect_factorial(out, &plan, &results, provenance);
+    }
     let summary = summarize_campaign(&plan, &results, provenance);
     crate::progress::check_stop("the collection (nothing written)")?;
     write_atomic(
@@ -140,18 +143,54 @@ fn collect_sensitivity(
     provenance: Provenance,
 ) -> Result<()> {
     let summary = sensitivity::summarize_sensitivity(plan, results, provenance);
+    write_study(
+        out,
+        &summary,
+        (summary.members_done, summary.members_planned),
+        || write_sensitivity_figure(out, &summary),
+        |figure| crate::sensitivity_report::readme(&summary, figure),
+        crate::sensitivity_report::table(&summary),
+    )
+}
+
+/// `collect` of a factorial map: summary.json, README.md and fig_factorial.
+fn collect_factorial(
+    out: &Path,
+    plan: &Plan,
+    results: &[MemberResult],
+    provenance: Provenance,
+) -> Result<()> {
+    use dem_scenarios::reproduce::factorial_summary::summarize_factorial;
+    let summary = summarize_factorial(plan, results, provenance);
+    write_study(
+        out,
+        &summary,
+        (summary.members_done, summary.members_planned),
+        || crate::figures::factorial::write_factorial_figure(out, &summary),
+        |figure| crate::factorial_report::readme(&summary, figure),
+        crate::factorial_report::cells_table(&summary),
+    )
+}
+
+/// Writes a study's summary.json, then its figure, then its README.md (which names the
+/// figure), prints its table and says how many members it collected (`(done, planned)`).
+fn write_study<S: serde::Serialize>(
+    out: &Path,
+    summary: &S,
+    (done, planned): (usize, usize),
+    figure: impl FnOnce() -> Result<String>,
+    readme: impl FnOnce(&str) -> String,
+    table: String,
+) -> Result<()> {
     write_atomic(
         &out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
+        serde_json::to_string_pretty(summary)?.as_bytes(),
     )?;
-    let figure = write_sensitivity_figure(out, &summary)?;
-    let readme = crate::sensitivity_report::readme(&summary, &figure);
-    write_atomic(&out.join("README.md"), readme.as_bytes())?;
-    print!("{}", crate::sensitivity_report::table(&summary));
+    let figure = figure()?;
+    write_atomic(&out.join("README.md"), readme(&figure).as_bytes())?;
+    print!("{table}");
     eprintln!(
-        "collected {} of {} members into {}",
-        summary.members_done,
-        summary.members_planned,
+        "collected {done} of {planned} members into {}",
         out.join("summary.json").display()
     );
     Ok(())

@@ -47,15 +47,12 @@ impl<'a> Layout<'a> {
 
     /// The spec's bed of `seed` at `height` (d₁; `None`: PC04's N), at the plan's bed preset.
     fn bed(&self, seed: u64, height: Option<f64>) -> BedSpec {
-        BedSpec {
+        BedSpec::spec(
             seed,
-            width_d1: self.sizes.width_d1,
-            height_d1: height,
-            settle_tangential_spring: 0.0,
-            settle_friction: None,
-            relax_under_settle_law: false,
-            preset: self.sizes.bed_preset.clone(),
-        }
+            self.sizes.width_d1,
+            height,
+            self.sizes.bed_preset.clone(),
+        )
     }
 
     /// The baseline's ensemble at each speed of the scan: `seeds_112` × `abscissae_112` runs
@@ -186,35 +183,21 @@ fn number_members(sizes: &PlanSizes, order: Vec<&Draft>) -> Vec<Member> {
             None => d.bed.clone(),
         };
         members.push(Member {
-            index,
-            id: format!(
-                "{index:04}_{}_v{:.0}_{}_x{:+.0}mm",
-                d.variant.name(),
-                d.v0 * 100.0,
-                bed.key(),
-                d.offset * 1e3
-            ),
             variant: d.variant,
-            v0_m_per_s: d.v0,
-            bed,
-            impact_offset_m: d.offset,
             dt_s: if d.variant == Variant::HalfDt {
                 0.5 * sizes.dt_s
             } else {
                 sizes.dt_s
             },
-            integrator: sizes.integrator,
-            preset: sizes.preset.clone(),
-            duration_s: sizes.duration_s,
             normal_damping: if d.variant == Variant::TwoSided {
                 NormalDamping::TwoSided
             } else {
                 NormalDamping::Loading
             },
             figure_run: d.figure_run,
-            change: None,
             law: sizes.law,
             calibration: tag,
+            ..Member::planned(sizes, index, d.variant.name(), d.v0, bed, d.offset)
         });
     }
     members

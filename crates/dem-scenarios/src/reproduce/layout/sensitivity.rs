@@ -1,13 +1,10 @@
 //! The sensitivity campaign's member layout: every knob's two levels on the same beds and
 //! abscissae, so that each pair shares its bed's seeded preparation.
 
-use dem_core::law::NormalDamping;
-
 use crate::reproduce::bed_spec::BedSpec;
 use crate::reproduce::knob::{Knob, ModelChange};
 use crate::reproduce::pc04::{V112, V238};
 use crate::reproduce::plan::{offsets, Member, Plan, PlanSizes};
-use crate::reproduce::variant::Variant;
 
 /// The members of a sensitivity campaign: at 238 cm/s every knob's two levels on its
 /// seeds × `abscissae_variant` abscissae, interleaved round by round (a campaign cut short
@@ -21,15 +18,12 @@ pub fn plan(sizes: PlanSizes) -> Plan {
             for &x in &offsets {
                 for value in knob.levels() {
                     let change = ModelChange { knob, value };
-                    let base = BedSpec {
+                    let base = BedSpec::spec(
                         seed,
-                        width_d1: sizes.width_d1,
-                        height_d1: sizes.height_d1,
-                        settle_tangential_spring: 0.0,
-                        settle_friction: None,
-                        relax_under_settle_law: false,
-                        preset: sizes.bed_preset.clone(),
-                    };
+                        sizes.width_d1,
+                        sizes.height_d1,
+                        sizes.bed_preset.clone(),
+                    );
                     runs.push((v0, change.bed(base), x, change));
                 }
             }
@@ -51,28 +45,15 @@ pub fn plan(sizes: PlanSizes) -> Plan {
         .into_iter()
         .enumerate()
         .map(|(index, (v0, bed, x, change))| Member {
-            index,
-            id: format!(
-                "{index:04}_{}{:.3}_v{:.0}_{}_x{:+.0}mm",
-                change.knob.name(),
-                change.value,
-                v0 * 100.0,
-                bed.key(),
-                x * 1e3
-            ),
-            variant: Variant::Baseline,
-            v0_m_per_s: v0,
-            bed,
-            impact_offset_m: x,
-            dt_s: sizes.dt_s,
-            integrator: sizes.integrator,
-            preset: sizes.preset.clone(),
-            duration_s: sizes.duration_s,
-            normal_damping: NormalDamping::Loading,
-            figure_run: false,
             change: Some(change),
-            law: None,
-            calibration: None,
+            ..Member::planned(
+                &sizes,
+                index,
+                &format!("{}{:.3}", change.knob.name(), change.value),
+                v0,
+                bed,
+                x,
+            )
         })
         .collect();
     Plan { sizes, members }
