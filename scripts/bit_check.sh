@@ -6,6 +6,7 @@
 # listings are identical:
 #   DEM=/path/to/old/dem bash scripts/bit_check.sh > old.txt
 #   DEM=target/release/dem bash scripts/bit_check.sh > new.txt; diff old.txt new.txt
+# The listing of the last submission is scripts/expected/bit_check.txt.
 # (final_state_crc32 hashes the snapshot bytes, so it also changes with the snapshot format.)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -6,6 +6,8 @@
 # Two binaries agree when their listings are identical:
 #   DEM=/path/to/old/dem bash scripts/collect_hashes.sh > old.txt
 #   DEM=target/release/dem bash scripts/collect_hashes.sh > new.txt; diff old.txt new.txt
+# The listing of the last submission is scripts/expected/collect_hashes.txt (made on AMD EPYC
+# Zen 3): a change that should not move a committed output diffs empty against it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dem=$(realpath "${DEM:-target/release/dem}")
@@ -42,7 +44,7 @@ hash_outputs() {
   fi
 }
 
-for c in reproduction reproduction_fast sensitivity coarse_dt/dt16us_predicted coarse_dt/dt1us_predicted; do
+for c in reproduction reproduction_fast sensitivity factorial reproduction_calibrated coarse_dt/dt16us_predicted coarse_dt/dt1us_predicted; do
   to="$scratch/$c"
   copy_campaign "docs/results/$c" "$to"
   "$dem" reproduce collect --out "$to" > /dev/null 2>&1

@@ -344,3 +344,47 @@ fn the_bed_study_recomputes_from_the_committed_beds() {
         "the committed beds no longer give bed_equivalence.json: {found:?}"
     );
 }
+
+/// The committed readings made by Python (standard library only, independent of the crate's
+/// code) still follow from the committed members: each script's output is its committed
+/// Markdown, and the factorial map's recomputation agrees with its `summary.json` (the script
+/// exits 1 on a mismatch). Needs `python3` on the PATH, as CI's Slurm check does.
+#[test]
+fn the_committed_python_readings_regenerate_from_the_members() {
+    let run = |script: &str| {
+        let out = std::process::Command::new("python3")
+            .arg(repo(script))
+            .output()
+            .unwrap_or_else(|e| panic!("python3 {script}: {e} (python3 is needed)"));
+        assert!(
+            out.status.success(),
+            "python3 {script} failed: {}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    for (script, committed) in [
+        (
+            "docs/results/alpha_readings.py",
+            "docs/results/alpha_readings.md",
+        ),
+        (
+            "docs/results/sensitivity/centre_points.py",
+            "docs/results/sensitivity/centre_points.md",
+        ),
+        (
+            "docs/results/sensitivity/tangential_law.py",
+            "docs/results/sensitivity/tangential_law.md",
+        ),
+    ] {
+        let ours = run(script);
+        let text = std::fs::read_to_string(repo(committed)).unwrap();
+        assert!(
+            ours == text,
+            "{committed} no longer regenerates from {script}"
+        );
+    }
+    let recomputed = run("docs/results/factorial/recompute.py");
+    assert!(recomputed.contains("every recomputed number agrees with summary.json"));
+}

@@ -283,16 +283,7 @@ mod tests {
 
     #[test]
     fn a_cell_changes_its_bed_and_law_and_the_arms_only_the_projectile() {
-        let base = BedSpec {
-            seed: 2,
-            width_d1: 225.0,
-            height_d1: None,
-            settle_tangential_spring: 0.0,
-            settle_friction: None,
-            relax_under_settle_law: false,
-            preset: None,
-            fill_fraction: None,
-        };
+        let base = BedSpec::spec(2, 225.0, None, None);
         let loose65 = FactorialCell::at([1, -1, -1, -1]).bed(base.clone());
         assert_eq!(loose65.height_d1, Some(65.0));
         assert_eq!(loose65.settle_friction, Some(LOOSE_PREPARATION_FRICTION));

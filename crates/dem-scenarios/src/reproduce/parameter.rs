@@ -285,16 +285,7 @@ mod tests {
             (Pc04Law::paper(), Pc04Law::paper())
         );
         assert_eq!(split.species, SPECIES_PROJECTILE);
-        let base = BedSpec {
-            seed: 3,
-            width_d1: 30.0,
-            height_d1: Some(34.0),
-            settle_tangential_spring: 0.0,
-            settle_friction: None,
-            relax_under_settle_law: false,
-            preset: None,
-            fill_fraction: None,
-        };
+        let base = BedSpec::spec(3, 30.0, Some(34.0), None);
         assert_eq!(v.bed(base.clone()), base);
         for p in Parameter::ALL {
             let (lo, hi) = p.allowed();
@@ -350,16 +341,7 @@ mod tests {
         );
         assert_eq!(split.with_species.friction, 0.9);
         assert!(split.validate().is_ok());
-        let bed = v.bed(BedSpec {
-            seed: 1,
-            width_d1: 225.0,
-            height_d1: None,
-            settle_tangential_spring: 0.0,
-            settle_friction: None,
-            relax_under_settle_law: false,
-            preset: None,
-            fill_fraction: None,
-        });
+        let bed = v.bed(BedSpec::spec(1, 225.0, None, None));
         assert_eq!(bed.settle_friction, Some(0.75));
         assert!(bed.relax_under_settle_law && bed.settle_tangential_spring > 0.0);
     }
