@@ -102,6 +102,14 @@ fn calibrate_recovers_a_known_friction() {
     assert!(!refused.status.success());
     let e = String::from_utf8_lossy(&refused.stderr);
     assert!(e.contains("runs another calibration file"), "{e}");
+
+    // its design points are not one campaign: `dem reproduce collect` refuses the folder
+    // by name instead of writing the paper's table over points of other parameters
+    let collect = dem(&["reproduce", "collect", "--out", out_dir]);
+    assert!(!collect.status.success());
+    let e = String::from_utf8_lossy(&collect.stderr);
+    assert!(e.contains("dem calibrate"), "{e}");
+    assert!(!dir.join("summary.json").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

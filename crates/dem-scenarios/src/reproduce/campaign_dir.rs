@@ -141,8 +141,9 @@ impl CampaignDir {
 /// The plan's members are what its mode plans: every id a file name (it is joined to
 /// `members/`: no `..`, no separator, no absolute path, see
 /// [`crate::files::check_file_name`]) and no id twice, `members[i].index == i`, the mode one
-/// of the seven, the sensitivity study's members (and only its) changing the model, and the
-/// calibration's and a calibrated set's (and only theirs) carrying a parameter set, the factorial map's (and only its) a cell.
+/// of the seven, the sensitivity study's members (and only its) changing the model, the
+/// calibration's and a calibrated set's (and only theirs) carrying a parameter set, and the
+/// factorial map's (and only its) a cell.
 fn check_members(plan: &Plan) -> Result<(), String> {
     use crate::reproduce::plan::{FULL_MODE, QUICK_MODE, STRENGTH_MODE};
     let again = "make the plan again with `dem reproduce plan`";

@@ -34,6 +34,13 @@ pub fn collect(out: &Path, commands: &[String]) -> Result<()> {
             out.join("reproduce.sbatch").display()
         );
     }
+    if plan.sizes.mode == dem_scenarios::reproduce::parameter::MODE {
+        bail!(
+            "{} is a calibration's folder: its design points run at other parameters and are not one campaign; its report is `dem calibrate FILE --out {}` (calibration.json, README.md)",
+            out.display(),
+            out.display()
+        );
+    }
     let provenance = provenance(&dir, &plan, &results, commands);
     if plan.sizes.mode == sensitivity::MODE {
         return collect_sensitivity(out, &plan, &results, provenance);
