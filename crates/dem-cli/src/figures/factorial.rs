@@ -35,7 +35,7 @@ fn cells_panel(s: &FactorialSummary) -> Panel {
     );
     a.legend_at(SeriesLabelPosition::UpperLeft);
     a.headroom(1.2);
-    // the projectile arms (one speed, no α) are left out: the cells with α are the design's
+    // the arms (one speed, no α) are left out: the cells with α are the design's
     let n = s
         .cells
         .iter()

@@ -21,7 +21,7 @@ use crate::reproduce::plan::Plan;
 use crate::reproduce::provenance::Provenance;
 use crate::reproduce::result::MemberResult;
 use crate::stats::distributions::student_t_quantile;
-use crate::stats::line::{line_fit, LineFit};
+use crate::stats::line::{line_fit, origin_fit, LineFit};
 use crate::stats::summary::Stat;
 
 /// P1's band on α, s/cm (PC04's 0.0064 ± 0.0010).
@@ -96,7 +96,7 @@ pub struct FactorialSummary {
     pub mode: String,
     /// The factors, in coded order.
     pub factors: Vec<String>,
-    /// The design's cells, then the projectile's μ arms.
+    /// The design's cells, then the arms beside it (the projectile's μ, the grains' inertia).
     pub cells: Vec<CellSummary>,
     /// Main effects and the aliased two-factor interactions on ln α, then the main effects
     /// on ln A/g at each speed.
@@ -128,6 +128,16 @@ struct Term {
     dof: f64,
 }
 
+/// The variance of a sum of independent parts `(variance, dof)` and its
+/// Welch–Satterthwaite degrees of freedom.
+fn welch_satterthwaite(parts: &[(f64, f64)]) -> (f64, f64) {
+    let var: f64 = parts.iter().map(|p| p.0).sum();
+    (
+        var,
+        var * var / parts.iter().map(|(v, d)| v * v / d).sum::<f64>(),
+    )
+}
+
 /// Σ c ln y over `terms`, its SE (first order) and Welch–Satterthwaite dof.
 fn combine(terms: &[Term]) -> (f64, f64, f64) {
     let estimate = terms.iter().map(|t| t.coefficient * t.value.ln()).sum();
@@ -135,8 +145,7 @@ fn combine(terms: &[Term]) -> (f64, f64, f64) {
         .iter()
         .map(|t| ((t.coefficient / t.value).powi(2) * t.variance, t.dof))
         .collect();
-    let var: f64 = parts.iter().map(|p| p.0).sum();
-    let dof = var * var / parts.iter().map(|(v, d)| v * v / d).sum::<f64>();
+    let (var, dof) = welch_satterthwaite(&parts);
     (estimate, var.sqrt(), dof)
 }
 
@@ -154,12 +163,12 @@ fn alpha_term(cell: &CellSummary, coefficient: f64) -> Term {
             )
         })
         .collect();
-    let variance: f64 = parts.iter().map(|p| p.0).sum();
+    let (variance, dof) = welch_satterthwaite(&parts);
     Term {
         coefficient,
         value: cell.alpha_s_per_cm,
         variance,
-        dof: variance * variance / parts.iter().map(|(v, d)| v * v / d).sum::<f64>(),
+        dof,
     }
 }
 
@@ -217,9 +226,10 @@ fn cell_summary(cell: FactorialCell, runs: &[&MemberResult], speeds: &[f64]) -> 
     let complete = per_speed.len() == speeds.len() && speeds.len() >= 3;
     let x: Vec<f64> = per_speed.iter().map(|s| s.v0_cm_per_s).collect();
     let y: Vec<f64> = per_speed.iter().map(|s| s.accel_over_g.mean).collect();
-    let sxx: f64 = x.iter().map(|v| v * v).sum();
+    let sem: Vec<f64> = per_speed.iter().map(|s| s.accel_over_g.sem()).collect();
+    // P1's own line through the origin (its slope; the SE below is the sampling part only)
     let alpha = if complete {
-        x.iter().zip(&y).map(|(a, b)| a * b).sum::<f64>() / sxx
+        origin_fit(&x, &y, &sem).0
     } else {
         f64::NAN
     };
